@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>sarathi_control</name>
+  <version>0.1.0</version>
+  <description>Sarathi's motion controller, sequencer, interpolator and free motion components.</description>
+  <maintainer email="sarathi@example.org">Sarathi engineers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sarathi_msgs</exec_depend>
+  <exec_depend>sarathi_core</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,197 @@
+"""The lifecycle manager: starts a system from its config and brings it up in order.
+
+Each component runs in its own process by default (``compose: true`` puts them
+all in one). Components are configured and activated in dependency order; one
+that fails is reported with its reason and hint while the rest keep running.
+`Bringup.stop` ends every process it started (SIGINT, then SIGKILL after a
+grace period), and children die with the manager even if it is killed.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import yaml
+
+from sarathi_core.bringup.config import SystemConfig
+from sarathi_core.framework.settings import state_dir
+from sarathi_core.ros.graph import NAMESPACE, GraphClient, GraphError
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+@dataclasses.dataclass
+class Outcome:
+    """How one component came up."""
+
+    name: str
+    state: str = "not started"
+    plugin: str = ""
+    ok: bool = False
+    message: str = ""
+    hint: str = ""
+    seconds: float = 0.0
+
+
+@dataclasses.dataclass
+class Child:
+    name: str                      # process name: a component, "composed" or a helper
+    components: tuple[str, ...]
+    process: subprocess.Popen
+    log_path: pathlib.Path
+
+    def tail(self, lines: int = 8) -> str:
+        try:
+            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
+        except OSError:
+            return ""
+
+
+class Bringup:
+    """Start, bring up, watch and stop one system."""
+
+    def __init__(self, config: SystemConfig, log_dir: pathlib.Path | None = None,
+                 verbose: bool = False) -> None:
+        self.config = config
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        self.log_dir = log_dir or state_dir() / "logs" / f"{stamp}-{config.name}-{os.getpid()}"
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.verbose = verbose
+        self.children: list[Child] = []
+        self.outcomes: dict[str, Outcome] = {c.name: Outcome(c.name) for c in config.components}
+        self.graph: GraphClient | None = None
+        self.startup_s = 0.0
+
+    # ------------------------------------------------------------------ start
+    def _params_file(self, names: tuple[str, ...], tag: str) -> pathlib.Path:
+        data = {}
+        for name in names:
+            component = self.config.component(name)
+            parameters = dict(component.parameters)
+            if component.plugin is not None:
+                parameters["plugin"] = component.plugin
+            data[f"{NAMESPACE}/{name}"] = {"ros__parameters": parameters}
+        path = self.log_dir / f"{tag}.params.yaml"
+        path.write_text(yaml.safe_dump(data) if data else "{}\n")
+        return path
+
+    def _spawn(self, name: str, command: list[str], components: tuple[str, ...],
+               env: dict[str, str] | None = None) -> Child:
+        log_path = self.log_dir / f"{name}.log"
+        log = open(log_path, "wb")
+        process = subprocess.Popen(
+            command, stdin=subprocess.DEVNULL,
+            stdout=None if self.verbose else log, stderr=subprocess.STDOUT if not self.verbose else None,
+            env={**os.environ, **(env or {})}, preexec_fn=_die_with_parent)
+        log.close()
+        child = Child(name, components, process, log_path)
+        self.children.append(child)
+        return child
+
+    def start(self) -> dict[str, Outcome]:
+        """Start every process and bring every component up; returns each one's outcome."""
+        began = time.monotonic()
+        for helper in self.config.processes:
+            self._spawn(helper.name, list(helper.command), (), dict(helper.env))
+            if helper.ready_after_s:
+                time.sleep(helper.ready_after_s)
+        names = tuple(c.name for c in self.config.components)
+        runner = [sys.executable, "-m", "sarathi_core.bringup.runner"]
+        if self.config.compose:
+            params = self._params_file(names, "composed")
+            self._spawn("composed", runner + list(names) + ["--ros-args", "--params-file", str(params)], names)
+        else:
+            for name in names:
+                params = self._params_file((name,), name)
+                self._spawn(name, runner + [name, "--ros-args", "--params-file", str(params)], (name,))
+        self.graph = GraphClient("sarathi_lifecycle_manager")
+        for component in self.config.components:
+            self._bring_up(component.name, began)
+        self.startup_s = time.monotonic() - began
+        return self.outcomes
+
+    def _child_of(self, name: str) -> Child | None:
+        return next((c for c in self.children if name in c.components), None)
+
+    def _bring_up(self, name: str, began: float) -> None:
+        outcome = self.outcomes[name]
+        node = f"{NAMESPACE}/{name}"
+        child = self._child_of(name)
+        deadline = time.monotonic() + self.config.startup_timeout_s
+        while not self.graph.wait_service(f"{node}/change_state", _change_state_type(), timeout_s=0.2):
+            if child is not None and child.process.poll() is not None:
+                outcome.state = "exited"
+                outcome.message = f"its process exited with code {child.process.returncode}"
+                outcome.hint = f"see {child.log_path}; last lines:\n{child.tail()}"
+                return
+            if time.monotonic() > deadline:
+                outcome.state = "not responding"
+                outcome.message = f"no lifecycle services after {self.config.startup_timeout_s:.0f} s"
+                outcome.hint = f"see {child.log_path if child else self.log_dir}"
+                return
+        try:
+            for transition in ("configure", "activate"):
+                if not self.graph.change_state(node, transition):
+                    self._record_failure(outcome, node, transition)
+                    return
+            status = self.graph.status(node)
+            outcome.state, outcome.plugin, outcome.ok = "active", status.plugin, True
+        except GraphError as exc:
+            outcome.state, outcome.message, outcome.hint = "unknown", exc.message, exc.hint
+        outcome.seconds = time.monotonic() - began
+
+    def _record_failure(self, outcome: Outcome, node: str, transition: str) -> None:
+        try:
+            status = self.graph.status(node)
+            outcome.state, outcome.plugin = status.lifecycle_state.label, status.plugin
+            outcome.message = f"{transition} failed: {status.last_error.message or 'no reason given'}"
+            outcome.hint = status.last_error.hint
+        except GraphError as exc:
+            outcome.state, outcome.message, outcome.hint = "unknown", f"{transition} failed", exc.message
+
+    # ------------------------------------------------------------------ watch
+    def dead_children(self) -> list[Child]:
+        return [c for c in self.children if c.process.poll() is not None]
+
+    # ------------------------------------------------------------------- stop
+    def stop(self, grace_s: float = 5.0) -> None:
+        """End every started process: SIGINT in reverse start order, SIGKILL after `grace_s`."""
+        if self.graph is not None:
+            self.graph.close()
+            self.graph = None
+        for child in reversed(self.children):
+            if child.process.poll() is None:
+                child.process.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + grace_s
+        for child in reversed(self.children):
+            try:
+                child.process.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                child.process.kill()
+                child.process.wait()
+
+    def __enter__(self) -> "Bringup":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+
+def _change_state_type() -> type:
+    from lifecycle_msgs.srv import ChangeState
+
+    return ChangeState

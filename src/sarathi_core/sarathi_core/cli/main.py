@@ -1,0 +1,297 @@
+"""The ``sarathi`` command line: bring up, inspect and tune a running system.
+
+Run through the entry script (``./sarathi COMMAND``), which sets up the
+environment first. Exit codes: 0 success, 1 the operation failed, 2 bad usage.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import pathlib
+import signal
+import sys
+import threading
+import time
+from collections.abc import Sequence
+
+import yaml
+
+from sarathi_core.framework.errors import SarathiError
+
+USAGE_ERROR = 2
+
+
+def _root() -> pathlib.Path:
+    return pathlib.Path(os.environ.get("SARATHI_ROOT", pathlib.Path.cwd()))
+
+
+def default_config() -> pathlib.Path:
+    return _root() / "config" / "sim.yaml"
+
+
+def fail(error: SarathiError | str, hint: str = "", code: int = 1) -> int:
+    message, hint = (error.message, error.hint) if isinstance(error, SarathiError) else (error, hint)
+    print(f"error: {message}", file=sys.stderr)
+    if hint:
+        print(f"  hint: {hint}", file=sys.stderr)
+    return code
+
+
+# ----------------------------------------------------------------------- output
+def status_table(rows: list[dict[str, str]]) -> str:
+    """A fixed-width table of component rows (keys: component, state, plugin, activity, note)."""
+    columns = ("component", "state", "plugin", "activity", "note")
+    widths = {c: max(len(c), *(len(r.get(c, "")) for r in rows)) for c in columns[:-1]}
+    lines = ["  ".join(c.upper().ljust(widths.get(c, 0)) for c in columns).rstrip()]
+    for row in rows:
+        lines.append("  ".join(row.get(c, "").ljust(widths.get(c, 0)) for c in columns).rstrip())
+    return "\n".join(lines)
+
+
+def status_row(status) -> dict[str, str]:
+    from sarathi_core.ros.messages import ACTIVITY_NAMES
+
+    note = status.activity_detail
+    if status.last_error.val not in (0, 1):
+        note = status.last_error.message + (f" (hint: {status.last_error.hint})" if status.last_error.hint else "")
+    return {"component": status.name, "state": status.lifecycle_state.label,
+            "plugin": status.plugin or "-", "activity": ACTIVITY_NAMES.get(status.activity, "?"),
+            "note": note}
+
+
+# --------------------------------------------------------------------- commands
+def cmd_status(args: argparse.Namespace) -> int:
+    from sarathi_core.ros.graph import GraphClient, GraphError
+
+    with GraphClient() as graph:
+        nodes = graph.sarathi_nodes(settle_s=args.wait)
+        if args.component:
+            try:
+                nodes = [graph.resolve(args.component, nodes)]
+            except GraphError as exc:
+                return fail(exc)
+        if not nodes:
+            return fail("no Sarathi component is running",
+                        "start one with './sarathi up' (or './sarathi demo')")
+        rows = []
+        for node in nodes:
+            try:
+                rows.append(status_row(graph.status(node)))
+            except GraphError as exc:
+                rows.append({"component": node.rsplit("/", 1)[-1], "state": "?", "note": exc.message})
+    print(status_table(rows))
+    return 0
+
+
+def cmd_lifecycle(args: argparse.Namespace) -> int:
+    from sarathi_core.ros.graph import TRANSITIONS, GraphClient, GraphError
+
+    if args.transition not in TRANSITIONS:
+        return fail(f"unknown transition '{args.transition}'",
+                    f"transitions: {', '.join(TRANSITIONS)}", USAGE_ERROR)
+    with GraphClient() as graph:
+        try:
+            node = graph.resolve(args.node)
+            ok = graph.change_state(node, args.transition)
+            status = graph.status(node)
+        except GraphError as exc:
+            return fail(exc)
+    if not ok:
+        return fail(f"{args.transition} of {node} failed: {status.last_error.message or 'no reason given'}",
+                    status.last_error.hint)
+    print(f"{node}: {status.lifecycle_state.label}")
+    return 0
+
+
+def cmd_param(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import params
+    from sarathi_core.ros.graph import GraphClient, GraphError
+
+    with GraphClient() as graph:
+        try:
+            node = graph.resolve(args.node)
+            if args.action == "list":
+                print(params.list_table(graph, node))
+                return 0
+            if not args.name:
+                return fail(f"param {args.action} needs a parameter name",
+                            f"./sarathi param {args.action} {args.node} NAME"
+                            + (" VALUE" if args.action == "set" else ""), USAGE_ERROR)
+            if args.action == "get":
+                print(params.get(graph, node, args.name))
+                return 0
+            if args.value is None:
+                return fail("param set needs a value", f"./sarathi param set {args.node} {args.name} VALUE",
+                            USAGE_ERROR)
+            print(params.set_(graph, node, args.name, args.value))
+            return 0
+        except (GraphError, params.ParamCliError) as exc:
+            return fail(exc)
+
+
+def cmd_plugins(args: argparse.Namespace) -> int:
+    from sarathi_core.bringup.runner import component_classes, load_component
+    from sarathi_core.framework.plugins import check_group, discover
+
+    for name in component_classes():
+        cls = load_component(name)
+        interface = getattr(cls, "PLUGIN_INTERFACE", None)
+        if interface is None:
+            continue
+        working, broken = check_group(interface.GROUP, interface)
+        infos = discover(interface.GROUP)
+        print(f"{name} ({interface.GROUP}, interface v{interface.INTERFACE_VERSION}):")
+        for plugin in working:
+            print(f"  {plugin:<20} {infos[plugin].distribution} {infos[plugin].version}")
+        for plugin, reason in broken.items():
+            print(f"  {plugin:<20} BROKEN: {reason}")
+    return 0
+
+
+def _load_system(path: str | None):
+    from sarathi_core.bringup.config import load_config
+    from sarathi_core.bringup.runner import component_classes
+
+    return load_config(path or default_config(), component_classes())
+
+
+def _print_outcomes(bringup) -> bool:
+    rows, ok = [], True
+    for outcome in bringup.outcomes.values():
+        ok &= outcome.ok
+        note = "" if outcome.ok else outcome.message + (f" (hint: {outcome.hint})" if outcome.hint else "")
+        rows.append({"component": outcome.name, "state": outcome.state, "plugin": outcome.plugin or "-",
+                     "activity": f"{outcome.seconds:5.2f} s" if outcome.ok else "failed", "note": note})
+    print(status_table(rows).replace("ACTIVITY", "UP AFTER"))
+    return ok
+
+
+def cmd_up(args: argparse.Namespace) -> int:
+    from sarathi_core.bringup.manager import Bringup
+
+    try:
+        config = _load_system(args.config)
+    except SarathiError as exc:
+        return fail(exc)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    bringup = Bringup(config, verbose=args.verbose)
+    try:
+        print(f"bringing up '{config.name}' from {config.source} "
+              f"({'one process' if config.compose else 'one process per component'}); logs in {bringup.log_dir}")
+        bringup.start()
+        ok = _print_outcomes(bringup)
+        print(f"{sum(o.ok for o in bringup.outcomes.values())}/{len(bringup.outcomes)} components active "
+              f"after {bringup.startup_s:.2f} s")
+        if args.exit_after_start:
+            return 0 if ok else 1
+        print("running; Ctrl-C stops every component")
+        reported: set[str] = set()
+        while not stop.wait(0.5):
+            for child in bringup.dead_children():
+                if child.name not in reported:
+                    reported.add(child.name)
+                    print(f"component process {child.name} exited with code {child.process.returncode}; "
+                          f"log: {child.log_path}", file=sys.stderr)
+        return 0
+    finally:
+        bringup.stop()
+        print("stopped every component")
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The main job: bring up the simulator system, show every component, shut down."""
+    from sarathi_core.bringup.manager import Bringup
+
+    try:
+        config = _load_system(args.config)
+    except SarathiError as exc:
+        return fail(exc)
+    print(f"Sarathi demo: bringing up '{config.name}' ({config.source})")
+    with Bringup(config) as bringup:
+        bringup.start()
+        print(f"\nbring-up took {bringup.startup_s:.2f} s; every component now reports:\n")
+        time.sleep(0.2)
+        code = cmd_status(argparse.Namespace(component=None, wait=0.5))
+        ok = all(o.ok for o in bringup.outcomes.values())
+        if not ok:
+            print("\nsome components did not come up:")
+            _print_outcomes(bringup)
+        print("\ncomponents marked 'pending' run with a placeholder plugin: their interfaces answer "
+              "NOT_AVAILABLE until the real plugins land (see README, 'Status').")
+        print(f"logs: {bringup.log_dir}")
+    return 0 if ok and code == 0 else 1
+
+
+def cmd_config_check(args: argparse.Namespace) -> int:
+    try:
+        config = _load_system(args.config)
+    except SarathiError as exc:
+        return fail(exc)
+    print(yaml.safe_dump({"name": config.name, "compose": config.compose,
+                          "bring-up order": [c.name for c in config.components]}, sort_keys=False).strip())
+    return 0
+
+
+# ------------------------------------------------------------------------ main
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sarathi", description="Sarathi motion planning and control.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    up = sub.add_parser("up", help="bring up a system from a config; Ctrl-C stops it")
+    up.add_argument("--config", help="system config YAML (default: config/sim.yaml)")
+    up.add_argument("--verbose", action="store_true", help="show component output here, not in log files")
+    up.add_argument("--exit-after-start", action="store_true", help="stop again once up (for checks)")
+    up.set_defaults(func=cmd_up)
+
+    demo = sub.add_parser("demo", help="the main job on the simulator")
+    demo.add_argument("--config", help="system config YAML (default: config/sim.yaml)")
+    demo.set_defaults(func=cmd_demo)
+
+    status = sub.add_parser("status", help="every component's state, plugin and activity")
+    status.add_argument("component", nargs="?", help="only this component")
+    status.add_argument("--wait", type=float, default=1.0, help="discovery time, s")
+    status.set_defaults(func=cmd_status)
+
+    param = sub.add_parser("param", help="get, set or list a component's parameters")
+    param.add_argument("action", choices=("get", "set", "list"))
+    param.add_argument("node", help="component name, e.g. robot or /sarathi/robot")
+    param.add_argument("name", nargs="?")
+    param.add_argument("value", nargs="?", help="YAML value: 0.5, true, text, [1, 2]")
+    param.set_defaults(func=cmd_param)
+
+    lifecycle = sub.add_parser("lifecycle", help="run a lifecycle transition of a component")
+    lifecycle.add_argument("node")
+    lifecycle.add_argument("transition", help="configure, activate, deactivate, cleanup, shutdown")
+    lifecycle.set_defaults(func=cmd_lifecycle)
+
+    plugins = sub.add_parser("plugins", help="installed plugins of every component")
+    plugins.set_defaults(func=cmd_plugins)
+
+    check = sub.add_parser("config", help="check a system config and show its bring-up order")
+    check.add_argument("config", nargs="?")
+    check.set_defaults(func=cmd_config_check)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv:
+        parser.print_help()
+        return USAGE_ERROR
+    choices = parser._subparsers._group_actions[0].choices  # noqa: SLF001 (argparse has no API)
+    if argv[0] not in choices and not argv[0].startswith("-"):
+        return fail(f"unknown command '{argv[0]}'",
+                    f"commands: {', '.join(choices)}, test, exec, bench, setup", USAGE_ERROR)
+    args = parser.parse_args(argv)
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return USAGE_ERROR
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""The component framework's pure-Python core: errors, plugins, parameters, settings."""

@@ -1,0 +1,175 @@
+"""A small client of a running Sarathi graph, for the CLI and the lifecycle manager.
+
+It talks only through the standard interfaces every node has (lifecycle and
+parameter services) and Sarathi's ``~/get_status``, so it works on machines
+without ros2cli. It owns its rclpy context and spins it in a background thread.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from typing import Any
+
+import rclpy
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetAvailableTransitions, GetState
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+from sarathi_msgs.msg import ComponentStatus
+from sarathi_msgs.srv import GetStatus
+
+from sarathi_core.framework.errors import ErrorCode, SarathiError
+
+NAMESPACE = "/sarathi"
+TRANSITIONS = {
+    "configure": Transition.TRANSITION_CONFIGURE,
+    "activate": Transition.TRANSITION_ACTIVATE,
+    "deactivate": Transition.TRANSITION_DEACTIVATE,
+    "cleanup": Transition.TRANSITION_CLEANUP,
+    "shutdown": Transition.TRANSITION_UNCONFIGURED_SHUTDOWN,
+}
+
+
+class GraphError(SarathiError):
+    """A node or service of the graph that cannot be reached or refused a call."""
+
+
+class GraphClient:
+    """Calls services of the running graph with timeouts. Use as a context manager."""
+
+    def __init__(self, name: str = "sarathi_cli") -> None:
+        self._context = rclpy.Context()
+        rclpy.init(context=self._context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(f"{name}_{os.getpid()}", namespace=NAMESPACE,
+                                      context=self._context, start_parameter_services=False)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+        self._clients: dict[tuple[type, str], Any] = {}
+
+    def _spin(self) -> None:
+        try:
+            self._executor.spin()
+        except Exception:  # the context was shut down under us: we are closing
+            pass
+
+    def close(self) -> None:
+        for client in self._clients.values():
+            self.node.destroy_client(client)
+        self._executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self._context)
+        self._thread.join(timeout=2.0)
+
+    def __enter__(self) -> "GraphClient":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    # ---------------------------------------------------------------- discovery
+    def sarathi_nodes(self, settle_s: float = 1.0) -> list[str]:
+        """Fully qualified names of the Sarathi components that are up (status service present)."""
+        deadline = time.monotonic() + settle_s
+        last: list[str] = []
+        stable_since = time.monotonic()
+        while True:
+            services = self.node.get_service_names_and_types()
+            found = sorted(name[: -len("/get_status")] for name, types in services
+                           if name.startswith(NAMESPACE + "/") and name.endswith("/get_status")
+                           and name != NAMESPACE + "/get_status"
+                           and "sarathi_msgs/srv/GetStatus" in types)
+            if found != last:
+                last, stable_since = found, time.monotonic()
+            if time.monotonic() >= deadline and time.monotonic() - stable_since > 0.3:
+                return last
+            time.sleep(0.05)
+
+    def resolve(self, name: str, known: list[str] | None = None) -> str:
+        """``robot`` or ``/sarathi/robot`` -> ``/sarathi/robot``, if that component is up."""
+        fqn = name if name.startswith("/") else f"{NAMESPACE}/{name}"
+        if self.wait_service(f"{fqn}/get_status", GetStatus, timeout_s=1.5):
+            return fqn
+        known = known if known is not None else self.sarathi_nodes()
+        running = ", ".join(n.rsplit("/", 1)[-1] for n in known) or "none"
+        raise GraphError(f"no component '{name}' is running", code=ErrorCode.INVALID_REQUEST,
+                         hint=f"running components: {running}; start a system with './sarathi up'")
+
+    # ---------------------------------------------------------------- services
+    def _client(self, srv_type: type, name: str) -> Any:
+        key = (srv_type, name)
+        if key not in self._clients:
+            self._clients[key] = self.node.create_client(srv_type, name)
+        return self._clients[key]
+
+    def wait_service(self, name: str, srv_type: type, timeout_s: float) -> bool:
+        return self._client(srv_type, name).wait_for_service(timeout_sec=timeout_s)
+
+    def call(self, srv_type: type, name: str, request: Any, timeout_s: float = 5.0) -> Any:
+        """Call service `name`; raises GraphError if it is absent or does not answer in time."""
+        client = self._client(srv_type, name)
+        if not client.wait_for_service(timeout_sec=min(timeout_s, 3.0)):
+            raise GraphError(f"service {name} is not available", code=ErrorCode.NOT_READY,
+                             hint="is the system up? check with './sarathi status'")
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _f: done.set())
+        if not done.wait(timeout_s):
+            future.cancel()
+            raise GraphError(f"service {name} did not answer within {timeout_s:.1f} s",
+                             code=ErrorCode.TIMEOUT, hint="the component may be stuck; see its log")
+        if future.exception() is not None:
+            raise GraphError(f"service {name} failed: {future.exception()}")
+        return future.result()
+
+    # --------------------------------------------------------------- lifecycle
+    def status(self, node: str, max_events: int = 0, timeout_s: float = 3.0) -> ComponentStatus:
+        response = self.call(GetStatus, f"{node}/get_status",
+                             GetStatus.Request(max_events=max_events), timeout_s)
+        return response.components[0]
+
+    def lifecycle_state(self, node: str, timeout_s: float = 3.0) -> str:
+        return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s).current_state.label
+
+    def available_transitions(self, node: str, timeout_s: float = 3.0) -> list[str]:
+        response = self.call(GetAvailableTransitions, f"{node}/get_available_transitions",
+                             GetAvailableTransitions.Request(), timeout_s)
+        return [t.transition.label for t in response.available_transitions]
+
+    def change_state(self, node: str, transition: str, timeout_s: float = 30.0) -> bool:
+        """Run one lifecycle transition by label; refuses one that is not possible now."""
+        labels = self.available_transitions(node)
+        wanted = transition if transition in labels else next(
+            (label for label in labels if label.startswith(transition)), None)   # shutdown variants
+        if wanted is None:
+            state = self.lifecycle_state(node)
+            possible = ", ".join(sorted({label.split("_")[0] for label in labels})) or "none"
+            raise GraphError(f"{node} is {state}: '{transition}' is not possible from there",
+                             code=ErrorCode.INVALID_REQUEST, hint=f"possible now: {possible}")
+        request = ChangeState.Request()
+        request.transition.label = wanted
+        return self.call(ChangeState, f"{node}/change_state", request, timeout_s).success
+
+    # --------------------------------------------------------------- parameters
+    def list_parameters(self, node: str) -> list[str]:
+        return sorted(self.call(ListParameters, f"{node}/list_parameters",
+                                ListParameters.Request()).result.names)
+
+    def describe_parameters(self, node: str, names: list[str]) -> list[Any]:
+        return list(self.call(DescribeParameters, f"{node}/describe_parameters",
+                              DescribeParameters.Request(names=names)).descriptors)
+
+    def get_parameters(self, node: str, names: list[str]) -> list[Any]:
+        return list(self.call(GetParameters, f"{node}/get_parameters",
+                              GetParameters.Request(names=names)).values)
+
+    def set_parameter(self, node: str, parameter: ParameterMsg) -> tuple[bool, str]:
+        response = self.call(SetParameters, f"{node}/set_parameters",
+                             SetParameters.Request(parameters=[parameter]), timeout_s=30.0)
+        result = response.results[0]
+        return result.successful, result.reason

@@ -1,0 +1,69 @@
+"""Conversions between the framework's core types and sarathi_msgs."""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from lifecycle_msgs.msg import State
+from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg
+
+from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.framework.status import Activity, ComponentState, LastError
+
+
+def error_msg(code: ErrorCode = ErrorCode.SUCCESS, message: str = "", hint: str = "") -> ErrorCodeMsg:
+    return ErrorCodeMsg(val=int(code), message=message, hint=hint)
+
+
+def error_from_exception(exc: BaseException) -> ErrorCodeMsg:
+    """An ErrorCode message for any exception; unexpected ones are labelled internal."""
+    if isinstance(exc, SarathiError):
+        return error_msg(exc.code, exc.message, exc.hint)
+    return error_msg(ErrorCode.FAILURE, f"internal error: {type(exc).__name__}: {exc}",
+                     "this is a bug in Sarathi or a plugin; the component's log has the traceback")
+
+
+def last_error_msg(error: LastError) -> ErrorCodeMsg:
+    return error_msg(error.code, error.message, error.hint)
+
+
+def status_msg(state: ComponentState, node: str, lifecycle: tuple[int, str], stamp: Time) -> ComponentStatus:
+    return ComponentStatus(
+        name=state.name,
+        node=node,
+        stamp=stamp,
+        lifecycle_state=State(id=lifecycle[0], label=lifecycle[1]),
+        plugin_group=state.plugin_group,
+        plugin=state.plugin,
+        plugin_version=state.plugin_version,
+        plugin_loaded=state.plugin_loaded,
+        available_plugins=list(state.available_plugins),
+        activity=int(state.activity),
+        activity_detail=state.detail,
+        active_goal_id=state.active_goal_id,
+        last_error=last_error_msg(state.last_error),
+        values=[KeyValue(key=k, value=v) for k, v in state.values.items()],
+    )
+
+
+def diagnostic_status(status: ComponentStatus) -> DiagnosticStatus:
+    """One /diagnostics entry for a component's status."""
+    if status.activity == Activity.ERROR:
+        level, message = DiagnosticStatus.ERROR, status.last_error.message or status.activity_detail
+    elif status.lifecycle_state.label != "active":
+        level, message = DiagnosticStatus.WARN, f"{status.lifecycle_state.label}"
+    else:
+        level = DiagnosticStatus.OK
+        message = "busy: " + status.activity_detail if status.activity == Activity.BUSY else "idle"
+    values = [
+        KeyValue(key="lifecycle_state", value=status.lifecycle_state.label),
+        KeyValue(key="plugin", value=status.plugin),
+        KeyValue(key="plugin_loaded", value=str(status.plugin_loaded)),
+    ]
+    if status.last_error.hint:
+        values.append(KeyValue(key="hint", value=status.last_error.hint))
+    return DiagnosticStatus(level=level, name=f"sarathi: {status.name}", message=message,
+                            hardware_id=status.node, values=values + list(status.values))
+
+
+ACTIVITY_NAMES = {a.value: a.name.lower() for a in Activity}
