@@ -27,6 +27,7 @@ from typing import Any, ClassVar
 from diagnostic_msgs.msg import DiagnosticArray, KeyValue
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -71,7 +72,7 @@ def descriptor_for(spec: ParameterSpec, name: str | None = None) -> ParameterDes
     if spec.choices:
         description += f" One of: {', '.join(spec.choices)}."
     descriptor = ParameterDescriptor(
-        name=name or spec.name, type=int(_parameter_type(spec.default)),
+        name=name or spec.name, type=_parameter_type(spec.default).value,
         description=description, read_only=spec.read_only,
     )
     if isinstance(spec.default, float) and (spec.min_value is not None or spec.max_value is not None):
@@ -112,6 +113,7 @@ class Component(LifecycleNode):
         self._specs: dict[str, ParameterSpec] = {s.name: s for s in self._all_specs()}
         self._events: collections.deque[Event] = collections.deque(maxlen=100)
         self._quiet_parameters = False    # applying remembered settings: do not re-persist
+        self._declaring = False
         self._settings = SettingsStore.for_component(self.COMPONENT)
 
         self._events_pub = self.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
@@ -122,9 +124,13 @@ class Component(LifecycleNode):
 
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._parameters_changed)
-        for spec in self._specs.values():
-            self.declare_parameter(spec.name, spec.default, descriptor_for(spec))
-        self._apply_remembered(self._specs)
+        self._declaring = True    # declarations are not changes: no hooks, nothing remembered
+        try:
+            for spec in self._specs.values():
+                self._declare(spec.name, spec)
+            self._apply_remembered(self._specs)
+        finally:
+            self._declaring = False
         self._warn_unknown_overrides()
         if self._settings.load_error:
             self.emit(Event.WARN, "settings_damaged", ErrorCode.INVALID_PARAMETER,
@@ -191,6 +197,18 @@ class Component(LifecycleNode):
                       f"{self.COMPONENT} has no parameter '{name}'; it is ignored",
                       f"parameters of {self.COMPONENT}: {', '.join(sorted(declared))}")
 
+    def _declare(self, name: str, spec: ParameterSpec) -> None:
+        """Declare one parameter; a config value it refuses is reported and the default used."""
+        try:
+            self.declare_parameter(name, spec.default, descriptor_for(spec, name))
+        except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+            given = self._parameter_overrides.get(name)
+            self.emit(Event.ERROR, "config_value_rejected", ErrorCode.INVALID_PARAMETER,
+                      f"{self.COMPONENT}: configured {name} = {given.value if given else '?'!r} "
+                      f"is refused ({exc}); using the default {spec.default!r}",
+                      f"fix {name} in the system config: {spec.description}")
+            self.declare_parameter(name, spec.default, descriptor_for(spec, name), ignore_override=True)
+
     def _spec(self, name: str) -> ParameterSpec | None:
         return self._specs.get(name) or self._plugin_specs.get(name)
 
@@ -200,7 +218,8 @@ class Component(LifecycleNode):
             if spec is None:
                 continue
             reason = spec.check(parameter.value)
-            if reason is None and parameter.name == "plugin" and not self._quiet_parameters:
+            if reason is None and parameter.name == "plugin" and not (
+                    self._quiet_parameters or self._declaring):
                 reason = self._check_plugin_switch(parameter.value)
             if reason is None:
                 reason = self.check_parameter(parameter.name, parameter.value)
@@ -215,7 +234,7 @@ class Component(LifecycleNode):
 
     def _parameters_changed(self, parameters: list[Parameter]) -> None:
         changed = {p.name: p.value for p in parameters if self._spec(p.name) is not None}
-        if not changed:
+        if not changed or self._declaring:
             return
         if not self._quiet_parameters:
             persistent = {n: v for n, v in changed.items()
@@ -254,12 +273,15 @@ class Component(LifecycleNode):
         """Import, instantiate and configure plugin `name`; declare its parameters."""
         cls, info = load_plugin_class(self.state.plugin_group, name, self.PLUGIN_INTERFACE)
         specs = {f"{name}.{s.name}": s for s in cls.parameters}
-        for full, spec in specs.items():
-            if not self.has_parameter(full):
-                self._plugin_specs[full] = spec
-                self.declare_parameter(full, spec.default, descriptor_for(spec, full))
         self._plugin_specs.update(specs)
-        self._apply_remembered(specs)
+        self._declaring = True
+        try:
+            for full, spec in specs.items():
+                if not self.has_parameter(full):
+                    self._declare(full, spec)
+            self._apply_remembered(specs)
+        finally:
+            self._declaring = False
         plugin = cls()
         context = PluginContext(
             component=self.COMPONENT,

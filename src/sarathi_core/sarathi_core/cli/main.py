@@ -61,26 +61,45 @@ def status_row(status) -> dict[str, str]:
 
 
 # --------------------------------------------------------------------- commands
+def collect_statuses(graph, only: str | None = None, names: list[str] | None = None,
+                     settle_s: float = 1.0) -> list:
+    """Latest status of every running component (or of `only`, or of the given `names`).
+
+    The event processor's /sarathi/get_status knows every component that has
+    published a status; components it has not seen are asked directly.
+    """
+    from sarathi_msgs.srv import GetStatus
+
+    from sarathi_core.ros.graph import NAMESPACE, GraphError
+
+    if only is not None:
+        return [graph.status(graph.resolve(only))]
+    statuses = {}
+    if names is None and graph.wait_service(f"{NAMESPACE}/get_status", GetStatus, timeout_s=settle_s):
+        try:
+            response = graph.call(GetStatus, f"{NAMESPACE}/get_status", GetStatus.Request())
+            statuses = {s.node: s for s in response.components}
+        except GraphError:
+            pass
+    nodes = [f"{NAMESPACE}/{n}" for n in names] if names is not None else graph.sarathi_nodes(settle_s)
+    for node in nodes:
+        if node not in statuses:
+            statuses[node] = graph.status(node)
+    return [statuses[k] for k in sorted(statuses)]
+
+
 def cmd_status(args: argparse.Namespace) -> int:
     from sarathi_core.ros.graph import GraphClient, GraphError
 
     with GraphClient() as graph:
-        nodes = graph.sarathi_nodes(settle_s=args.wait)
-        if args.component:
-            try:
-                nodes = [graph.resolve(args.component, nodes)]
-            except GraphError as exc:
-                return fail(exc)
-        if not nodes:
-            return fail("no Sarathi component is running",
-                        "start one with './sarathi up' (or './sarathi demo')")
-        rows = []
-        for node in nodes:
-            try:
-                rows.append(status_row(graph.status(node)))
-            except GraphError as exc:
-                rows.append({"component": node.rsplit("/", 1)[-1], "state": "?", "note": exc.message})
-    print(status_table(rows))
+        try:
+            statuses = collect_statuses(graph, args.component, getattr(args, "names", None), args.wait)
+        except GraphError as exc:
+            return fail(exc)
+    if not statuses:
+        return fail("no Sarathi component is running",
+                    "start one with './sarathi up' (or './sarathi demo')")
+    print(status_table([status_row(s) for s in statuses]))
     return 0
 
 
@@ -214,7 +233,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
         bringup.start()
         print(f"\nbring-up took {bringup.startup_s:.2f} s; every component now reports:\n")
         time.sleep(0.2)
-        code = cmd_status(argparse.Namespace(component=None, wait=0.5))
+        started = [o.name for o in bringup.outcomes.values() if o.ok]
+        code = cmd_status(argparse.Namespace(component=None, wait=0.5, names=started))
         ok = all(o.ok for o in bringup.outcomes.values())
         if not ok:
             print("\nsome components did not come up:")
