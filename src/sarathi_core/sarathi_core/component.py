@@ -524,9 +524,15 @@ class Component(LifecycleNode):
         self._events.append(event)
         self._events_pub.publish(event)
         text = f"[{kind}] {message}" + (f" (hint: {hint})" if hint else "")
-        log = self.get_logger()
-        {Event.DEBUG: log.debug, Event.INFO: log.info, Event.WARN: log.warning}.get(
-            severity, log.error)(text)
+        log = self.get_logger()   # rclpy fixes a call site's severity: one call per level
+        if severity <= Event.DEBUG:
+            log.debug(text)
+        elif severity == Event.INFO:
+            log.info(text)
+        elif severity == Event.WARN:
+            log.warning(text)
+        else:
+            log.error(text)
         return event
 
     def _on_get_status(self, request: GetStatus.Request, response: GetStatus.Response) -> GetStatus.Response:

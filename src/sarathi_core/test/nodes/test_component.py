@@ -1,0 +1,209 @@
+"""The component framework inside a real (in-process) lifecycle node.
+
+Uses the estimator component with plugin distributions written to a temporary
+site directory: selection, run-time switching, errors, parameter checks, settings.
+"""
+
+import pytest
+import rclpy
+from rclpy.parameter import Parameter
+from sarathi_msgs.msg import ComponentStatus
+
+from plugin_dists import make_distribution
+from sarathi_core.estimator.node import Estimator
+from sarathi_core.event_processor.node import EventProcessor
+from sarathi_core.framework.errors import ErrorCode, NotReadyError
+from sarathi_core.framework.status import Activity
+
+GROUP = "sarathi.estimators"
+
+PLUGIN = """
+from sarathi_core.estimator.interface import EstimatorPlugin
+from sarathi_core.framework.parameters import ParameterSpec
+CALLS = []
+class {cls}(EstimatorPlugin):
+    interface_version = 1
+    parameters = (ParameterSpec("gain", 1.0, "Gain.", min_value=0.0, max_value=10.0),)
+    def configure(self, context):
+        super().configure(context)
+        CALLS.append(("{cls}", "configure", context.parameters["gain"]))
+    def activate(self):
+        CALLS.append(("{cls}", "activate"))
+    def shutdown(self):
+        CALLS.append(("{cls}", "shutdown"))
+    def on_parameter_changed(self, name, value):
+        CALLS.append(("{cls}", "changed", name, value))
+    def update(self, sample):
+        return sample
+"""
+
+
+@pytest.fixture
+def plugins(site, tmp_path, monkeypatch):
+    monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
+    make_distribution(site, "alphapkg", GROUP, {"alpha": PLUGIN.format(cls="Alpha")})
+    make_distribution(site, "betapkg", GROUP, {"beta": PLUGIN.format(cls="Beta")})
+    return site
+
+
+@pytest.fixture
+def context():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.try_shutdown(context=context)
+
+
+def make(context, cls=Estimator, **parameters):
+    overrides = [Parameter(k, value=v) for k, v in parameters.items()]
+    return cls(context=context, parameter_overrides=overrides)
+
+
+def calls(name):
+    import importlib
+
+    return importlib.import_module(f"{name}pkg_plugins").CALLS
+
+
+def set_param(node, name, value):
+    return node.set_parameters([Parameter(name, value=value)])[0]
+
+
+def test_plugin_is_chosen_by_parameter(plugins, context):
+    node = make(context, plugin="alpha", **{"alpha.gain": 3.0})
+    try:
+        node.trigger_configure()
+        assert node.lifecycle_state[1] == "inactive"
+        assert type(node.plugin).__name__ == "Alpha"
+        assert ("Alpha", "configure", 3.0) in calls("alpha")
+        status = node.status()
+        assert status.plugin == "alpha" and status.plugin_loaded
+        assert {"alpha", "beta", "pending"} <= set(status.available_plugins)
+    finally:
+        node.destroy_node()
+
+
+def test_switching_plugin_on_an_active_idle_component_reloads_it(plugins, context):
+    node = make(context, plugin="alpha")
+    try:
+        node.trigger_configure()
+        node.trigger_activate()
+        assert node.is_active
+        result = set_param(node, "plugin", "beta")
+        assert result.successful, result.reason
+        assert type(node.plugin).__name__ == "Beta"
+        assert ("Beta", "activate") in calls("beta")
+        assert ("Alpha", "shutdown") in calls("alpha")
+        assert node.has_parameter("beta.gain") and not node.has_parameter("alpha.gain")
+        assert node.status().plugin == "beta" and node.state.activity == Activity.IDLE
+    finally:
+        node.destroy_node()
+
+
+def test_unknown_plugin_is_refused_and_the_old_one_keeps_working(plugins, context):
+    node = make(context, plugin="alpha")
+    try:
+        node.trigger_configure()
+        result = set_param(node, "plugin", "gamma")
+        assert not result.successful
+        assert "no plugin 'gamma'" in result.reason and "alpha, beta" in result.reason
+        assert type(node.plugin).__name__ == "Alpha" and node.param("plugin") == "alpha"
+    finally:
+        node.destroy_node()
+
+
+def test_missing_plugin_in_config_gives_an_error_state_listing_available(plugins, context):
+    node = make(context, plugin="nosuch")
+    try:
+        node.trigger_configure()
+        assert node.lifecycle_state[1] == "unconfigured"
+        status = node.status()
+        assert status.activity == ComponentStatus.ERROR
+        assert status.last_error.val == ErrorCode.UNKNOWN_PLUGIN
+        assert "available: alpha, beta" in status.last_error.message
+        assert "plugin" in status.last_error.hint
+        with pytest.raises(NotReadyError, match="unconfigured"):
+            node.require_plugin()
+        # put it right at run time, then configure again
+        assert set_param(node, "plugin", "beta").successful
+        node.trigger_configure()
+        assert node.lifecycle_state[1] == "inactive" and type(node.plugin).__name__ == "Beta"
+        assert node.status().last_error.val == ErrorCode.SUCCESS
+    finally:
+        node.destroy_node()
+
+
+def test_a_distribution_installed_after_start_is_found_on_reload(plugins, context):
+    node = make(context, plugin="alpha")
+    try:
+        node.trigger_configure()
+        make_distribution(plugins, "gammapkg", GROUP, {"gamma": PLUGIN.format(cls="Gamma")})
+        result = set_param(node, "plugin", "gamma")
+        assert result.successful, result.reason
+        assert type(node.plugin).__name__ == "Gamma"
+    finally:
+        node.destroy_node()
+
+
+def test_switching_is_refused_while_busy(plugins, context):
+    node = make(context, plugin="alpha")
+    try:
+        node.trigger_configure()
+        node.trigger_activate()
+        with node.busy("estimating"):
+            result = set_param(node, "plugin", "beta")
+        assert not result.successful and "busy" in result.reason
+        assert type(node.plugin).__name__ == "Alpha"
+    finally:
+        node.destroy_node()
+
+
+def test_out_of_range_and_wrong_type_are_rejected_with_a_reason(plugins, context):
+    node = make(context, plugin="alpha")
+    try:
+        node.trigger_configure()
+        result = set_param(node, "alpha.gain", 11.0)
+        assert not result.successful and "10" in result.reason
+        result = set_param(node, "alpha.gain", "loud")
+        assert not result.successful and "type" in result.reason.lower()
+        assert node.param("alpha.gain") == 1.0
+        assert set_param(node, "alpha.gain", 2.5).successful
+        assert ("Alpha", "changed", "gain", 2.5) in calls("alpha")
+    finally:
+        node.destroy_node()
+
+
+def test_bad_config_values_are_reported_and_defaults_used(plugins, context):
+    node = make(context, EventProcessor, event_log_size=3, status_period_s="fast")
+    try:
+        assert node.param("event_log_size") == 1000 and node.param("status_period_s") == 1.0
+        kinds = [e.type for e in node._events]
+        assert kinds.count("config_value_rejected") == 2
+    finally:
+        node.destroy_node()
+
+
+def test_run_time_changes_are_remembered_across_a_restart(plugins, context, tmp_path):
+    node = make(context, plugin="alpha")
+    node.trigger_configure()
+    assert set_param(node, "plugin", "beta").successful
+    assert set_param(node, "beta.gain", 7.5).successful
+    node.destroy_node()
+
+    again = make(context)          # no overrides: only the settings file knows
+    try:
+        assert again.param("plugin") == "beta"
+        again.trigger_configure()
+        assert again.param("beta.gain") == 7.5
+        assert ("Beta", "configure", 7.5) in calls("beta")
+        settings = (tmp_path / "state" / "settings" / "estimator.yaml").read_text()
+        assert "beta.gain: 7.5" in settings and "plugin: beta" in settings
+    finally:
+        again.destroy_node()
+
+
+def test_settings_do_not_record_defaults(plugins, context, tmp_path):
+    node = make(context, plugin="alpha")
+    node.trigger_configure()
+    node.destroy_node()
+    assert not (tmp_path / "state" / "settings" / "estimator.yaml").exists()
