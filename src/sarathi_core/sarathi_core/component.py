@@ -52,6 +52,14 @@ STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 EVENTS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 _TRANSITION_OK = TransitionCallbackReturn.SUCCESS
+_UNCONFIGURED, _INACTIVE, _ACTIVE, _FINALIZED = (1, "unconfigured"), (2, "inactive"), (3, "active"), \
+    (4, "finalized")
+#: transition -> (state after success, state after failure), lifecycle_msgs/State ids and labels
+_ENDS_IN = {
+    "configure": (_INACTIVE, _UNCONFIGURED), "activate": (_ACTIVE, _INACTIVE),
+    "deactivate": (_INACTIVE, _ACTIVE), "cleanup": (_UNCONFIGURED, _INACTIVE),
+    "shutdown": (_FINALIZED, _FINALIZED),
+}
 
 
 def _parameter_type(value: Any) -> Parameter.Type:
@@ -372,21 +380,22 @@ class Component(LifecycleNode):
                      "(or start the system with './sarathi up')")
 
     def _transition(self, name: str, body: Callable[[], None]) -> TransitionCallbackReturn:
+        """Run a transition's work; report failures; publish the state it will end in."""
+        after_success, after_failure = _ENDS_IN[name]
         try:
             body()
         except SarathiError as exc:
             self.state.fail(exc)
             self.emit(Event.ERROR, f"{name}_failed", exc.code, exc.message, exc.hint)
-            self.get_logger().error(f"{name} failed: {exc}")
-            self.publish_status()
+            self.publish_status(after_failure)
             return TransitionCallbackReturn.FAILURE
         except Exception as exc:
             self.get_logger().error(f"{name} raised:\n{traceback.format_exc()}")
             self.state.fail(SarathiError(f"{name} raised {type(exc).__name__}: {exc}",
                                          hint="this is a bug; the component's log has the traceback"))
-            self.publish_status()
+            self.publish_status(_UNCONFIGURED)
             return TransitionCallbackReturn.ERROR
-        self.publish_status()
+        self.publish_status(after_success)
         return _TRANSITION_OK
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -502,12 +511,13 @@ class Component(LifecycleNode):
             self.state.detail, self.state.active_goal_id = "", ""
             self.publish_status()
 
-    def status(self) -> ComponentStatus:
-        return status_msg(self.state, self.get_fully_qualified_name(), self.lifecycle_state,
+    def status(self, lifecycle: tuple[int, str] | None = None) -> ComponentStatus:
+        return status_msg(self.state, self.get_fully_qualified_name(), lifecycle or self.lifecycle_state,
                           self.get_clock().now().to_msg())
 
-    def publish_status(self) -> None:
-        status = self.status()
+    def publish_status(self, lifecycle: tuple[int, str] | None = None) -> None:
+        """Publish status; `lifecycle` overrides the state during a transition (its end state)."""
+        status = self.status(lifecycle)
         self._status_pub.publish(status)
         array = DiagnosticArray()
         array.header.stamp = status.stamp

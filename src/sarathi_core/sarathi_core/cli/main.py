@@ -81,7 +81,10 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
             statuses = {s.node: s for s in response.components}
         except GraphError:
             pass
-    nodes = [f"{NAMESPACE}/{n}" for n in names] if names is not None else graph.sarathi_nodes(settle_s)
+    if names is not None:
+        nodes = [f"{NAMESPACE}/{n}" for n in names]
+    else:   # without the event processor: whatever discovery finds
+        nodes = [] if statuses else graph.sarathi_nodes(settle_s=1.0)
     for node in nodes:
         if node not in statuses:
             statuses[node] = graph.status(node)
@@ -272,7 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     status = sub.add_parser("status", help="every component's state, plugin and activity")
     status.add_argument("component", nargs="?", help="only this component")
-    status.add_argument("--wait", type=float, default=1.0, help="discovery time, s")
+    status.add_argument("--wait", type=float, default=5.0, help="longest wait for discovery, s")
     status.set_defaults(func=cmd_status)
 
     param = sub.add_parser("param", help="get, set or list a component's parameters")

@@ -93,7 +93,7 @@ class GraphClient:
     def resolve(self, name: str, known: list[str] | None = None) -> str:
         """``robot`` or ``/sarathi/robot`` -> ``/sarathi/robot``, if that component is up."""
         fqn = name if name.startswith("/") else f"{NAMESPACE}/{name}"
-        if self.wait_service(f"{fqn}/get_status", GetStatus, timeout_s=1.5):
+        if self.wait_service(f"{fqn}/get_status", GetStatus, timeout_s=5.0):
             return fqn
         known = known if known is not None else self.sarathi_nodes()
         running = ", ".join(n.rsplit("/", 1)[-1] for n in known) or "none"
