@@ -1,0 +1,95 @@
+"""The public interface answers through its error codes: NOT_AVAILABLE, NOT_READY, with hints."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+import rclpy
+from rclpy.action import ActionClient
+from rclpy.executors import SingleThreadedExecutor
+from sarathi_msgs.action import MoveTo, PlanPath
+from sarathi_msgs.msg import ErrorCode
+from sarathi_msgs.srv import GetPosition, GetStatus
+
+pytestmark = pytest.mark.system
+
+CONFIG = """
+components:
+  event_processor:
+  robot:
+  path_planner:
+  command_processor:
+"""
+
+
+@pytest.fixture
+def client_node():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("interface_test", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node
+    executor.shutdown(timeout_sec=1.0)
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+    thread.join(timeout=2.0)
+
+
+def call(node, srv_type, name, request):
+    client = node.create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=10.0), f"{name} not available"
+    future = client.call_async(request)
+    done = threading.Event()
+    future.add_done_callback(lambda _f: done.set())
+    assert done.wait(10.0), f"{name} did not answer"
+    return future.result()
+
+
+def send_goal(node, action_type, name, goal):
+    client = ActionClient(node, action_type, name)
+    assert client.wait_for_server(timeout_sec=10.0), f"{name} not available"
+    done = threading.Event()
+    holder = {}
+
+    def on_goal(future):
+        handle = future.result()
+        holder["accepted"] = handle.accepted
+        result_future = handle.get_result_async()
+        result_future.add_done_callback(lambda f: (holder.update(result=f.result()), done.set()))
+
+    client.send_goal_async(goal).add_done_callback(on_goal)
+    assert done.wait(10.0), f"{name} gave no result"
+    return holder
+
+
+def test_pending_capabilities_answer_not_available_with_a_hint(system, client_node):
+    up = system(CONFIG)
+    plan = send_goal(client_node, PlanPath, "/sarathi/plan_path", PlanPath.Goal())
+    assert plan["accepted"]
+    error = plan["result"].result.error_code
+    assert error.val == ErrorCode.NOT_AVAILABLE and "not available yet" in error.message and error.hint
+    assert plan["result"].result.path.points == []          # no fake path
+
+    move = send_goal(client_node, MoveTo, "/sarathi/move_to", MoveTo.Goal())
+    assert move["result"].result.error_code.val == ErrorCode.NOT_AVAILABLE
+
+    position = call(client_node, GetPosition, "/sarathi/get_position", GetPosition.Request())
+    assert position.error_code.val == ErrorCode.NOT_AVAILABLE and position.error_code.hint
+    del up
+
+
+def test_an_inactive_component_answers_not_ready_and_says_how_to_fix_it(system, client_node):
+    up = system(CONFIG)
+    assert up.cli("lifecycle", "robot", "deactivate").returncode == 0
+    position = call(client_node, GetPosition, "/sarathi/get_position", GetPosition.Request())
+    assert position.error_code.val == ErrorCode.NOT_READY
+    assert "inactive" in position.error_code.message
+    assert "./sarathi lifecycle robot activate" in position.error_code.hint
+    status = call(client_node, GetStatus, "/sarathi/get_status", GetStatus.Request(max_events=50))
+    names = {c.name: c.lifecycle_state.label for c in status.components}
+    assert names["robot"] == "inactive" and names["path_planner"] == "active"
+    assert any(e.type == "plugin_loaded" for e in status.events)
