@@ -15,9 +15,9 @@ SUBSET = """
 name: subset
 components:
   event_processor:
-  robot:
-    parameters: {host_port: 50000}
+    parameters: {event_log_size: 500}
   path_planner:
+  motion_controller:
 """
 
 
@@ -27,40 +27,43 @@ def test_a_subset_config_runs_exactly_the_listed_components(system):
     status = up.cli("status")
     assert status.returncode == 0, status.stderr
     lines = status.stdout.splitlines()[1:]
-    assert sorted(line.split()[0] for line in lines) == ["event_processor", "path_planner", "robot"]
+    assert sorted(line.split()[0] for line in lines) == ["event_processor", "motion_controller", "path_planner"]
     assert all(line.split()[1] == "active" for line in lines), status.stdout
     assert "estimator" not in status.stdout
-    assert up.cli("param", "get", "robot", "host_port").stdout.strip() == "50000"
+    assert up.cli("param", "get", "event_processor", "event_log_size").stdout.strip() == "500"
 
 
 def test_parameters_via_the_cli_and_bad_input_gets_a_reason_and_a_hint(system):
     up = system(SUBSET)
-    ok = up.cli("param", "set", "robot", "position_tolerance", "0.01")
+    ok = up.cli("param", "set", "motion_controller", "position_tolerance", "0.01")
     assert ok.returncode == 0, ok.stderr
-    assert up.cli("param", "get", "robot", "position_tolerance").stdout.strip() == "0.01"
+    assert up.cli("param", "get", "motion_controller", "position_tolerance").stdout.strip() == "0.01"
 
-    too_big = up.cli("param", "set", "robot", "position_tolerance", "5")
+    too_big = up.cli("param", "set", "motion_controller", "position_tolerance", "5")
     assert too_big.returncode == 1 and "refused position_tolerance" in too_big.stderr
     assert "hint:" in too_big.stderr and "0.5" in too_big.stderr
 
-    wrong_type = up.cli("param", "set", "robot", "host_port", "fast")
+    wrong_type = up.cli("param", "set", "event_processor", "event_log_size", "fast")
     assert wrong_type.returncode == 1 and "takes a integer" in wrong_type.stderr
     assert "whole number" in wrong_type.stderr
 
-    unknown_name = up.cli("param", "get", "robot", "speed")
-    assert unknown_name.returncode == 1 and "robot has no parameter 'speed'" in unknown_name.stderr
+    unknown_name = up.cli("param", "get", "motion_controller", "speed")
+    assert unknown_name.returncode == 1 and "motion_controller has no parameter 'speed'" in unknown_name.stderr
     assert "position_tolerance" in unknown_name.stderr
 
-    unknown_node = up.cli("param", "list", "robott")
-    assert unknown_node.returncode == 1 and "no component 'robott'" in unknown_node.stderr
-    assert "robot" in unknown_node.stderr.split("hint:")[1]
+    unknown_node = up.cli("param", "list", "path_plannr")
+    assert unknown_node.returncode == 1 and "no component 'path_plannr'" in unknown_node.stderr
+    assert "path_planner" in unknown_node.stderr.split("hint:")[1]
 
-    unknown_plugin = up.cli("param", "set", "robot", "plugin", "nosuch")
+    read_only = up.cli("param", "set", "motion_controller", "preferred_path_space", "cartesian")
+    assert read_only.returncode == 1 and "read-only" in read_only.stderr
+
+    unknown_plugin = up.cli("param", "set", "path_planner", "plugin", "nosuch")
     assert unknown_plugin.returncode == 1 and "no plugin 'nosuch'" in unknown_plugin.stderr
     assert "available: pending" in unknown_plugin.stderr
 
-    listing = up.cli("param", "list", "robot")
-    assert listing.returncode == 0 and "host_port" in listing.stdout and "1 .. 65535" in listing.stdout
+    listing = up.cli("param", "list", "event_processor")
+    assert listing.returncode == 0 and "event_log_size" in listing.stdout and "10 .. 100000" in listing.stdout
 
     # after all that, everything still runs
     status = up.cli("status")
@@ -69,13 +72,13 @@ def test_parameters_via_the_cli_and_bad_input_gets_a_reason_and_a_hint(system):
 
 def test_lifecycle_transitions_via_the_cli(system):
     up = system(SUBSET)
-    down = up.cli("lifecycle", "robot", "deactivate")
+    down = up.cli("lifecycle", "path_planner", "deactivate")
     assert down.returncode == 0 and "inactive" in down.stdout, down.stderr
-    invalid = up.cli("lifecycle", "robot", "deactivate")
+    invalid = up.cli("lifecycle", "path_planner", "deactivate")
     assert invalid.returncode == 1 and "not possible" in invalid.stderr and "activate" in invalid.stderr
-    assert up.cli("lifecycle", "robot", "activate").returncode == 0
-    assert " active " in up.cli("status", "robot").stdout
-    bad = up.cli("lifecycle", "robot", "explode")
+    assert up.cli("lifecycle", "path_planner", "activate").returncode == 0
+    assert " active " in up.cli("status", "path_planner").stdout
+    bad = up.cli("lifecycle", "path_planner", "explode")
     assert bad.returncode == 2 and "transitions:" in bad.stderr
 
 
@@ -83,19 +86,19 @@ def test_a_config_naming_a_missing_plugin_reports_it_and_runs_the_rest(system):
     up = system("""
 components:
   event_processor:
-  robot: {plugin: kuka_kr9000}
+  path_planner: {plugin: sbl9000}
   estimator:
 """)
     assert "2/3 components active" in up.output
-    assert "no plugin 'kuka_kr9000'" in up.output and "available: pending" in up.output
+    assert "no plugin 'sbl9000'" in up.output and "available: pending" in up.output
     status = up.cli("status")
-    assert "robot" in status.stdout and "unconfigured" in status.stdout
+    assert "path_planner" in status.stdout and "unconfigured" in status.stdout
     assert status.stdout.count(" active ") == 2
 
 
 def test_a_malformed_config_is_refused_before_anything_starts(tmp_path, env):
     config = tmp_path / "bad.yaml"
-    config.write_text("components:\n  robot: {plugin: x}\n bad: indent\n")
+    config.write_text("components:\n  path_planner: {plugin: x}\n bad: indent\n")
     result = cli("up", "--config", str(config), env=env)
     assert result.returncode == 1
     assert "not valid YAML at line" in result.stderr and "hint:" in result.stderr

@@ -10,14 +10,13 @@ from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from sarathi_msgs.action import MoveTo, PlanPath
 from sarathi_msgs.msg import ErrorCode
-from sarathi_msgs.srv import GetPosition, GetStatus
+from sarathi_msgs.srv import GetStatus, SetScene
 
 pytestmark = pytest.mark.system
 
 CONFIG = """
 components:
   event_processor:
-  robot:
   path_planner:
   command_processor:
 """
@@ -77,19 +76,19 @@ def test_pending_capabilities_answer_not_available_with_a_hint(system, client_no
     move = send_goal(client_node, MoveTo, "/sarathi/move_to", MoveTo.Goal())
     assert move["result"].result.error_code.val == ErrorCode.NOT_AVAILABLE
 
-    position = call(client_node, GetPosition, "/sarathi/get_position", GetPosition.Request())
-    assert position.error_code.val == ErrorCode.NOT_AVAILABLE and position.error_code.hint
+    scene = call(client_node, SetScene, "/sarathi/set_scene", SetScene.Request())
+    assert scene.error_code.val == ErrorCode.NOT_AVAILABLE and scene.error_code.hint
     del up
 
 
 def test_an_inactive_component_answers_not_ready_and_says_how_to_fix_it(system, client_node):
     up = system(CONFIG)
-    assert up.cli("lifecycle", "robot", "deactivate").returncode == 0
-    position = call(client_node, GetPosition, "/sarathi/get_position", GetPosition.Request())
-    assert position.error_code.val == ErrorCode.NOT_READY
-    assert "inactive" in position.error_code.message
-    assert "./sarathi lifecycle robot activate" in position.error_code.hint
+    assert up.cli("lifecycle", "path_planner", "deactivate").returncode == 0
+    scene = call(client_node, SetScene, "/sarathi/set_scene", SetScene.Request())
+    assert scene.error_code.val == ErrorCode.NOT_READY
+    assert "inactive" in scene.error_code.message
+    assert "./sarathi lifecycle path_planner activate" in scene.error_code.hint
     status = call(client_node, GetStatus, "/sarathi/get_status", GetStatus.Request(max_events=50))
     names = {c.name: c.lifecycle_state.label for c in status.components}
-    assert names["robot"] == "inactive" and names["path_planner"] == "active"
+    assert names["path_planner"] == "inactive" and names["command_processor"] == "active"
     assert any(e.type == "plugin_loaded" for e in status.events)

@@ -78,9 +78,9 @@ def test_no_dds_traffic_on_any_interface_but_loopback(system):
     for thread in threads:
         thread.start()
     try:
-        up = system("components: {event_processor: , robot: , path_planner: }")
+        up = system("components: {event_processor: , path_planner: , motion_controller: }")
         assert up.cli("status").returncode == 0
-        assert up.cli("param", "set", "robot", "position_tolerance", "0.02").returncode == 0
+        assert up.cli("param", "set", "motion_controller", "position_tolerance", "0.02").returncode == 0
         up.stop()
     finally:
         stop.set()

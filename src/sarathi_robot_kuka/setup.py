@@ -23,7 +23,8 @@ setup(
             'robot = sarathi_robot_kuka.robot.node:Robot',
         ],
         'sarathi.robots': [
-            'pending = sarathi_robot_kuka.robot.interface:PendingRobot',
+            'kuka_kr5_sdh = sarathi_robot_kuka.robot.plugins:KukaKr5Sdh',
+            'urdf_generic = sarathi_robot_kuka.robot.plugins:UrdfGeneric',
         ],
     },
 )

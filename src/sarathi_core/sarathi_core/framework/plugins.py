@@ -59,8 +59,8 @@ class Plugin(abc.ABC):
     INTERFACE_VERSION: ClassVar[int] = 0
 
     interface_version: ClassVar[int | None] = None
-    #: One line shown in status and in the list of available plugins.
-    description: ClassVar[str] = ""
+    #: One line shown in the list of available plugins.
+    summary: ClassVar[str] = ""
     parameters: ClassVar[tuple[ParameterSpec, ...]] = ()
 
     def configure(self, context: PluginContext) -> None:
@@ -197,7 +197,7 @@ def pending_plugin(interface: type[Plugin], capability: str, arrives_with: str) 
     namespace: dict[str, Any] = {name: unavailable for name in interface.__abstractmethods__}
     namespace.update(
         interface_version=interface.INTERFACE_VERSION,
-        description=f"placeholder: {capability} is not available yet",
+        summary=f"placeholder: {capability} is not available yet",
         __doc__=f"Placeholder {interface.__name__}: {capability} is not available yet.",
     )
     return type(f"Pending{interface.__name__}", (interface,), namespace)

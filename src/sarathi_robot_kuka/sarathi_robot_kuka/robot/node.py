@@ -2,40 +2,65 @@
 
 Interface: ``/sarathi/goto_position`` (GotoPosition), ``/sarathi/get_position``,
 ``/sarathi/stop``, ``/sarathi/solve_ik``, ``/sarathi/solve_fk``, ``~/reset``;
-``/joint_states`` and ``/robot_description`` out; parameters ``robot_dof``,
-``gripper_dof``, ``host_name``, ``host_port``.
+``/joint_states`` (at the arm server's rate) and ``/robot_description`` out.
+Kinematics come from the plugin's URDF (`sarathi_robot_kuka.kinematics`), the
+same for every robot; the plugin talks to the robot's servers.
 """
 
 from __future__ import annotations
 
+import time
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import GotoPosition
+from sarathi_msgs.msg import Event
 from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from sarathi_core.component import Component, service_handler
-from sarathi_core.framework.errors import NotAvailableError
+from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_robot_kuka.robot.interface import RobotPlugin
+from sarathi_core.framework.status import Activity
+from sarathi_robot_kuka.kinematics import Kinematics
+from sarathi_robot_kuka.robot import targets
+from sarathi_robot_kuka.robot.interface import RobotPlugin, RobotReading
+from sarathi_robot_kuka.robot.poses import matrix_to_pose, pose_to_matrix
 
-_HINT = "robot plugins (kuka_kr5_sdh, urdf_generic) and kinematics arrive with the robot issue"
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class Robot(Component):
     COMPONENT = "robot"
     PLUGIN_INTERFACE = RobotPlugin
-    DEFAULT_PLUGIN = "pending"
+    DEFAULT_PLUGIN = "kuka_kr5_sdh"
     PARAMETERS = (
-        ParameterSpec("robot_dof", 6, "Active joints, used for planning.", min_value=1, max_value=64),
-        ParameterSpec("gripper_dof", 7, "Passive joints (gripper), held during planning.",
+        ParameterSpec("robot_dof", 6, "Active joints, used for planning (given by the plugin).",
+                      min_value=1, max_value=64),
+        ParameterSpec("gripper_dof", 7, "Passive joints (gripper), held during planning (given by the plugin).",
                       min_value=0, max_value=64),
         ParameterSpec("host_name", "127.0.0.1", "Host of the robot (arm) server."),
         ParameterSpec("host_port", 49152, "UDP port of the arm server.", min_value=1, max_value=65535),
-        ParameterSpec("position_tolerance", 0.002, "Tolerance of goto_position, rad.",
+        ParameterSpec("position_tolerance", 0.002, "goto_position is done within this, rad.",
                       min_value=1e-5, max_value=0.5),
+        ParameterSpec("velocity_scaling", 0.3, "Default fraction of the joint velocity limits.",
+                      min_value=0.001, max_value=1.0),
+        ParameterSpec("acceleration_ratio", 2.0, "Acceleration limit per joint = this x its velocity "
+                      "limit, 1/s (URDFs carry no acceleration limits).", min_value=0.1, max_value=50.0),
+        ParameterSpec("goto_timeout_s", 60.0, "Longest goto_position when the goal gives none, s.",
+                      min_value=0.1, max_value=3600.0),
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
+        self.kinematics: Kinematics | None = None
+        self._joint_pub = None
+        self._description_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self._watchdog = None
+        self._link_error = ""
         self.action_server(GotoPosition, "/sarathi/goto_position", self._goto_position)
         self.create_service(GetPosition, "/sarathi/get_position", self._get_position)
         self.create_service(SolveIK, "/sarathi/solve_ik", self._solve_ik)
@@ -43,33 +68,221 @@ class Robot(Component):
         self.create_service(Trigger, "/sarathi/stop", self._stop)
         self.create_service(Trigger, "~/reset", self._reset)
 
+    # --------------------------------------------------------------- lifecycle
+    def on_configure_component(self) -> None:
+        self._joint_pub = self.create_publisher(JointState, "/joint_states", 50)
+        self._adopt_description()
+
+    def _adopt_description(self) -> None:
+        description = self.plugin.description()
+        self.kinematics = Kinematics(description.urdf, joint_names=description.joint_names)
+        self._quiet_parameters = True
+        try:
+            self.set_parameters([self._int("robot_dof", len(description.active_joints)),
+                                 self._int("gripper_dof", len(description.passive_joints))])
+        finally:
+            self._quiet_parameters = False
+        self._description_pub.publish(String(data=description.urdf))
+        self.state.values.update(robot=description.name, tip_link=description.tip_link)
+        self.plugin.on_reading = self._publish_reading
+
+    @staticmethod
+    def _int(name: str, value: int):
+        from rclpy.parameter import Parameter
+
+        return Parameter(name, Parameter.Type.INTEGER, value)
+
+    def on_activate_component(self) -> None:
+        self._link_error = ""
+        self._watchdog = self.create_timer(0.05, self._watch_link)
+
+    def on_deactivate_component(self) -> None:
+        if self._watchdog is not None:
+            self.destroy_timer(self._watchdog)
+            self._watchdog = None
+
+    def on_cleanup_component(self) -> None:
+        self.on_deactivate_component()
+        if self._joint_pub is not None:
+            self.destroy_publisher(self._joint_pub)
+            self._joint_pub = None
+        self.kinematics = None
+
+    def on_plugin_switched(self) -> None:
+        if self.plugin is not None:
+            self._adopt_description()
+
+    def check_parameter(self, name: str, value) -> str | None:
+        if name in ("robot_dof", "gripper_dof") and self.plugin is not None and not self._quiet_parameters:
+            description = self.plugin.description()
+            actual = len(description.active_joints if name == "robot_dof" else description.passive_joints)
+            if value != actual:
+                return f"{name} is given by the robot plugin ({self.state.plugin}: {actual})"
+        return None
+
+    # ------------------------------------------------------------------ state
+    def _publish_reading(self, reading: RobotReading) -> None:
+        if self._joint_pub is None or not self.is_active:
+            return
+        msg = JointState(name=list(self.plugin.description().joint_names), position=reading.positions.tolist())
+        if reading.torques is not None and len(reading.torques) == len(reading.setpoint):
+            msg.effort = reading.torques.tolist() + [0.0] * (len(msg.name) - len(reading.torques))
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.plugin.description().base_frame
+        self._joint_pub.publish(msg)
+
+    def _watch_link(self) -> None:
+        if self.plugin is None:
+            return
+        error = self.plugin.link_error()
+        if error and not self._link_error:
+            exc = SarathiError(f"robot link lost: {error}", code=ErrorCode.COMMUNICATION_LOST,
+                               hint="check the robot servers; once they answer, call /sarathi/robot/reset")
+            self.state.fail(exc)
+            self.emit(Event.CRITICAL, "link_lost", exc.code, exc.message, exc.hint)
+            self.publish_status()
+        elif not error and self._link_error:
+            self.state.clear_error()
+            if self.state.activity == Activity.ERROR:
+                self.state.activity, self.state.detail = Activity.IDLE, ""
+            self.emit(Event.INFO, "link_restored", message="robot link restored")
+            self.publish_status()
+        self._link_error = error
+
+    def current(self) -> RobotReading:
+        plugin = self.require_plugin()
+        reading = plugin.reading()
+        error = plugin.link_error()
+        if reading is None or error:
+            raise SarathiError(f"no current robot state: {error or 'nothing received yet'}",
+                               code=ErrorCode.COMMUNICATION_LOST,
+                               hint="check the robot servers; then call /sarathi/robot/reset")
+        return reading
+
+    # -------------------------------------------------------------- interface
     def _goto_position(self, goal_handle) -> GotoPosition.Result:
-        self.require_plugin()
-        raise NotAvailableError("goto_position is not available yet: no robot plugin is installed", _HINT)
+        goal = goal_handle.request
+        reading = self.current()
+        description = self.plugin.description()
+        target = targets.resolve_key_point(goal.target, description, self.kinematics, reading.positions)
+        n_active = len(description.active_joints)
+        tolerance = goal.position_tolerance or self.param("position_tolerance")
+        scaling = goal.velocity_scaling or self.param("velocity_scaling")
+        if not 0.0 < scaling <= 1.0:
+            raise SarathiError(f"velocity_scaling {scaling} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
+                               hint="give a fraction of the joint velocity limits, e.g. 0.3")
+        velocity = self.kinematics.velocity_limits[:n_active] * scaling
+        acceleration = self.kinematics.velocity_limits[:n_active] * self.param("acceleration_ratio") * scaling
+        timeout = goal.timeout or self.param("goto_timeout_s")
+        result = GotoPosition.Result()
+        with self.busy("moving to a position", goal_handle.goal_id.uuid.tobytes().hex()):
+            self.plugin.goto_position(target[:n_active], velocity, acceleration)
+            if not np.allclose(target[n_active:], reading.positions[n_active:], atol=1e-6):
+                self.plugin.move_passive(target[n_active:])
+            began = time.monotonic()
+            feedback = GotoPosition.Feedback()
+            while True:
+                time.sleep(0.02)
+                reading = self.current()
+                remaining = float(np.max(np.abs(reading.positions[:n_active] - target[:n_active])))
+                if goal_handle.is_cancel_requested:
+                    self.plugin.stop()
+                    result.error_code.val = ErrorCode.CANCELLED
+                    result.error_code.message = "goto_position cancelled; the robot was stopped"
+                    goal_handle.canceled()
+                    break
+                if remaining <= tolerance and not reading.moving:
+                    break
+                if time.monotonic() - began > timeout:
+                    self.plugin.stop()
+                    raise SarathiError(f"goto_position did not arrive within {timeout:.1f} s "
+                                       f"({remaining:.4f} rad to go)", code=ErrorCode.TIMEOUT,
+                                       hint="give a longer timeout or a higher velocity_scaling")
+                feedback.actual = self._joint_state(reading)
+                feedback.remaining_distance = remaining
+                goal_handle.publish_feedback(feedback)
+        result.final_state = self._joint_state(reading)
+        result.final_position_error = float(np.max(np.abs(reading.positions[:n_active] - target[:n_active])))
+        return result
+
+    def _joint_state(self, reading: RobotReading) -> JointState:
+        msg = JointState(name=list(self.plugin.description().joint_names), position=reading.positions.tolist())
+        msg.header.stamp = self.get_clock().now().to_msg()
+        return msg
 
     @service_handler
     def _get_position(self, request: GetPosition.Request, response: GetPosition.Response) -> GetPosition.Response:
-        self.require_plugin()
-        raise NotAvailableError("get_position is not available yet: no robot plugin is installed", _HINT)
+        reading = self.current()
+        description = self.plugin.description()
+        link = request.link_name or description.tip_link
+        response.joint_state = self._joint_state(reading)
+        response.pose = self._pose(self.kinematics.fk(reading.positions, link), description.base_frame)
+        return response
+
+    def _pose(self, matrix: np.ndarray, frame: str) -> PoseStamped:
+        pose = PoseStamped(pose=matrix_to_pose(matrix))
+        pose.header.frame_id = frame
+        pose.header.stamp = self.get_clock().now().to_msg()
+        return pose
 
     @service_handler
     def _solve_ik(self, request: SolveIK.Request, response: SolveIK.Response) -> SolveIK.Response:
         self.require_plugin()
-        raise NotAvailableError("solve_ik is not available yet: no kinematic model is loaded", _HINT)
+        description = self.plugin.description()
+        seed = self._seed(request.seed)
+        target = pose_to_matrix(targets.pose_in_base(request.pose, description))
+        kwargs = {}
+        if request.position_tolerance:
+            kwargs["position_tolerance"] = request.position_tolerance
+        if request.orientation_tolerance:
+            kwargs["orientation_tolerance"] = request.orientation_tolerance
+        if request.timeout:
+            kwargs["timeout_s"] = request.timeout
+        link = request.link_name or description.tip_link
+        solutions = targets.ik_solutions(self.kinematics, target, link, seed, max(1, request.max_solutions),
+                                         **kwargs)
+        response.solutions = [JointState(name=list(description.joint_names), position=s.q.tolist())
+                              for s in solutions]
+        response.position_error = solutions[0].position_error_m
+        response.orientation_error = solutions[0].orientation_error_rad
+        return response
+
+    def _seed(self, seed: JointState) -> np.ndarray:
+        """Full joint vector: the given seed's joints over the current state (or zeros)."""
+        description = self.plugin.description()
+        reading = self.plugin.reading()
+        base = reading.positions.copy() if reading is not None else np.zeros(len(description.joint_names))
+        return targets.merge_joint_state(seed, description, base)
 
     @service_handler
     def _solve_fk(self, request: SolveFK.Request, response: SolveFK.Response) -> SolveFK.Response:
         self.require_plugin()
-        raise NotAvailableError("solve_fk is not available yet: no kinematic model is loaded", _HINT)
+        description = self.plugin.description()
+        q = self._seed(request.joint_state)
+        links = list(request.link_names) or [description.tip_link]
+        response.poses = [self._pose(self.kinematics.fk(q, link), description.base_frame) for link in links]
+        return response
 
     def _stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        response.success = False
-        response.message = "no robot is connected, nothing to stop (" + _HINT + ")"
+        try:
+            self.require_plugin().stop()
+            response.success, response.message = True, "stopping"
+        except SarathiError as exc:
+            response.success, response.message = False, str(exc)
         return response
 
     def _reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        self.state.clear_error()
-        response.success, response.message = True, "cleared the last error"
+        try:
+            plugin = self.require_plugin()
+            plugin.reset()
+            error = plugin.link_error()
+            if error:
+                raise NotReadyError(f"reset sent, but the link is still down: {error}",
+                                    hint="check that the robot servers run and answer")
+            self.state.clear_error()
+            response.success, response.message = True, "robot reset; the link is up"
+        except SarathiError as exc:
+            response.success, response.message = False, str(exc)
         self.publish_status()
         return response
 
