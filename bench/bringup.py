@@ -17,7 +17,7 @@ import statistics
 import tempfile
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
+os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)   # never meet a system that is running
 os.environ.setdefault("SARATHI_STATE_DIR", tempfile.mkdtemp(prefix="sarathi-bench-"))
 
 from sarathi_core.bringup.config import load_config  # noqa: E402
@@ -31,7 +31,7 @@ def measure(config, runs: int) -> list[float]:
     for _ in range(runs):
         with Bringup(config) as bringup:
             bringup.start()
-            failed = [o.name for o in bringup.outcomes.values() if not o.ok]
+            failed = {o.name: o.message for o in bringup.outcomes.values() if not o.ok}
             if failed:
                 raise SystemExit(f"components failed to come up: {failed}")
             times.append(bringup.startup_s)

@@ -24,9 +24,13 @@ components:
 def test_a_subset_config_runs_exactly_the_listed_components(system):
     up = system(SUBSET)
     assert "3/3 components active" in up.output
-    status = up.cli("status")
-    assert status.returncode == 0, status.stderr
-    lines = status.stdout.splitlines()[1:]
+    deadline = time.monotonic() + 10          # DDS discovery between new processes can take seconds
+    while True:
+        status = up.cli("status")
+        assert status.returncode == 0, status.stderr
+        lines = status.stdout.splitlines()[1:]
+        if len(lines) >= 3 or time.monotonic() > deadline:
+            break
     assert sorted(line.split()[0] for line in lines) == ["event_processor", "motion_controller", "path_planner"]
     assert all(line.split()[1] == "active" for line in lines), status.stdout
     assert "estimator" not in status.stdout
@@ -44,7 +48,7 @@ def test_parameters_via_the_cli_and_bad_input_gets_a_reason_and_a_hint(system):
     assert "hint:" in too_big.stderr and "0.5" in too_big.stderr
 
     wrong_type = up.cli("param", "set", "event_processor", "event_log_size", "fast")
-    assert wrong_type.returncode == 1 and "takes a integer" in wrong_type.stderr
+    assert wrong_type.returncode == 1 and "takes an integer" in wrong_type.stderr
     assert "whole number" in wrong_type.stderr
 
     unknown_name = up.cli("param", "get", "motion_controller", "speed")
@@ -66,8 +70,8 @@ def test_parameters_via_the_cli_and_bad_input_gets_a_reason_and_a_hint(system):
     assert listing.returncode == 0 and "event_log_size" in listing.stdout and "10 .. 100000" in listing.stdout
 
     # after all that, everything still runs
-    status = up.cli("status")
-    assert status.stdout.count(" active ") == 3, status.stdout
+    for component in ("event_processor", "path_planner", "motion_controller"):
+        assert " active " in up.cli("status", component).stdout
 
 
 def test_lifecycle_transitions_via_the_cli(system):
@@ -91,9 +95,9 @@ components:
 """)
     assert "2/3 components active" in up.output
     assert "no plugin 'sbl9000'" in up.output and "available: pending" in up.output
-    status = up.cli("status")
-    assert "path_planner" in status.stdout and "unconfigured" in status.stdout
-    assert status.stdout.count(" active ") == 2
+    status = up.cli("status", "path_planner")
+    assert "unconfigured" in status.stdout and "no plugin 'sbl9000'" in status.stdout
+    assert " active " in up.cli("status", "estimator").stdout
 
 
 def test_a_malformed_config_is_refused_before_anything_starts(tmp_path, env):

@@ -39,7 +39,7 @@ from sarathi_core.framework.errors import (ErrorCode, NotReadyError, PluginError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import Plugin, PluginContext, discover, load_plugin_class
 from sarathi_core.framework.settings import SettingsStore, state_dir
-from sarathi_core.framework.status import Activity, ComponentState
+from sarathi_core.framework.status import Activity, ComponentState, LastError
 from sarathi_core.ros.messages import diagnostic_status, error_from_exception, error_msg, status_msg
 
 NAMESPACE = "/sarathi"
@@ -118,7 +118,7 @@ class Component(LifecycleNode):
         self.state = ComponentState(name=self.COMPONENT, plugin_group=group)
         self.plugin: Plugin | None = None
         self._plugin_specs: dict[str, ParameterSpec] = {}   # full name -> spec
-        self._specs: dict[str, ParameterSpec] = {s.name: s for s in self._all_specs()}
+        self._specs: dict[str, ParameterSpec] = {s.name: s for s in self.parameter_specs()}
         self._events: collections.deque[Event] = collections.deque(maxlen=100)
         self._quiet_parameters = False    # applying remembered settings: do not re-persist
         self._declaring = False
@@ -149,12 +149,14 @@ class Component(LifecycleNode):
         self.publish_status()
 
     # ----------------------------------------------------------------- parameters
-    def _all_specs(self) -> tuple[ParameterSpec, ...]:
-        specs = self.PARAMETERS
-        if self.PLUGIN_INTERFACE is not None:
+    @classmethod
+    def parameter_specs(cls) -> tuple[ParameterSpec, ...]:
+        """The component's own tunables, with ``plugin`` first if it has a plugin group."""
+        specs = cls.PARAMETERS
+        if cls.PLUGIN_INTERFACE is not None:
             plugin = ParameterSpec(
-                "plugin", self.DEFAULT_PLUGIN,
-                f"Plugin of group '{self.PLUGIN_INTERFACE.GROUP}' that does this component's work. "
+                "plugin", cls.DEFAULT_PLUGIN,
+                f"Plugin of group '{cls.PLUGIN_INTERFACE.GROUP}' that does this component's work. "
                 "Changing it on an idle component reloads the plugin.")
             specs = (plugin,) + specs
         return specs
@@ -211,10 +213,11 @@ class Component(LifecycleNode):
             self.declare_parameter(name, spec.default, descriptor_for(spec, name))
         except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
             given = self._parameter_overrides.get(name)
-            self.emit(Event.ERROR, "config_value_rejected", ErrorCode.INVALID_PARAMETER,
-                      f"{self.COMPONENT}: configured {name} = {given.value if given else '?'!r} "
-                      f"is refused ({exc}); using the default {spec.default!r}",
-                      f"fix {name} in the system config: {spec.description}")
+            event = self.emit(Event.ERROR, "config_value_rejected", ErrorCode.INVALID_PARAMETER,
+                              f"{self.COMPONENT}: configured {name} = {given.value if given else '?'!r} "
+                              f"is refused ({exc}); using the default {spec.default!r}",
+                              f"fix {name} in the system config: {spec.description}")
+            self.state.last_error = LastError(ErrorCode.INVALID_PARAMETER, event.error.message, event.error.hint)
             self.declare_parameter(name, spec.default, descriptor_for(spec, name), ignore_override=True)
 
     def _spec(self, name: str) -> ParameterSpec | None:

@@ -93,7 +93,7 @@ def load_config(path: str | pathlib.Path, known_components: Iterable[str]) -> Sy
         text = path.read_text()
     except OSError as exc:
         raise ConfigError(f"cannot read the config file {path}: {exc.strerror}",
-                          hint="give an existing file with --config; examples are in config/") from exc
+                          hint="give the path of an existing config file; examples are in config/") from exc
     return parse_config(text, known_components, source=str(path))
 
 
@@ -125,6 +125,11 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
             raise ConfigError(f"{source}: unknown component '{name}'",
                               hint=f"components are: {', '.join(known)}")
         components[name] = _component(name, entry or {}, source)
+    for component in components.values():
+        for dep in component.after:
+            if dep not in known:
+                raise ConfigError(f"{source}: components.{component.name}.after names an unknown component "
+                                  f"'{dep}'", hint=f"components are: {', '.join(known)}")
     processes = tuple(_process(str(n), e or {}, source) for n, e in (data.get("processes") or {}).items())
     timeout = data.get("startup_timeout_s", 20.0)
     if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or timeout <= 0:
@@ -226,3 +231,34 @@ def _is_parameter_value(value: Any) -> bool:
         return all(isinstance(v, (bool, int, float, str)) for v in value) and len(kinds) <= 1 or \
             kinds <= {int, float}
     return False
+
+
+def check_parameters(config: SystemConfig, specs_of: Mapping[str, Mapping[str, Any]]) -> SystemConfig:
+    """Check every configured parameter against the components' specs; coerce ints to floats.
+
+    `specs_of` maps a component name to its ParameterSpecs by name, including
+    ``plugin`` and every ``<plugin>.<name>`` of its installed plugins.
+
+    Raises:
+        ConfigError: for an unknown parameter name or a refused value, with the place and a hint.
+    """
+    checked = []
+    for component in config.components:
+        specs = specs_of.get(component.name, {})
+        parameters = {}
+        for name, value in component.parameters.items():
+            spec = specs.get(name)
+            where = f"{config.source}: components.{component.name}.parameters.{name}"
+            if spec is None:
+                own = sorted(n for n in specs if "." not in n)
+                raise ConfigError(f"{where}: {component.name} has no parameter '{name}'",
+                                  hint=f"its parameters: {', '.join(own)}; a plugin's are '<plugin>.<name>' "
+                                       f"(see './sarathi param list {component.name}' on a running system)")
+            value = spec.coerce(value)
+            reason = spec.check(value)
+            if reason is not None:
+                raise ConfigError(f"{where}: {reason}",
+                                  hint=spec.description + (f" Allowed: {spec.allowed}." if spec.allowed else ""))
+            parameters[name] = value
+        checked.append(dataclasses.replace(component, parameters=parameters))
+    return dataclasses.replace(config, components=tuple(checked))

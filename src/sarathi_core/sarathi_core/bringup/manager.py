@@ -21,6 +21,7 @@ import time
 import yaml
 
 from sarathi_core.bringup.config import SystemConfig
+from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.settings import state_dir
 from sarathi_core.ros.graph import NAMESPACE, GraphClient, GraphError
 
@@ -96,7 +97,8 @@ class Bringup:
         process = subprocess.Popen(
             command, stdin=subprocess.DEVNULL,
             stdout=None if self.verbose else log, stderr=subprocess.STDOUT if not self.verbose else None,
-            env={**os.environ, **(env or {})}, preexec_fn=_die_with_parent)
+            env={**os.environ, **(env or {})}, preexec_fn=_die_with_parent,
+            process_group=0)   # a terminal's Ctrl-C reaches only the manager, which stops them in order
         log.close()
         child = Child(name, components, process, log_path)
         self.children.append(child)
@@ -105,8 +107,23 @@ class Bringup:
     def start(self) -> dict[str, Outcome]:
         """Start every process and bring every component up; returns each one's outcome."""
         began = time.monotonic()
+        self.graph = GraphClient("sarathi_lifecycle_manager")
+        running = [node for node in sorted(set(self.graph.sarathi_nodes(settle_s=1.0)))
+                   if self._answers(node)]     # discovery may still list nodes that are gone
+        if running:
+            self.graph.close()
+            self.graph = None
+            domain = os.environ.get("ROS_DOMAIN_ID", "0")
+            raise SarathiError(
+                f"a Sarathi system is already running on ROS_DOMAIN_ID={domain} "
+                f"({', '.join(n.rsplit('/', 1)[-1] for n in running)})",
+                hint="stop it first (Ctrl-C where './sarathi up' runs), or start this one with another "
+                     "ROS_DOMAIN_ID", code=ErrorCode.BUSY)
         for helper in self.config.processes:
-            self._spawn(helper.name, list(helper.command), (), dict(helper.env))
+            command = list(helper.command)
+            if command[0] in ("python", "python3"):   # the environment's interpreter
+                command[0] = sys.executable
+            self._spawn(helper.name, command, (), dict(helper.env))
             if helper.ready_after_s:
                 time.sleep(helper.ready_after_s)
         names = tuple(c.name for c in self.config.components)
@@ -118,11 +135,17 @@ class Bringup:
             for name in names:
                 params = self._params_file((name,), name)
                 self._spawn(name, runner + [name, "--ros-args", "--params-file", str(params)], (name,))
-        self.graph = GraphClient("sarathi_lifecycle_manager")
         for component in self.config.components:
             self._bring_up(component.name, began)
         self.startup_s = time.monotonic() - began
         return self.outcomes
+
+    def _answers(self, node: str) -> bool:
+        try:
+            self.graph.status(node, timeout_s=1.0)
+        except GraphError:
+            return False
+        return True
 
     def _child_of(self, name: str) -> Child | None:
         return next((c for c in self.children if name in c.components), None)

@@ -35,6 +35,24 @@ def load_component(name: str) -> type:
     return getattr(importlib.import_module(module_name), attribute)
 
 
+def parameter_specs(name: str) -> dict:
+    """Every parameter spec a component can have: its own, and ``<plugin>.<name>`` of each plugin."""
+    from sarathi_core.framework.errors import PluginError
+    from sarathi_core.framework.plugins import load_plugin_class
+
+    cls = load_component(name)
+    specs = {spec.name: spec for spec in cls.parameter_specs()}
+    interface = cls.PLUGIN_INTERFACE
+    if interface is not None:
+        for plugin in discover(interface.GROUP):
+            try:
+                plugin_cls, _ = load_plugin_class(interface.GROUP, plugin, interface)
+            except PluginError:
+                continue
+            specs.update({f"{plugin}.{spec.name}": spec for spec in plugin_cls.parameters})
+    return specs
+
+
 def run(classes: Sequence[type], args: Sequence[str] | None = None) -> int:
     """Create the components, spin them until Ctrl-C or SIGTERM, then release them."""
     rclpy.init(args=list(args) if args is not None else None)

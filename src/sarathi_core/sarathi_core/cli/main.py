@@ -83,11 +83,16 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
             pass
     if names is not None:
         nodes = [f"{NAMESPACE}/{n}" for n in names]
-    else:   # without the event processor: whatever discovery finds
-        nodes = [] if statuses else graph.sarathi_nodes(settle_s=1.0)
+    else:   # and what discovery finds that the event processor has not heard from yet
+        nodes = graph.sarathi_nodes(settle_s=1.0)
     for node in nodes:
         if node not in statuses:
-            statuses[node] = graph.status(node)
+            try:
+                statuses[node] = graph.status(node, timeout_s=2.0)
+            except GraphError:
+                if names is not None:
+                    raise
+                # discovery can list a node that has just gone; it is not running
     return [statuses[k] for k in sorted(statuses)]
 
 
@@ -130,23 +135,23 @@ def cmd_param(args: argparse.Namespace) -> int:
     from sarathi_core.cli import params
     from sarathi_core.ros.graph import GraphClient, GraphError
 
+    if args.action in ("get", "set") and not args.name:
+        return fail(f"param {args.action} needs a parameter name",
+                    f"./sarathi param {args.action} {args.node} NAME" + (" VALUE" if args.action == "set" else ""),
+                    USAGE_ERROR)
+    if args.action == "set" and args.value is None:
+        return fail("param set needs a value", f"./sarathi param set {args.node} {args.name} VALUE", USAGE_ERROR)
     with GraphClient() as graph:
         try:
             node = graph.resolve(args.node)
             if args.action == "list":
                 print(params.list_table(graph, node))
-                return 0
-            if not args.name:
-                return fail(f"param {args.action} needs a parameter name",
-                            f"./sarathi param {args.action} {args.node} NAME"
-                            + (" VALUE" if args.action == "set" else ""), USAGE_ERROR)
-            if args.action == "get":
+            elif args.action == "get":
                 print(params.get(graph, node, args.name))
-                return 0
-            if args.value is None:
-                return fail("param set needs a value", f"./sarathi param set {args.node} {args.name} VALUE",
-                            USAGE_ERROR)
-            print(params.set_(graph, node, args.name, args.value))
+            elif args.action == "forget":
+                print(params.forget(graph, node))
+            else:
+                print(params.set_(graph, node, args.name, args.value))
             return 0
         except (GraphError, params.ParamCliError) as exc:
             return fail(exc)
@@ -172,10 +177,12 @@ def cmd_plugins(args: argparse.Namespace) -> int:
 
 
 def _load_system(path: str | None):
-    from sarathi_core.bringup.config import load_config
-    from sarathi_core.bringup.runner import component_classes
+    """Read a config and check its parameters against the installed components and plugins."""
+    from sarathi_core.bringup.config import check_parameters, load_config
+    from sarathi_core.bringup.runner import component_classes, parameter_specs
 
-    return load_config(path or default_config(), component_classes())
+    config = load_config(path or default_config(), component_classes())
+    return check_parameters(config, {c.name: parameter_specs(c.name) for c in config.components})
 
 
 def _print_outcomes(bringup) -> bool:
@@ -203,11 +210,16 @@ def cmd_up(args: argparse.Namespace) -> int:
     try:
         print(f"bringing up '{config.name}' from {config.source} "
               f"({'one process' if config.compose else 'one process per component'}); logs in {bringup.log_dir}")
-        bringup.start()
+        try:
+            bringup.start()
+        except SarathiError as exc:
+            return fail(exc)
         ok = _print_outcomes(bringup)
-        print(f"{sum(o.ok for o in bringup.outcomes.values())}/{len(bringup.outcomes)} components active "
-              f"after {bringup.startup_s:.2f} s")
-        if args.exit_after_start:
+        active = sum(o.ok for o in bringup.outcomes.values())
+        print(f"{active}/{len(bringup.outcomes)} components active after {bringup.startup_s:.2f} s")
+        if args.exit_after_start or active == 0:
+            if active == 0:
+                return fail("no component came up", "see the reasons above and the logs")
             return 0 if ok else 1
         print("running; Ctrl-C stops every component")
         reported: set[str] = set()
@@ -233,7 +245,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
         return fail(exc)
     print(f"Sarathi demo: bringing up '{config.name}' ({config.source})")
     with Bringup(config) as bringup:
-        bringup.start()
+        try:
+            bringup.start()
+        except SarathiError as exc:
+            return fail(exc)
         print(f"\nbring-up took {bringup.startup_s:.2f} s; every component now reports:\n")
         time.sleep(0.2)
         started = [o.name for o in bringup.outcomes.values() if o.ok]
@@ -253,7 +268,7 @@ def cmd_config_check(args: argparse.Namespace) -> int:
         config = _load_system(args.config)
     except SarathiError as exc:
         return fail(exc)
-    print(yaml.safe_dump({"name": config.name, "compose": config.compose,
+    print(yaml.safe_dump({"file": config.source, "name": config.name, "compose": config.compose,
                           "bring-up order": [c.name for c in config.components]}, sort_keys=False).strip())
     return 0
 
@@ -278,8 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     status.add_argument("--wait", type=float, default=5.0, help="longest wait for discovery, s")
     status.set_defaults(func=cmd_status)
 
-    param = sub.add_parser("param", help="get, set or list a component's parameters")
-    param.add_argument("action", choices=("get", "set", "list"))
+    param = sub.add_parser("param", help="get, set or list a component's parameters; forget its remembered ones")
+    param.add_argument("action", choices=("get", "set", "list", "forget"))
     param.add_argument("node", help="component name, e.g. robot or /sarathi/robot")
     param.add_argument("name", nargs="?")
     param.add_argument("value", nargs="?", help="YAML value: 0.5, true, text, [1, 2]")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import yaml
@@ -45,7 +46,8 @@ def parameter_value(text: str, type_id: int, name: str) -> ParameterValue:
         raw = text
     wanted = TYPE_NAMES.get(type_id, "?")
     out = ParameterValue(type=type_id)
-    bad = ParamCliError(f"{name} takes a {wanted}; {text!r} is not one",
+    article = "an" if wanted[0] in "aeiou" else "a"
+    bad = ParamCliError(f"{name} takes {article} {wanted}; {text!r} is not one",
                         hint={"bool": "use true or false", "integer": "use a whole number, e.g. 5",
                               "double": "use a number, e.g. 0.5", "string": "quote it if it looks like a number"}
                         .get(wanted, f"give a YAML list, e.g. [1, 2]"))
@@ -98,11 +100,24 @@ def set_(graph: GraphClient, node: str, name: str, text: str) -> str:
         raise ParamCliError(f"{name} is read-only: it is fixed when the component starts",
                             hint="set it in the system config and restart the component")
     value = parameter_value(text, descriptor.type, name)
+    if value.type == ParameterType.PARAMETER_DOUBLE and not math.isfinite(value.double_value):
+        raise ParamCliError(f"{name} must be a finite number, not {text}", hint=_range_hint(descriptor))
+    short = node.rsplit("/", 1)[-1]
     ok, reason = graph.set_parameter(node, ParameterMsg(name=name, value=value))
     if not ok:
-        raise ParamCliError(f"{node.rsplit('/', 1)[-1]} refused {name} = {text}: {reason}",
-                            hint=_range_hint(descriptor) or "see './sarathi param list' for the allowed values")
+        reason, _, component_hint = reason.partition(" (hint: ")
+        hint = component_hint.rstrip(")") or _range_hint(descriptor) or \
+            f"'./sarathi param list {short}' shows the allowed values"
+        if name == "plugin":
+            hint = "'./sarathi plugins' lists the installed plugins"
+        raise ParamCliError(f"{short} refused {name} = {text}: {reason}", hint=hint)
     return f"{name} = {get(graph, node, name)} (remembered for the next start)"
+
+
+def forget(graph: GraphClient, node: str) -> str:
+    from std_srvs.srv import Trigger
+
+    return graph.call(Trigger, f"{node}/forget_settings", Trigger.Request()).message
 
 
 def _range_hint(descriptor) -> str:

@@ -39,7 +39,22 @@ class ParameterSpec:
 
     @property
     def type_name(self) -> str:
-        return type(self.default).__name__
+        """The type in words: 'an integer', 'a number', 'true or false', 'a string', 'a list'."""
+        return {bool: "true or false", int: "an integer", float: "a number", str: "a string"}.get(
+            type(self.default), "a list")
+
+    @property
+    def allowed(self) -> str:
+        """The allowed values in words, e.g. 'from 0.001 to 0.5', or ''."""
+        if self.choices:
+            return "one of: " + ", ".join(self.choices)
+        if self.min_value is not None and self.max_value is not None:
+            return f"from {self.min_value:g} to {self.max_value:g}"
+        if self.min_value is not None:
+            return f"at least {self.min_value:g}"
+        if self.max_value is not None:
+            return f"at most {self.max_value:g}"
+        return ""
 
     def check(self, value: Any) -> str | None:
         """None if `value` is acceptable, else the reason it is not."""
@@ -47,8 +62,7 @@ class ParameterSpec:
         if expected is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if not isinstance(value, expected) or (expected is int and isinstance(value, bool)):
-            return (f"'{self.name}' takes a {self.type_name}, got {type(value).__name__} "
-                    f"{value!r}")
+            return f"'{self.name}' takes {self.type_name}, got {value!r}"
         if isinstance(value, float) and not math.isfinite(value):
             return f"'{self.name}' must be a finite number, got {value!r}"
         if isinstance(value, (int, float)) and not isinstance(value, bool):

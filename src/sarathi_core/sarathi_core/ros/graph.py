@@ -7,6 +7,7 @@ without ros2cli. It owns its rclpy context and spins it in a background thread.
 
 from __future__ import annotations
 
+import difflib
 import os
 import threading
 import time
@@ -25,6 +26,8 @@ from sarathi_msgs.srv import GetStatus
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 
 NAMESPACE = "/sarathi"
+#: Nodes of Sarathi's own tools (CLI, lifecycle manager), not components.
+_TOOL_NODES = ("sarathi_cli_", "sarathi_lifecycle_manager_")
 TRANSITIONS = {
     "configure": Transition.TRANSITION_CONFIGURE,
     "activate": Transition.TRANSITION_ACTIVATE,
@@ -74,16 +77,13 @@ class GraphClient:
 
     # ---------------------------------------------------------------- discovery
     def sarathi_nodes(self, settle_s: float = 1.0) -> list[str]:
-        """Fully qualified names of the Sarathi components that are up (status service present)."""
+        """Fully qualified names of the Sarathi components discovered within `settle_s`."""
         deadline = time.monotonic() + settle_s
         last: list[str] = []
         stable_since = time.monotonic()
         while True:
-            services = self.node.get_service_names_and_types()
-            found = sorted(name[: -len("/get_status")] for name, types in services
-                           if name.startswith(NAMESPACE + "/") and name.endswith("/get_status")
-                           and name != NAMESPACE + "/get_status"
-                           and "sarathi_msgs/srv/GetStatus" in types)
+            found = sorted(f"{namespace}/{name}" for name, namespace in self.node.get_node_names_and_namespaces()
+                           if namespace == NAMESPACE and not name.startswith(_TOOL_NODES))
             if found != last:
                 last, stable_since = found, time.monotonic()
             if time.monotonic() >= deadline and time.monotonic() - stable_since > 0.3:
@@ -96,9 +96,12 @@ class GraphClient:
         if self.wait_service(f"{fqn}/get_status", GetStatus, timeout_s=5.0):
             return fqn
         known = known if known is not None else self.sarathi_nodes()
-        running = ", ".join(n.rsplit("/", 1)[-1] for n in known) or "none"
-        raise GraphError(f"no component '{name}' is running", code=ErrorCode.INVALID_REQUEST,
-                         hint=f"running components: {running}; start a system with './sarathi up'")
+        short = [n.rsplit("/", 1)[-1] for n in known]
+        guess = difflib.get_close_matches(name.rsplit("/", 1)[-1], short, n=1)
+        hint = f"did you mean '{guess[0]}'? " if guess else ""
+        hint += f"running components: {', '.join(short)}" if short else \
+            "no component is running: start a system with './sarathi up'"
+        raise GraphError(f"no component '{name}' is running", code=ErrorCode.INVALID_REQUEST, hint=hint)
 
     # ---------------------------------------------------------------- services
     def _client(self, srv_type: type, name: str) -> Any:

@@ -46,3 +46,31 @@ def test_malformed_configs_say_what_and_where(text, message, hint):
     assert message in caught.value.message
     assert hint in caught.value.hint
     assert caught.value.message.startswith("my.yaml") or "cycle" in caught.value.message
+
+
+def test_parameters_are_checked_against_the_specs_and_ints_become_floats():
+    from sarathi_core.bringup.config import check_parameters
+    from sarathi_core.framework.parameters import ParameterSpec
+
+    specs = {"robot": {"position_tolerance": ParameterSpec("position_tolerance", 0.01, "Tolerance, rad.",
+                                                           min_value=0.0, max_value=0.5),
+                       "host_port": ParameterSpec("host_port", 1, "Port.", min_value=1, max_value=65535)}}
+    config = parse_config("components: {robot: {parameters: {position_tolerance: 0, host_port: 80}}}", KNOWN)
+    checked = check_parameters(config, specs)
+    value = checked.component("robot").parameters["position_tolerance"]
+    assert value == 0.0 and isinstance(value, float)
+    for text, message, hint in [
+        ("{speed: 1}", "robot has no parameter 'speed'", "host_port, position_tolerance"),
+        ("{host_port: abc}", "'host_port' takes an integer, got 'abc'", "Port."),
+        ("{position_tolerance: 9}", "above its maximum 0.5", "from 0 to 0.5"),
+    ]:
+        bad = parse_config(f"components: {{robot: {{parameters: {text}}}}}", KNOWN, source="c.yaml")
+        with pytest.raises(ConfigError) as caught:
+            check_parameters(bad, specs)
+        assert message in caught.value.message and caught.value.message.startswith("c.yaml")
+        assert hint in caught.value.hint
+
+
+def test_after_must_name_known_components():
+    with pytest.raises(ConfigError, match="unknown component 'ghost'"):
+        parse_config("components: {robot: {after: [ghost]}}", KNOWN)

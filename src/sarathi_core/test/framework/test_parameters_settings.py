@@ -15,7 +15,8 @@ def test_range_is_checked_with_a_reason():
 
 
 def test_type_nan_and_choices_are_checked():
-    assert "takes a float" in TOL.check("fast")
+    assert "takes a number" in TOL.check("fast")
+    assert TOL.allowed == "from 0.0001 to 0.5"
     assert "finite" in TOL.check(math.nan)
     assert TOL.check(1 - 1) is not None        # int 0 coerces, then fails the range
     assert TOL.coerce(0) == 0.0 and isinstance(TOL.coerce(0), float)

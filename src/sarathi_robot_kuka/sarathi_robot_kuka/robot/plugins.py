@@ -32,10 +32,11 @@ def movable_joints(urdf: str) -> tuple[tuple[str, ...], str]:
     except ElementTree.ParseError as exc:
         raise SarathiError(f"the URDF is not valid XML: {exc}", hint="check the file",
                            code=ErrorCode.INVALID_REQUEST) from exc
-    joints = tuple(j.get("name") for j in root.iter("joint")
+    top = root.findall("joint")     # not the <joint> of <transmission> or <gazebo> blocks
+    joints = tuple(j.get("name") for j in top
                    if j.get("type") not in ("fixed", "floating", "planar") and j.find("mimic") is None)
-    children = {j.find("child").get("link") for j in root.iter("joint") if j.find("child") is not None}
-    links = [link.get("name") for link in root.iter("link")]
+    children = {j.find("child").get("link") for j in top if j.find("child") is not None}
+    links = [link.get("name") for link in root.findall("link")]
     base = next((name for name in links if name not in children), links[0] if links else "base_link")
     return joints, base
 
@@ -206,7 +207,7 @@ class UrdfGeneric(UdpArmRobot):
                                hint="give the URDF of an arm")
         name = ElementTree.fromstring(urdf).get("name", pathlib.Path(path).stem)
         root = ElementTree.fromstring(urdf)
-        links = [link.get("name") for link in root.iter("link")]
+        links = [link.get("name") for link in root.findall("link")]
         tip = context.parameters["tip_link"] or links[-1]
         if tip not in links:
             raise SarathiError(f"{path} has no link '{tip}'", code=ErrorCode.INVALID_LINK_NAME,

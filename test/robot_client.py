@@ -1,0 +1,61 @@
+"""A small rclpy client for system tests: actions, services and topic recording."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import rclpy
+from rclpy.action import ActionClient
+from rclpy.executors import MultiThreadedExecutor
+
+
+class Client:
+    """Owns a context, a node and a spinning executor; call close() (or use the fixture)."""
+
+    def __init__(self, name: str = "system_test") -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(timeout=2.0)
+
+    def call(self, srv_type, name: str, request, timeout: float = 10.0):
+        client = self.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f"{name} not available"
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _f: done.set())
+        assert done.wait(timeout), f"{name} did not answer"
+        return future.result()
+
+    def send_goal(self, action_type, name: str, goal, timeout: float = 60.0, feedback=None):
+        """(accepted, result response) of one goal, waiting for its result."""
+        client = ActionClient(self.node, action_type, name)
+        assert client.wait_for_server(timeout_sec=10.0), f"{name} not available"
+        done = threading.Event()
+        holder = {}
+
+        def on_goal(future):
+            handle = future.result()
+            holder["accepted"] = handle.accepted
+            holder["handle"] = handle
+            handle.get_result_async().add_done_callback(lambda f: (holder.update(result=f.result()), done.set()))
+
+        client.send_goal_async(goal, feedback_callback=feedback).add_done_callback(on_goal)
+        assert done.wait(timeout), f"{name} gave no result within {timeout} s"
+        return holder["accepted"], holder["result"]
+
+    def record(self, msg_type, topic: str, qos=10) -> list:
+        """Messages of `topic` from now on, with our receive time: list of (t_s, msg)."""
+        samples: list = []
+        self.node.create_subscription(msg_type, topic, lambda m: samples.append((time.monotonic(), m)), qos)
+        return samples
