@@ -75,7 +75,13 @@ class Robot(Component):
 
     def _adopt_description(self) -> None:
         description = self.plugin.description()
-        self.kinematics = Kinematics(description.urdf, joint_names=description.joint_names)
+        self.kinematics = Kinematics(description.urdf, active_joints=description.active_joints,
+                                     tip_link=description.tip_link)
+        if self.kinematics.joint_names != description.joint_names:
+            raise SarathiError(
+                f"the kinematic model's joints {self.kinematics.joint_names} differ from the plugin's "
+                f"{description.joint_names}", code=ErrorCode.PLUGIN_LOAD_FAILED,
+                hint="the plugin must list the URDF's movable joints in the URDF's tree order")
         self._quiet_parameters = True
         try:
             self.set_parameters([self._int("robot_dof", len(description.active_joints)),
@@ -171,8 +177,8 @@ class Robot(Component):
         if not 0.0 < scaling <= 1.0:
             raise SarathiError(f"velocity_scaling {scaling} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
                                hint="give a fraction of the joint velocity limits, e.g. 0.3")
-        velocity = self.kinematics.velocity_limits[:n_active] * scaling
-        acceleration = self.kinematics.velocity_limits[:n_active] * self.param("acceleration_ratio") * scaling
+        velocity = self.kinematics.velocity_limits_rad_s[:n_active] * scaling
+        acceleration = self.kinematics.velocity_limits_rad_s[:n_active] * self.param("acceleration_ratio") * scaling
         timeout = goal.timeout or self.param("goto_timeout_s")
         result = GotoPosition.Result()
         with self.busy("moving to a position", goal_handle.goal_id.uuid.tobytes().hex()):

@@ -48,7 +48,7 @@ def merge(names: list[str], values: list[float], description: RobotDescription, 
 
 
 def check_limits(q: np.ndarray, kinematics: Kinematics, description: RobotDescription) -> None:
-    lower, upper = kinematics.lower_limits, kinematics.upper_limits
+    lower, upper = kinematics.lower_limits_rad, kinematics.upper_limits_rad
     bad = [i for i in range(len(q)) if not lower[i] - 1e-9 <= q[i] <= upper[i] + 1e-9]
     if bad:
         details = "; ".join(f"{description.joint_names[i]} = {q[i]:.4f} rad is outside "
