@@ -1,16 +1,24 @@
-# The full graph on the simulator configuration. Every component runs in its own
-# process; `compose: true` would put them in one. Components not listed do not run.
+# The full graph on the simulator: the MuJoCo simulator stands in for the KUKA
+# arm server and the Schunk SDH hand server (UDP on 127.0.0.1). Every component
+# runs in its own process; `compose: true` would put them in one. Components that
+# are not listed do not run.
 name: sim
 compose: false
 startup_timeout_s: 20
+processes:
+  simulator:
+    command: [python, -m, sarathi_sim.node, --ros-args,
+              -p, arm_port:=49152, -p, hand_port:=49153, -p, cycle_s:=0.004,
+              -p, max_late_cycles:=100]   # 0.4 s: Python on a loaded laptop; a KR C4 allows far fewer
 components:
   event_processor:
   reporter:
   robot:
-    plugin: pending        # kuka_kr5_sdh once the robot issue lands
+    plugin: kuka_kr5_sdh
     parameters:
       host_name: 127.0.0.1
       host_port: 49152
+      kuka_kr5_sdh.hand_port: 49153
   estimator:
   parameter_estimator:
   path_planner:

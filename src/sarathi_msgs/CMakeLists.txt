@@ -12,12 +12,34 @@ find_package(trajectory_msgs REQUIRED)
 find_package(diagnostic_msgs REQUIRED)
 find_package(lifecycle_msgs REQUIRED)
 
-file(GLOB _msgs RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "msg/*.msg")
-file(GLOB _srvs RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "srv/*.srv")
-file(GLOB _actions RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "action/*.action")
+# Listed, not globbed: a new file must change this file so that CMake reconfigures.
+set(_interfaces
+  "msg/ComponentStatus.msg"
+  "msg/ErrorCode.msg"
+  "msg/Event.msg"
+  "msg/JointEstimate.msg"
+  "msg/KeyPoint.msg"
+  "msg/Report.msg"
+  "msg/SceneObject.msg"
+  "msg/SceneUpdate.msg"
+  "srv/GenerateTrajectory.srv"
+  "srv/GetPosition.srv"
+  "srv/GetScene.srv"
+  "srv/GetStatus.srv"
+  "srv/InjectFault.srv"
+  "srv/SetPath.srv"
+  "srv/SetScene.srv"
+  "srv/SolveFK.srv"
+  "srv/SolveIK.srv"
+  "action/ExecutePath.action"
+  "action/FreeMotion.action"
+  "action/GotoPosition.action"
+  "action/MoveTo.action"
+  "action/PlanPath.action"
+)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
-  ${_msgs} ${_srvs} ${_actions}
+  ${_interfaces}
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs shape_msgs
                trajectory_msgs diagnostic_msgs lifecycle_msgs
 )

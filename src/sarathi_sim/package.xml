@@ -6,6 +6,14 @@
   <maintainer email="sarathi@example.org">Sarathi engineers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>sarathi_core</exec_depend>
+  <exec_depend>sarathi_msgs</exec_depend>
+  <exec_depend>sarathi_robot_kuka</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <!-- from PyPI (requirements.lock): mujoco; example-robot-data for tests with other robots -->
+  <exec_depend>mujoco</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

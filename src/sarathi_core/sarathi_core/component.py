@@ -49,7 +49,9 @@ STATUS_TOPIC = "/sarathi/component_status"
 #: Latched: a late subscriber gets every component's latest status.
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-EVENTS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+#: Latched too: an event raised before a subscriber was discovered still reaches it.
+EVENTS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 _TRANSITION_OK = TransitionCallbackReturn.SUCCESS
 _UNCONFIGURED, _INACTIVE, _ACTIVE, _FINALIZED = (1, "unconfigured"), (2, "inactive"), (3, "active"), \
@@ -434,8 +436,8 @@ class Component(LifecycleNode):
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         def body() -> None:
+            self._unload_plugin()          # first: a plugin's threads may still use what cleanup frees
             self.on_cleanup_component()
-            self._unload_plugin()
             self.state.activity, self.state.detail = Activity.INACTIVE, "unconfigured"
         return self._transition("cleanup", body)
 
@@ -448,11 +450,11 @@ class Component(LifecycleNode):
 
     def release(self) -> None:
         """Free everything the component holds, from any state (idempotent)."""
+        self._unload_plugin()
         try:
             self.on_cleanup_component()
         except Exception:
             self.get_logger().error(f"cleanup raised:\n{traceback.format_exc()}")
-        self._unload_plugin()
         self.state.activity = Activity.INACTIVE if self.state.activity != Activity.ERROR \
             else Activity.ERROR
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import os
 import socket
 import threading
 import time
@@ -22,6 +23,19 @@ from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, ProtocolError, de
                                          hand_request, parse_hand_reply)
 
 logger = logging.getLogger(__name__)
+
+
+def _realtime(priority: int) -> None:
+    """Run the calling thread under SCHED_FIFO at `priority` (0: leave it), so replies stay
+    within the cycle while other processes load the CPU; warn with a fix if refused."""
+    if priority <= 0 or not hasattr(os, "sched_setscheduler"):
+        return
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except (PermissionError, OSError) as exc:
+        logger.warning("arm link: real-time scheduling refused (%s); replies may be late under load. "
+                       "Allow it with 'ulimit -r %d' or an rtprio entry in /etc/security/limits.conf",
+                       exc, priority)
 
 
 @dataclasses.dataclass
@@ -44,7 +58,9 @@ class ArmLink:
     """
 
     def __init__(self, host: str, port: int, dof: int, timeout_s: float = 0.05,
-                 repeat_cycles: int = 10, on_state: Callable[[ArmState, float], None] | None = None) -> None:
+                 repeat_cycles: int = 10, on_state: Callable[[ArmState, float], None] | None = None,
+                 realtime_priority: int = 40) -> None:
+        self.realtime_priority = realtime_priority
         self.address = (host, port)
         self.dof = dof
         self.timeout_s = timeout_s
@@ -130,7 +146,22 @@ class ArmLink:
         except OSError as exc:   # e.g. nothing listens yet: the link stays dead, we keep trying
             logger.debug("arm link send failed: %s", exc)
 
+    def _newest(self, data: bytes) -> bytes:
+        """The last of the datagrams already queued on the socket (`data` if none); the
+        skipped ones count as stale."""
+        self._socket.setblocking(False)
+        try:
+            while True:
+                try:
+                    data, _ = self._socket.recvfrom(65535)
+                    self.stats.stale += 1
+                except (BlockingIOError, InterruptedError):
+                    return data
+        finally:
+            self._socket.settimeout(0.05)
+
     def _receive(self) -> None:
+        _realtime(self.realtime_priority)
         while not self._closing.is_set():
             try:
                 data, _ = self._socket.recvfrom(65535)
@@ -141,6 +172,7 @@ class ArmLink:
                     return
                 time.sleep(0.01)
                 continue
+            data = self._newest(data)     # after a stall, answer only the newest state
             now = time.monotonic()
             try:
                 state = ArmState.decode(data)
@@ -163,7 +195,10 @@ class ArmLink:
             self._send(dataclasses.replace(command, ipoc=state.ipoc))
             self.stats.replies += 1
             if self.on_state is not None:
-                self.on_state(state, now)
+                try:
+                    self.on_state(state, now)
+                except Exception:  # a consumer's bug must not stop the replies
+                    logger.exception("arm link: the state callback failed")
 
 
 class HandLink:

@@ -88,12 +88,23 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
     for node in nodes:
         if node not in statuses:
             try:
-                statuses[node] = graph.status(node, timeout_s=2.0)
-            except GraphError:
-                if names is not None:
-                    raise
-                # discovery can list a node that has just gone; it is not running
+                statuses[node] = graph.status(node, timeout_s=3.0)
+            except GraphError as exc:
+                if names is not None:     # asked for by name: say what went wrong in its row
+                    statuses[node] = _unreachable(node, exc)
+                # else discovery listed a node that has just gone; it is not running
     return [statuses[k] for k in sorted(statuses)]
+
+
+def _unreachable(node: str, exc: SarathiError):
+    from sarathi_msgs.msg import ComponentStatus
+
+    from sarathi_core.ros.messages import error_msg
+
+    status = ComponentStatus(name=node.rsplit("/", 1)[-1], node=node, activity=ComponentStatus.ERROR)
+    status.lifecycle_state.label = "?"
+    status.last_error = error_msg(exc.code, exc.message, exc.hint)
+    return status
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -236,7 +247,7 @@ def cmd_up(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """The main job: bring up the simulator system, show every component, shut down."""
+    """The main job: bring up the simulator system, show every component, move the robot."""
     from sarathi_core.bringup.manager import Bringup
 
     try:
@@ -257,6 +268,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
         if not ok:
             print("\nsome components did not come up:")
             _print_outcomes(bringup)
+        elif bringup.outcomes.get("robot") is not None:
+            from sarathi_core.cli.demo import move_robot
+
+            try:
+                ok = move_robot(bringup.graph)
+            except SarathiError as exc:
+                ok = False
+                fail(exc)
         print("\ncomponents marked 'pending' run with a placeholder plugin: their interfaces answer "
               "NOT_AVAILABLE until the real plugins land (see README, 'Status').")
         print(f"logs: {bringup.log_dir}")

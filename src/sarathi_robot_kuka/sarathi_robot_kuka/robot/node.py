@@ -128,14 +128,23 @@ class Robot(Component):
 
     # ------------------------------------------------------------------ state
     def _publish_reading(self, reading: RobotReading) -> None:
-        if self._joint_pub is None or not self.is_active:
+        """Called from the plugin's receive thread: publish the reading on /joint_states."""
+        plugin, publisher = self.plugin, self._joint_pub
+        if plugin is None or publisher is None or not self.is_active:
             return
-        msg = JointState(name=list(self.plugin.description().joint_names), position=reading.positions.tolist())
+        msg = JointState(name=list(plugin.description().joint_names), position=reading.positions.tolist())
         if reading.torques is not None and len(reading.torques) == len(reading.setpoint):
             msg.effort = reading.torques.tolist() + [0.0] * (len(msg.name) - len(reading.torques))
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.header.frame_id = self.plugin.description().base_frame
-        self._joint_pub.publish(msg)
+        msg.header.stamp = self._stamp(reading.received_s)
+        msg.header.frame_id = plugin.description().base_frame
+        publisher.publish(msg)
+
+    def _stamp(self, received_monotonic_s: float):
+        """ROS time of the moment a reading was received (its monotonic receipt time)."""
+        from rclpy.time import Time
+
+        age_s = max(0.0, time.monotonic() - received_monotonic_s)
+        return Time(nanoseconds=self.get_clock().now().nanoseconds - int(age_s * 1e9)).to_msg()
 
     def _watch_link(self) -> None:
         if self.plugin is None:

@@ -8,6 +8,7 @@ chain, 6 active and 7 passive joints (thesis 5.5.1).
 from __future__ import annotations
 
 import pathlib
+import sys
 import time
 import xml.etree.ElementTree as ElementTree
 
@@ -67,6 +68,8 @@ class UdpArmRobot(RobotPlugin):
     def activate(self) -> None:
         p = self.context.parameters
         host, port = p["host_name"], p["host_port"]
+        # the reply thread must get the GIL within a fraction of the 4 ms cycle (default 5 ms)
+        sys.setswitchinterval(min(sys.getswitchinterval(), 0.0005))
         self._arm = ArmLink(host, port, len(self._description.active_joints),
                             timeout_s=p["link_timeout_s"], on_state=self._on_arm_state)
         if not self._arm.wait_alive(p["connect_timeout_s"]):

@@ -47,15 +47,19 @@ def merge(names: list[str], values: list[float], description: RobotDescription, 
     return q
 
 
-def check_limits(q: np.ndarray, kinematics: Kinematics, description: RobotDescription) -> None:
+def check_limits(q: np.ndarray, kinematics: Kinematics, description: RobotDescription,
+                 current: np.ndarray | None = None) -> None:
+    """Refuse joint values beyond the limits; joints left at `current` are not judged
+    (a measured value may sit a hair outside a limit through encoder noise)."""
     lower, upper = kinematics.lower_limits_rad, kinematics.upper_limits_rad
-    bad = [i for i in range(len(q)) if not lower[i] - 1e-9 <= q[i] <= upper[i] + 1e-9]
+    judged = range(len(q)) if current is None else [i for i in range(len(q)) if q[i] != current[i]]
+    bad = [i for i in judged if not lower[i] - 1e-9 <= q[i] <= upper[i] + 1e-9]
     if bad:
         details = "; ".join(f"{description.joint_names[i]} = {q[i]:.4f} rad is outside "
                             f"[{lower[i]:.4f}, {upper[i]:.4f}]" for i in bad)
         raise SarathiError(f"target outside the joint limits: {details}", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                           hint="choose a target within the limits (./sarathi param list robot shows none; "
-                                "the URDF on /robot_description has them)")
+                           hint="choose a target within the limits (the URDF on /robot_description "
+                                "lists them)")
 
 
 def pose_in_base(pose: PoseStamped, description: RobotDescription) -> Pose:
@@ -91,7 +95,7 @@ def resolve_key_point(key_point: KeyPoint, description: RobotDescription, kinema
     else:
         raise InvalidRequestError(f"unknown key point type {key_point.type}",
                                   hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)")
-    check_limits(q, kinematics, description)
+    check_limits(q, kinematics, description, current)
     return q
 
 
