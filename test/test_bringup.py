@@ -64,7 +64,7 @@ def test_parameters_via_the_cli_and_bad_input_gets_a_reason_and_a_hint(system):
 
     unknown_plugin = up.cli("param", "set", "path_planner", "plugin", "nosuch")
     assert unknown_plugin.returncode == 1 and "no plugin 'nosuch'" in unknown_plugin.stderr
-    assert "available: pending" in unknown_plugin.stderr
+    assert "available:" in unknown_plugin.stderr and "rrt_connect" in unknown_plugin.stderr
 
     listing = up.cli("param", "list", "event_processor")
     assert listing.returncode == 0 and "event_log_size" in listing.stdout and "10 .. 100000" in listing.stdout
@@ -94,7 +94,7 @@ components:
   estimator:
 """)
     assert "2/3 components active" in up.output
-    assert "no plugin 'sbl9000'" in up.output and "available: pending" in up.output
+    assert "no plugin 'sbl9000'" in up.output and "rrt_connect" in up.output
     status = up.cli("status", "path_planner")
     assert "unconfigured" in status.stdout and "no plugin 'sbl9000'" in status.stdout
     assert " active " in up.cli("status", "estimator").stdout
