@@ -41,6 +41,10 @@ setup(
             'bkpiece = sarathi_planner.path_planner.ompl_planners:BKPIECE1',
             'lbkpiece = sarathi_planner.path_planner.ompl_planners:LBKPIECE1',
         ],
+        'sarathi.scene_loaders': [
+            'inventor = sarathi_planner.scene.inventor:InventorLoader',
+            'yaml = sarathi_planner.scene.yaml_format:YamlSceneLoader',
+        ],
         'sarathi.trajectory_generators': [
             'pending = sarathi_planner.trajectory_generator.interface:PendingTrajectoryGenerator',
         ],
