@@ -8,4 +8,4 @@ geometry_msgs/Pose[] primitive_poses
 shape_msgs/Mesh[] meshes
 geometry_msgs/Pose[] mesh_poses
 string[] mesh_uris                  # optional source files of the meshes (STL/OBJ)
-bool check_collision                # false: shown, but not checked (Inventor __triangulate__ unset)
+bool visual_only                    # true: shown, never checked (Inventor shapes without __triangulate__)
