@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from conftest import alive, cli
+from sarathi_system import alive, cli
 
 pytestmark = pytest.mark.system
 

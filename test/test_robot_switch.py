@@ -13,7 +13,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
-from conftest import alive
+from sarathi_system import alive
 from robot_client import Client
 from test_robot import HOME, free_udp_port, joint_goal
 

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import make_checker
+from collision_testing import make_checker
 from sarathi_planner.collision import batch
 from sarathi_planner.collision.broadphase import APART_MARGIN_M
 from sarathi_planner.scene.model import Scene

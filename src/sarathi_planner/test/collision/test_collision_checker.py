@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from conftest import Q_HELD, make_checker, pose
+from collision_testing import Q_HELD, make_checker, pose
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError
 from sarathi_planner.collision.pairs import ADJACENT, ALWAYS, CONTACT_CONSTANT, PROVEN, exact_requests
 from sarathi_planner.collision.reference import FclReference

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from conftest import make_checker
+from collision_testing import make_checker
 from sarathi_robot_kuka.description import urdf_path
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape
 
