@@ -25,6 +25,25 @@ from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, ProtocolError, de
 logger = logging.getLogger(__name__)
 
 
+def _silence(server: str, address: tuple[str, int], heard: bool, received_s: float, opened_s: float,
+             timeout_s: float, first_answer_s: float) -> str:
+    """Why a link is down ("" if it is not): never answered, or silent for too long."""
+    now = time.monotonic()
+    if not heard:
+        return f"no answer from the {server} at {address[0]}:{address[1]}" if now - opened_s > first_answer_s else ""
+    if now - received_s > timeout_s:
+        return f"the {server} at {address[0]}:{address[1]} has been silent for {now - received_s:.2f} s"
+    return ""
+
+
+def _udp_socket(host: str) -> socket.socket:
+    """A UDP socket on an ephemeral port: loopback for a local server, else every interface."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "0.0.0.0", 0))
+    sock.settimeout(0.05)
+    return sock
+
+
 def _realtime(priority: int) -> None:
     """Run the calling thread under SCHED_FIFO at `priority` (0: leave it), so replies stay
     within the cycle while other processes load the CPU; warn with a fix if refused."""
@@ -73,9 +92,7 @@ class ArmLink:
         self._command = ArmCommand("none")
         self._repeats_left = 0
         self._closing = threading.Event()
-        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._socket.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "0.0.0.0", 0))
-        self._socket.settimeout(0.05)
+        self._socket = _udp_socket(host)
         self._thread = threading.Thread(target=self._receive, name=f"arm-link-{port}", daemon=True)
         self._opened_s = time.monotonic()
         self._thread.start()
@@ -91,17 +108,11 @@ class ArmLink:
     def error(self) -> str:
         """"" if alive, else why not."""
         state, received = self.state
-        now = time.monotonic()
-        if state is None:
-            if now - self._opened_s > max(1.0, 10 * self.timeout_s):
-                return f"no answer from the arm server at {self.address[0]}:{self.address[1]}"
-            return ""
-        if now - received > self.timeout_s:
-            return (f"the arm server at {self.address[0]}:{self.address[1]} has been silent for "
-                    f"{now - received:.2f} s")
-        if state.error:
-            return f"the arm server reports '{state.error}'"
-        return ""
+        silence = _silence("arm server", self.address, state is not None, received, self._opened_s,
+                           self.timeout_s, max(1.0, 10 * self.timeout_s))
+        if silence or state is None:
+            return silence
+        return f"the arm server reports '{state.error}'" if state.error else ""
 
     def wait_alive(self, timeout_s: float) -> bool:
         deadline = time.monotonic() + timeout_s
@@ -218,9 +229,7 @@ class HandLink:
         self._state = ""
         self._last_error = ""
         self._closing = threading.Event()
-        self._socket = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._socket.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "0.0.0.0", 0))
-        self._socket.settimeout(0.05)
+        self._socket = _udp_socket(host)
         self._opened_s = time.monotonic()
         self._receiver = threading.Thread(target=self._receive, name=f"hand-link-{port}", daemon=True)
         self._poller = threading.Thread(target=self._poll, name=f"hand-poll-{port}", daemon=True)
@@ -234,15 +243,8 @@ class HandLink:
 
     def error(self) -> str:
         positions, received = self.positions
-        now = time.monotonic()
-        if positions is None:
-            if now - self._opened_s > max(1.0, 2 * self.timeout_s):
-                return f"no answer from the hand server at {self.address[0]}:{self.address[1]}"
-            return ""
-        if now - received > self.timeout_s:
-            return (f"the hand server at {self.address[0]}:{self.address[1]} has been silent for "
-                    f"{now - received:.2f} s")
-        return ""
+        return _silence("hand server", self.address, positions is not None, received, self._opened_s,
+                        self.timeout_s, max(1.0, 2 * self.timeout_s))
 
     def move(self, target: np.ndarray, velocity: np.ndarray | None = None) -> None:
         if len(target) != self.dof or not all(math.isfinite(v) for v in target):
