@@ -36,6 +36,21 @@ def _silence(server: str, address: tuple[str, int], heard: bool, received_s: flo
     return ""
 
 
+def _datagrams(sock: socket.socket, closing: threading.Event, size: int):
+    """Yield datagrams from `sock` until `closing` is set; timeouts and transient errors wait."""
+    while not closing.is_set():
+        try:
+            data, _ = sock.recvfrom(size)
+        except socket.timeout:
+            continue
+        except OSError:
+            if closing.is_set():
+                return
+            time.sleep(0.01)
+            continue
+        yield data
+
+
 def _udp_socket(host: str) -> socket.socket:
     """A UDP socket on an ephemeral port: loopback for a local server, else every interface."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -173,16 +188,7 @@ class ArmLink:
 
     def _receive(self) -> None:
         _realtime(self.realtime_priority)
-        while not self._closing.is_set():
-            try:
-                data, _ = self._socket.recvfrom(65535)
-            except socket.timeout:
-                continue
-            except OSError:
-                if self._closing.is_set():
-                    return
-                time.sleep(0.01)
-                continue
+        for data in _datagrams(self._socket, self._closing, 65535):
             data = self._newest(data)     # after a stall, answer only the newest state
             now = time.monotonic()
             try:
@@ -274,16 +280,7 @@ class HandLink:
             self._send(hand_request("pos"))
 
     def _receive(self) -> None:
-        while not self._closing.is_set():
-            try:
-                data, _ = self._socket.recvfrom(4096)
-            except socket.timeout:
-                continue
-            except OSError:
-                if self._closing.is_set():
-                    return
-                time.sleep(0.01)
-                continue
+        for data in _datagrams(self._socket, self._closing, 4096):
             for line in data.splitlines():
                 name, payload = parse_hand_reply(line)
                 if name == "POS":
