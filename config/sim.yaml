@@ -22,6 +22,9 @@ components:
   estimator:
   parameter_estimator:
   path_planner:
+    plugin: rrt_connect
+    parameters:
+      scene_file: config/scenes/appendix_b/kuka_scene.iv   # the thesis's scene (appendix B.3.3)
   trajectory_generator:
   interpolator:
   motion_controller:

@@ -6,6 +6,7 @@ import os
 
 import pytest
 
+from robot_client import Client
 from sarathi_system import System
 
 
@@ -29,3 +30,11 @@ def system(tmp_path, env):
     yield start
     for instance in started:
         instance.stop()
+
+
+@pytest.fixture
+def client():
+    """An rclpy client node of the test's own (see robot_client.Client)."""
+    instance = Client()
+    yield instance
+    instance.close()

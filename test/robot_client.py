@@ -17,6 +17,7 @@ class Client:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node(name, context=self.context)
+        self._clients: dict = {}
         self.executor = SingleThreadedExecutor(context=self.context)   # far less overhead per callback
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -28,9 +29,22 @@ class Client:
         rclpy.try_shutdown(context=self.context)
         self.thread.join(timeout=2.0)
 
+    def _client(self, kind, srv_type, name: str):
+        """One client per (type, name), kept: a fresh client's first answer can be lost while DDS
+        matches the server's writer to it (the server saw the request, the reply had nowhere to go)."""
+        key = (kind, srv_type, name)
+        if key not in self._clients:
+            client = ActionClient(self.node, srv_type, name) if kind == "action" else \
+                self.node.create_client(srv_type, name)
+            ready = client.wait_for_server(timeout_sec=10.0) if kind == "action" else \
+                client.wait_for_service(timeout_sec=10.0)
+            assert ready, f"{name} not available"
+            time.sleep(0.3)           # let the server discover us too
+            self._clients[key] = client
+        return self._clients[key]
+
     def call(self, srv_type, name: str, request, timeout: float = 10.0):
-        client = self.node.create_client(srv_type, name)
-        assert client.wait_for_service(timeout_sec=timeout), f"{name} not available"
+        client = self._client("service", srv_type, name)
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())
@@ -39,8 +53,7 @@ class Client:
 
     def send_goal(self, action_type, name: str, goal, timeout: float = 60.0, feedback=None):
         """(accepted, result response) of one goal, waiting for its result."""
-        client = ActionClient(self.node, action_type, name)
-        assert client.wait_for_server(timeout_sec=10.0), f"{name} not available"
+        client = self._client("action", action_type, name)
         done = threading.Event()
         holder = {}
 
@@ -53,6 +66,26 @@ class Client:
         client.send_goal_async(goal, feedback_callback=feedback).add_done_callback(on_goal)
         assert done.wait(timeout), f"{name} gave no result within {timeout} s"
         return holder["accepted"], holder["result"]
+
+    def start_goal(self, action_type, name: str, goal, timeout: float = 10.0):
+        """The handle of a goal once the server has it; `result(handle)` waits for its result."""
+        client = self._client("action", action_type, name)
+        done, holder = threading.Event(), {}
+        client.send_goal_async(goal).add_done_callback(lambda f: (holder.update(handle=f.result()), done.set()))
+        assert done.wait(timeout), f"{name} did not take the goal within {timeout} s"
+        return holder["handle"]
+
+    @staticmethod
+    def result(handle, timeout: float = 60.0):
+        done, holder = threading.Event(), {}
+        handle.get_result_async().add_done_callback(lambda f: (holder.update(result=f.result()), done.set()))
+        assert done.wait(timeout), f"no result within {timeout} s"
+        return holder["result"].result
+
+    def cancel(self, handle, timeout: float = 10.0) -> None:
+        done = threading.Event()
+        handle.cancel_goal_async().add_done_callback(lambda _f: done.set())
+        assert done.wait(timeout), "the cancel request was not answered"
 
     def record(self, msg_type, topic: str, qos=10) -> list:
         """Messages of `topic` from now on, with our receive time: list of (t_s, msg)."""

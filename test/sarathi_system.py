@@ -22,6 +22,20 @@ def cli(*args: str, env: dict | None = None, timeout: float = 60.0) -> subproces
                           text=True, timeout=timeout, env=env)
 
 
+def decode_bag(path: str | os.PathLike) -> dict[str, list]:
+    """Every message of the rosbag2 bag at `path` by topic, decoded by rosbags' AnyReader with no
+    types but the definitions the bag holds, as any reader of the bag would (checking their hashes)."""
+    from rosbags.highlevel import AnyReader
+
+    decoded: dict[str, list] = {}
+    with AnyReader([pathlib.Path(path)]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections if c.msgcount}
+        for connection, _stamp, raw in reader.messages():
+            decoded.setdefault(connection.topic, []).append(reader.deserialize(raw, connection.msgtype))
+    assert {t: len(m) for t, m in decoded.items()} == counts, "not every message of the bag decodes"
+    return decoded
+
+
 def children_of(pid: int) -> list[int]:
     """PIDs of the live processes whose parent is `pid` (from /proc)."""
     found = []

@@ -65,19 +65,24 @@ def send_goal(node, action_type, name, goal):
     return holder
 
 
-def test_pending_capabilities_answer_not_available_with_a_hint(system, client_node):
+def test_a_move_to_without_a_destination_gets_a_specific_error_and_no_fake_result(system, client_node):
+    up = system(CONFIG)
+    move = send_goal(client_node, MoveTo, "/sarathi/move_to", MoveTo.Goal())
+    assert move["accepted"]
+    error = move["result"].result.error_code
+    assert error.val == ErrorCode.INVALID_REQUEST and "key point" in error.message and "destination" in error.hint
+    assert move["result"].result.planned_path.points == []          # no fake path
+    del up
+
+
+def test_a_request_the_real_planner_cannot_serve_gets_a_specific_error(system, client_node):
     up = system(CONFIG)
     plan = send_goal(client_node, PlanPath, "/sarathi/plan_path", PlanPath.Goal())
-    assert plan["accepted"]
     error = plan["result"].result.error_code
-    assert error.val == ErrorCode.NOT_AVAILABLE and "not available yet" in error.message and error.hint
-    assert plan["result"].result.path.points == []          # no fake path
-
-    move = send_goal(client_node, MoveTo, "/sarathi/move_to", MoveTo.Goal())
-    assert move["result"].result.error_code.val == ErrorCode.NOT_AVAILABLE
-
-    scene = call(client_node, SetScene, "/sarathi/set_scene", SetScene.Request())
-    assert scene.error_code.val == ErrorCode.NOT_AVAILABLE and scene.error_code.hint
+    assert error.val == ErrorCode.INVALID_REQUEST and "key point" in error.message and error.hint
+    assert plan["result"].result.path.points == []
+    scene = call(client_node, SetScene, "/sarathi/set_scene", SetScene.Request(file_path="/nonexistent/scene.yaml"))
+    assert scene.error_code.val == ErrorCode.INVALID_SCENE and "/nonexistent/scene.yaml" in scene.error_code.message
     del up
 
 

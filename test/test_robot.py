@@ -15,7 +15,6 @@ from sarathi_msgs.srv import GetPosition, InjectFault, SolveFK
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from robot_client import Client
 
 pytestmark = pytest.mark.system
 
@@ -28,9 +27,11 @@ def free_udp_port() -> int:
         return sock.getsockname()[1]
 
 
-def sim_config(arm: int, hand: int, extra: str = "") -> str:
+def sim_config(arm: int, hand: int, extra: str = "", components: str = "", name: str = "robot-test") -> str:
+    """The simulator, the event processor and the robot on ports `arm`, `hand`; `extra`: more robot
+    parameters (", key: value"); `components`: more components (YAML lines under components:)."""
     return f"""
-name: robot-test
+name: {name}
 processes:
   simulator:
     command: [python, -m, sarathi_sim.node, --ros-args, -p, arm_port:={arm}, -p, hand_port:={hand},
@@ -40,14 +41,7 @@ components:
   robot:
     plugin: kuka_kr5_sdh
     parameters: {{host_port: {arm}, kuka_kr5_sdh.hand_port: {hand}{extra}}}
-"""
-
-
-@pytest.fixture
-def client():
-    instance = Client()
-    yield instance
-    instance.close()
+{components}"""
 
 
 @pytest.fixture

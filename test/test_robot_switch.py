@@ -14,7 +14,6 @@ from std_msgs.msg import String
 from rclpy.qos import DurabilityPolicy, QoSProfile
 
 from sarathi_system import alive
-from robot_client import Client
 from test_robot import HOME, free_udp_port, joint_goal
 
 pytestmark = pytest.mark.system
@@ -22,12 +21,6 @@ pytestmark = pytest.mark.system
 UR5 = next(pathlib.Path(sys.prefix).glob(
     "lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
 
-
-@pytest.fixture
-def client():
-    instance = Client()
-    yield instance
-    instance.close()
 
 
 def test_switching_the_robot_plugin_at_run_time_drives_a_ur5_with_nothing_restarted(system, client):
@@ -58,8 +51,9 @@ components:
     assert switched.returncode == 0, switched.stderr
     status = up.cli("status", "robot").stdout
     assert "urdf_generic" in status and " active " in status and "idle" in status, status
-    assert up.cli("param", "get", "robot", "robot_dof").stdout.strip() == "6"
-    assert up.cli("param", "get", "robot", "gripper_dof").stdout.strip() == "0"
+    for name, expected in (("robot_dof", "6"), ("gripper_dof", "0")):
+        got = up.cli("param", "get", "robot", name)
+        assert got.stdout.strip() == expected, got.stderr
 
     latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     descriptions = client.record(String, "/robot_description", latched)

@@ -9,6 +9,11 @@
   <exec_depend>sarathi_msgs</exec_depend>
   <exec_depend>sarathi_core</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>sarathi_planner</exec_depend>
+  <exec_depend>sarathi_robot_kuka</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -29,10 +29,13 @@ setup(
             'free_motion = sarathi_control.free_motion.node:FreeMotion',
         ],
         'sarathi.controllers': [
-            'pending = sarathi_control.motion_controller.interface:PendingController',
+            'time_invariant = sarathi_control.motion_controller.time_invariant:TimeInvariant',
+            'trajectory_tracking = sarathi_control.motion_controller.trajectory_tracking:TrajectoryTracking',
         ],
         'sarathi.interpolators': [
-            'pending = sarathi_control.interpolator.interface:PendingInterpolator',
+            'cubic = sarathi_control.interpolator.cubic:Cubic',
+            'trapezoidal = sarathi_control.interpolator.trapezoidal:Trapezoidal',
+            'ruckig = sarathi_control.interpolator.jerk_limited:Ruckig',
         ],
     },
 )

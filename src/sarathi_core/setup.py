@@ -33,7 +33,7 @@ setup(
             'reporter = sarathi_core.reporter.node:Reporter',
         ],
         'sarathi.estimators': [
-            'pending = sarathi_core.estimator.interface:PendingEstimator',
+            'kalman = sarathi_core.estimator.kalman:KalmanEstimator',
         ],
     },
 )

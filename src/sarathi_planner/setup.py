@@ -47,6 +47,9 @@ setup(
         ],
         'sarathi.trajectory_generators': [
             'pending = sarathi_planner.trajectory_generator.interface:PendingTrajectoryGenerator',
+            'toppra = sarathi_planner.trajectory_generator.time_optimal:Toppra',
+            'spline_scaling = sarathi_planner.trajectory_generator.spline_scaling:SplineScaling',
+            'ruckig = sarathi_planner.trajectory_generator.jerk_limited:Ruckig',
         ],
     },
 )

@@ -9,7 +9,10 @@ A component is an rclpy lifecycle node under ``/sarathi`` that
   ``<plugin>.<name>``), checks every new value and remembers run-time changes in
   its settings file, applied again on the next start;
 - reports its `ComponentStatus` on ``~/get_status``, ``/sarathi/component_status``
-  and ``/diagnostics``, and its events on ``/sarathi/events``.
+  and ``/diagnostics``, and its events on ``/sarathi/events``;
+- publishes the requests it receives — action goals, cancels and results, and calls of
+  the services in `introspection.RECORDED_SERVICES` — as service events
+  (``.../_service_event``), so that a recording holds them (`sarathi_core.ros.introspection`).
 
 Subclasses set the class attributes and fill in the ``on_*_component`` hooks and
 their public interface; they keep algorithms out of the node (see STYLE.md).
@@ -105,6 +108,7 @@ class Component(LifecycleNode):
         PLUGIN_INTERFACE: the `Plugin` interface its plugins implement, or None.
         DEFAULT_PLUGIN: plugin loaded when neither config nor settings name one.
         PARAMETERS: the component's own tunables.
+        INPUT_PRIORITY: SCHED_FIFO priority of the `fast_subscription` thread (0: normal scheduling).
     """
 
     COMPONENT: ClassVar[str] = ""
@@ -112,6 +116,7 @@ class Component(LifecycleNode):
     DEFAULT_PLUGIN: ClassVar[str] = ""
     PARAMETERS: ClassVar[tuple[ParameterSpec, ...]] = ()
     STATUS_PERIOD_S: ClassVar[float] = 1.0
+    INPUT_PRIORITY: ClassVar[int] = 0
 
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault("namespace", NAMESPACE)
@@ -119,6 +124,8 @@ class Component(LifecycleNode):
         group = self.PLUGIN_INTERFACE.GROUP if self.PLUGIN_INTERFACE else ""
         self.state = ComponentState(name=self.COMPONENT, plugin_group=group)
         self.plugin: Plugin | None = None
+        self._request_plugins: dict[str, Plugin] = {}      # other plugins named by requests
+        self._fast_input = None                             # side node for high-rate subscriptions
         self._plugin_specs: dict[str, ParameterSpec] = {}   # full name -> spec
         self._specs: dict[str, ParameterSpec] = {s.name: s for s in self.parameter_specs()}
         self._events: collections.deque[Event] = collections.deque(maxlen=100)
@@ -319,6 +326,7 @@ class Component(LifecycleNode):
                   data={"plugin": name, "distribution": info.distribution})
 
     def _unload_plugin(self) -> None:
+        self._drop_request_plugins()
         plugin, self.plugin = self.plugin, None
         self.state.plugin_loaded = False
         if plugin is None:
@@ -354,6 +362,37 @@ class Component(LifecycleNode):
 
     def on_plugin_switched(self) -> None:
         """Hook: a new plugin replaced the old one while configured."""
+
+    def plugin_for_request(self, name: str) -> tuple[str, Plugin]:
+        """(name, plugin) a request asks for: the component's own plugin for an empty name or
+        its own; else that plugin of the component's group, loaded once with its default
+        parameters and kept until the component's plugin is switched or it is cleaned up."""
+        own = self.require_plugin()
+        if not name or name == self.state.plugin:
+            return self.state.plugin, own
+        if name not in self._request_plugins:
+            try:
+                cls, _ = load_plugin_class(self.state.plugin_group, name, self.PLUGIN_INTERFACE)
+            except PluginError as exc:
+                installed = ", ".join(n for n in discover(self.state.plugin_group) if n != "pending")
+                raise PluginError(exc.message, code=exc.code, hint=f"installed: {installed}") from exc
+            plugin = cls()
+            plugin.configure(PluginContext(
+                component=self.COMPONENT,
+                parameters={s.name: s.default for s in cls.parameters} | {s.name: self.param(s.name)
+                                                                          for s in self.PARAMETERS},
+                state_dir=state_dir(), logger=_plugin_logger(self, name)))
+            plugin.activate()
+            self._request_plugins[name] = plugin
+        return name, self._request_plugins[name]
+
+    def _drop_request_plugins(self) -> None:
+        plugins, self._request_plugins = self._request_plugins, {}
+        for plugin in plugins.values():
+            try:
+                plugin.shutdown()
+            except Exception:  # a plugin's bug must not stop the component
+                self.get_logger().error(f"plugin shutdown failed:\n{traceback.format_exc()}")
 
     def require_plugin(self) -> Plugin:
         """The loaded plugin; raises NotReadyError with a hint if there is none."""
@@ -448,6 +487,23 @@ class Component(LifecycleNode):
         self.release()
         return _TRANSITION_OK
 
+    def fast_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None], qos: Any = 50) -> Any:
+        """A high-rate subscription (e.g. /joint_states at 250 Hz) on the component's side node
+        ``<component>/input`` with a single-threaded executor of its own (see sarathi_core.ros.fast_input):
+        its callbacks run one at a time and must not block; SCHED_FIFO at `INPUT_PRIORITY` if above 0."""
+        from sarathi_core.ros.fast_input import FastInput
+
+        if self._fast_input is None:
+            self._fast_input = FastInput(self.context, f"{NAMESPACE}/{self.COMPONENT}", "input", self.get_logger(),
+                                         self.INPUT_PRIORITY)
+        return self._fast_input.subscribe(msg_type, topic, callback, qos)
+
+    def destroy_node(self) -> None:
+        if self._fast_input is not None:
+            self._fast_input.close()
+            self._fast_input = None
+        super().destroy_node()
+
     def release(self) -> None:
         """Free everything the component holds, from any state (idempotent)."""
         self._unload_plugin()
@@ -472,12 +528,29 @@ class Component(LifecycleNode):
         `execute(goal_handle)` returns the result message. A goal that arrives while
         the component is not active, or whose execution raises, is aborted with the
         error code, message and hint in ``result.error_code``, so a client always
-        learns why (a plain goal rejection carries no reason in ROS 2).
+        learns why (a plain goal rejection carries no reason in ROS 2). A goal that fails
+        or is cancelled is also an event (``goal_failed``, WARN; ``goal_cancelled``, INFO)
+        with the same code, message and hint, so the event log tells what happened.
         """
         from rclpy.action import ActionServer, CancelResponse
         from rclpy.callback_groups import ReentrantCallbackGroup
 
+        from sarathi_core.ros.introspection import ActionIntrospection
+
+        requests = ActionIntrospection(self, action_type, name)   # goals and results, for recordings
+
         def run(goal_handle: Any) -> Any:
+            requests.goal_received(goal_handle)
+            result = serve(goal_handle)
+            requests.result_sent(goal_handle, result)
+            self._report_goal_end(name, goal_handle, result.error_code)
+            return result
+
+        def cancel(goal_handle: Any) -> CancelResponse:
+            requests.cancel_requested(goal_handle)
+            return CancelResponse.ACCEPT
+
+        def serve(goal_handle: Any) -> Any:
             try:
                 self.require_active()
                 result = execute(goal_handle)
@@ -495,13 +568,38 @@ class Component(LifecycleNode):
                     self.get_logger().error(f"{name} raised:\n{traceback.format_exc()}")
                 result = action_type.Result()
                 result.error_code = error_from_exception(exc)
-                if goal_handle.is_active:
+                if goal_handle.is_cancel_requested and result.error_code.val == ErrorCode.CANCELLED:
+                    goal_handle.canceled()
+                elif goal_handle.is_active:
                     goal_handle.abort()
                 return result
 
-        return ActionServer(self, action_type, name, run,
-                            cancel_callback=lambda _request: CancelResponse.ACCEPT,
+        return ActionServer(self, action_type, name, run, cancel_callback=cancel,
                             callback_group=ReentrantCallbackGroup())
+
+    def _report_goal_end(self, action: str, goal_handle: Any, error: Any) -> None:
+        """An event for a goal of `action` that did not succeed (`error`: its result's ErrorCode)."""
+        if error.val in (0, ErrorCode.SUCCESS):
+            return
+        try:
+            code = ErrorCode(error.val)
+        except ValueError:              # a plugin's own number: still reported
+            code = ErrorCode.FAILURE
+        data = {"action": action, "goal": goal_handle.goal_id.uuid.tobytes().hex()[:8]}
+        if code == ErrorCode.CANCELLED:
+            self.emit(Event.INFO, "goal_cancelled", code, error.message, error.hint, data)
+        else:
+            self.emit(Event.WARN, "goal_failed", code, error.message, error.hint, data)
+
+    def create_service(self, srv_type: Any, srv_name: str, callback: Callable[[Any, Any], Any],
+                       **kwargs: Any) -> Any:
+        """`rclpy.node.Node.create_service`; the calls of a service that changes what the framework
+        does (`introspection.RECORDED_SERVICES`) are also published on ``<service>/_service_event``."""
+        from sarathi_core.ros.introspection import introspect_service
+
+        service = super().create_service(srv_type, srv_name, callback, **kwargs)
+        introspect_service(self, service)
+        return service
 
     # -------------------------------------------------------------- status/events
     @contextlib.contextmanager

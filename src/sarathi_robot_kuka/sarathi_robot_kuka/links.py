@@ -4,6 +4,11 @@
 arm server sees a reply within the cycle; only the newest state counts (stale or
 reordered datagrams are dropped). A link that hears nothing for `timeout_s` is
 dead until it hears again. `HandLink` polls the hand server's position.
+
+What a reply carries: a ``ptp`` or ``stop`` rides on `repeat_cycles` replies, an
+``rsi`` correction on one; a ``stream`` target (absolute, so repeating it is
+harmless) on every reply until a newer command replaces it, so a lost reply costs
+one cycle only.
 """
 
 from __future__ import annotations
@@ -26,22 +31,33 @@ logger = logging.getLogger(__name__)
 
 
 def _silence(server: str, address: tuple[str, int], heard: bool, received_s: float, opened_s: float,
-             timeout_s: float, first_answer_s: float) -> str:
-    """Why a link is down ("" if it is not): never answered, or silent for too long."""
+             timeout_s: float, first_answer_s: float, listened_s: float | None = None) -> str:
+    """Why a link is down ("" if it is not): never answered, or silent for too long.
+
+    `listened_s`: when our receive thread last returned from the socket. Silence counts
+    only up to then — if our own process stalled (CPU load, a long import), datagrams
+    wait in the socket buffer and the server is not to blame — unless the thread itself
+    has not run for a second.
+    """
     now = time.monotonic()
     if not heard:
         return f"no answer from the {server} at {address[0]}:{address[1]}" if now - opened_s > first_answer_s else ""
-    if now - received_s > timeout_s:
-        return f"the {server} at {address[0]}:{address[1]} has been silent for {now - received_s:.2f} s"
+    if listened_s is not None and now - listened_s > max(1.0, timeout_s):
+        return f"the {server} link's receive thread has not run for {now - listened_s:.2f} s (this process stalled)"
+    heard_until = now if listened_s is None else min(now, listened_s)
+    if heard_until - received_s > timeout_s:
+        return f"the {server} at {address[0]}:{address[1]} has been silent for {heard_until - received_s:.2f} s"
     return ""
 
 
 def _datagrams(sock: socket.socket, closing: threading.Event, size: int):
-    """Yield datagrams from `sock` until `closing` is set; timeouts and transient errors wait."""
+    """Yield datagrams from `sock` until `closing` is set, None at each socket timeout (so the
+    caller knows it listened); transient errors wait."""
     while not closing.is_set():
         try:
             data, _ = sock.recvfrom(size)
         except socket.timeout:
+            yield None
             continue
         except OSError:
             if closing.is_set():
@@ -51,11 +67,11 @@ def _datagrams(sock: socket.socket, closing: threading.Event, size: int):
         yield data
 
 
-def _udp_socket(host: str) -> socket.socket:
+def _udp_socket(host: str, timeout_s: float = 0.05) -> socket.socket:
     """A UDP socket on an ephemeral port: loopback for a local server, else every interface."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1" if host in ("127.0.0.1", "localhost") else "0.0.0.0", 0))
-    sock.settimeout(0.05)
+    sock.settimeout(timeout_s)
     return sock
 
 
@@ -70,6 +86,10 @@ def _realtime(priority: int) -> None:
         logger.warning("arm link: real-time scheduling refused (%s); replies may be late under load. "
                        "Allow it with 'ulimit -r %d' or an rtprio entry in /etc/security/limits.conf",
                        exc, priority)
+
+
+#: `ArmLink._repeats_left` of a command sent in every reply until the next one (stream)
+_UNTIL_REPLACED = -1
 
 
 @dataclasses.dataclass
@@ -107,9 +127,10 @@ class ArmLink:
         self._command = ArmCommand("none")
         self._repeats_left = 0
         self._closing = threading.Event()
-        self._socket = _udp_socket(host)
+        self._listen_s = min(0.01, timeout_s / 4)     # the receive thread wakes at least this often
+        self._socket = _udp_socket(host, self._listen_s)
         self._thread = threading.Thread(target=self._receive, name=f"arm-link-{port}", daemon=True)
-        self._opened_s = time.monotonic()
+        self._opened_s = self._listened_s = time.monotonic()
         self._thread.start()
         self._send(ArmCommand("hello"))
 
@@ -124,7 +145,7 @@ class ArmLink:
         """"" if alive, else why not."""
         state, received = self.state
         silence = _silence("arm server", self.address, state is not None, received, self._opened_s,
-                           self.timeout_s, max(1.0, 10 * self.timeout_s))
+                           self.timeout_s, max(1.0, 10 * self.timeout_s), self._listened_s)
         if silence or state is None:
             return silence
         return f"the arm server reports '{state.error}'" if state.error else ""
@@ -142,6 +163,14 @@ class ArmLink:
     def ptp(self, target: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray | None = None) -> None:
         self._set(ArmCommand("ptp", target=tuple(map(float, target)), velocity=tuple(map(float, velocity)),
                              acceleration=tuple(map(float, acceleration)) if acceleration is not None else ()))
+
+    def stream(self, target: np.ndarray) -> None:
+        """The absolute set-point (rad) of the arm's next cycle; repeated in every reply until the
+        next command."""
+        command = ArmCommand("stream", target=tuple(map(float, target)))
+        command.check(self.dof)
+        with self._lock:
+            self._command, self._repeats_left = command, _UNTIL_REPLACED
 
     def correct(self, delta: np.ndarray) -> None:
         """An RSI-style correction, sent once in the next reply."""
@@ -184,13 +213,16 @@ class ArmLink:
                 except (BlockingIOError, InterruptedError):
                     return data
         finally:
-            self._socket.settimeout(0.05)
+            self._socket.settimeout(self._listen_s)
 
     def _receive(self) -> None:
         _realtime(self.realtime_priority)
         for data in _datagrams(self._socket, self._closing, 65535):
+            if data is None:
+                self._listened_s = time.monotonic()
+                continue
             data = self._newest(data)     # after a stall, answer only the newest state
-            now = time.monotonic()
+            now = self._listened_s = time.monotonic()
             try:
                 state = ArmState.decode(data)
             except ProtocolError:
@@ -206,7 +238,7 @@ class ArmLink:
                     self._repeats_left -= 1
                     if self._repeats_left == 0:
                         self._command = ArmCommand("none")
-                else:
+                elif self._repeats_left != _UNTIL_REPLACED:
                     command = ArmCommand("none")
             self.stats.received += 1
             self._send(dataclasses.replace(command, ipoc=state.ipoc))
@@ -221,10 +253,11 @@ class ArmLink:
 class HandLink:
     """Client of the hand server: polls positions, sends targets and moves.
 
-    Positions and velocities in rad and rad/s, in the hand's joint order.
+    Positions and velocities in rad and rad/s, in the hand's joint order. `timeout_s`: silence
+    after which the hand counts as lost (1 s: a loaded machine delayed the simulated server 0.6 s).
     """
 
-    def __init__(self, host: str, port: int, dof: int, poll_s: float = 0.02, timeout_s: float = 0.5) -> None:
+    def __init__(self, host: str, port: int, dof: int, poll_s: float = 0.02, timeout_s: float = 1.0) -> None:
         self.address = (host, port)
         self.dof = dof
         self.poll_s = poll_s
@@ -281,7 +314,7 @@ class HandLink:
 
     def _receive(self) -> None:
         for data in _datagrams(self._socket, self._closing, 4096):
-            for line in data.splitlines():
+            for line in (data or b"").splitlines():
                 name, payload = parse_hand_reply(line)
                 if name == "POS":
                     try:

@@ -8,7 +8,14 @@ Arm server (UDP, one JSON object per datagram, in the spirit of KUKA RSI):
   ``none`` (keep going), ``ptp`` (move every joint to ``target`` with at most
   ``velocity``/``acceleration``, synchronised trapezoids that end at rest, as the
   KUKA controller's PTP motion), ``rsi`` (a per-cycle ``correction`` added to the
-  current set-point), ``stop`` (decelerate to rest) or ``reset`` (clear an error).
+  current set-point), ``stream`` (the absolute set-point ``target`` of the next
+  cycle, as RSI's absolute mode), ``stop`` (decelerate to rest) or ``reset``
+  (clear an error).
+- Stream mode: the server moves its set-point to the newest ``target`` at its next
+  cycle, clamped to the joint velocity and acceleration limits; a cycle that brings
+  no new target holds the last one (the set-point comes to rest there). A client
+  repeats its newest target in every reply until it has a newer one, so a lost
+  datagram costs one cycle only. ``ptp`` or ``stop`` leave stream mode.
 - A reply that does not arrive before the next cycle is counted late; more than
   ``max_late_cycles`` in a row stop the arm with the error ``link_lost`` until a
   ``reset``. Only the newest datagram counts: a state with an ``ipoc`` not newer
@@ -32,7 +39,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-ARM_COMMANDS = ("hello", "none", "ptp", "rsi", "stop", "reset")
+ARM_COMMANDS = ("hello", "none", "ptp", "rsi", "stream", "stop", "reset")
 HAND_COMMANDS = ("p", "v", "a", "m", "stop", "pos", "vel", "state")
 
 
@@ -46,7 +53,7 @@ class ArmState:
 
     ipoc: int
     stamp_s: float                  # server (simulation) time
-    mode: str                       # idle | ptp | rsi | stopped | error
+    mode: str                       # idle | ptp | rsi | stream | stopped | error
     position: tuple[float, ...]     # measured (with encoder noise)
     setpoint: tuple[float, ...]     # the controller's current set-point
     moving: bool
@@ -79,7 +86,7 @@ class ArmCommand:
 
     cmd: str
     ipoc: int = 0
-    target: tuple[float, ...] = ()          # rad, ptp
+    target: tuple[float, ...] = ()          # rad, ptp and stream (the next cycle's set-point)
     velocity: tuple[float, ...] = ()        # rad/s, ptp (per joint maximum)
     acceleration: tuple[float, ...] = ()    # rad/s^2, ptp (per joint maximum; empty = server default)
     correction: tuple[float, ...] = ()      # rad, rsi
@@ -110,7 +117,7 @@ class ArmCommand:
 
     def check(self, dof: int) -> None:
         """Raise ProtocolError unless the vectors this command needs have `dof` finite values."""
-        needed = {"ptp": ("target", "velocity"), "rsi": ("correction",)}.get(self.cmd, ())
+        needed = {"ptp": ("target", "velocity"), "rsi": ("correction",), "stream": ("target",)}.get(self.cmd, ())
         for name in needed:
             if len(getattr(self, name)) != dof:
                 raise ProtocolError(f"{self.cmd} needs {dof} values in '{name}', got {len(getattr(self, name))}")

@@ -57,7 +57,8 @@
     </collision>
   </link>
 
-  <!-- rotating column; frame at the height of A2 (0.335 m) -->
+  <!-- rotating column; frame at the height of A2 (0.335 m). The A2 housing is a 0.12 m
+       cylinder (top 0.395 m): the appendix B cylinder hangs 0.40 m above the base plate. -->
   <link name="link_1">
     <inertial>
       <origin xyz="0.03 0 -0.06" rpy="0 0 0"/>
@@ -71,7 +72,7 @@
     </visual>
     <visual>
       <origin xyz="0.075 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.08" length="0.17"/></geometry>
+      <geometry><cylinder radius="0.06" length="0.17"/></geometry>
       <material name="kuka_orange"/>
     </visual>
     <collision>
@@ -80,7 +81,7 @@
     </collision>
     <collision>
       <origin xyz="0.075 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.08" length="0.17"/></geometry>
+      <geometry><cylinder radius="0.06" length="0.17"/></geometry>
     </collision>
   </link>
 

@@ -16,6 +16,17 @@ target the way the KUKA controller's PTP motion does:
   longest brakes at its ``amax``, the others proportionally, so all stop together.
 - `add_correction` adds an RSI correction (rad) to the set-point of the next step,
   clamped so that the set-point velocity stays within ``vmax``.
+- `stream` gives an absolute set-point for the next step (RSI's absolute mode). The
+  step goes exactly there when the set-point velocity stays within ``vmax``, changes
+  by at most ``joint_amax`` x dt, and differs from the target's own velocity by at
+  most that much (so that the set-point can stay on the target). Otherwise the
+  velocity is clamped to those limits, aiming (per joint) at the fastest approach
+  that can still match the target's velocity on arrival: its rate of change when
+  it has just changed, zero once it is held. A jump thus ends at rest on the
+  target instead of swinging about it, and a cycle without a new target followed
+  by a double step costs a fraction of a step. `clamped_steps` counts the clamped
+  steps. `set_target`, `stop` and `hold` leave stream mode; RSI corrections shift
+  the streamed target.
 
 Every profile is piecewise constant acceleration, evaluated in closed form at the
 time since it was planned: the set-point reaches the target exactly, at rest.
@@ -101,11 +112,14 @@ class PtpProfile:
             the set-point speed under RSI corrections.
         amax: default acceleration per joint (rad/s^2), used when `set_target`
             gets none.
+        joint_amax: acceleration limit per joint (rad/s^2) of streamed set-points;
+            None means `amax`.
     """
 
     def __init__(self, start: Sequence[float], lower: Sequence[float] | None = None,
                  upper: Sequence[float] | None = None, vmax: Sequence[float] | float = 1.0,
-                 amax: Sequence[float] | float = 5.0) -> None:
+                 amax: Sequence[float] | float = 5.0,
+                 joint_amax: Sequence[float] | float | None = None) -> None:
         start_array = np.array(start, dtype=float)
         self.dof = start_array.size
         n = self.dof
@@ -113,7 +127,8 @@ class PtpProfile:
         self.upper = _vector(upper, n, "upper") if upper is not None else np.full(n, np.inf)
         self.joint_vmax = _vector(vmax, n, "vmax")
         self.default_amax = _vector(amax, n, "amax")
-        if np.any(self.joint_vmax <= 0.0) or np.any(self.default_amax <= 0.0):
+        self.joint_amax = self.default_amax.copy() if joint_amax is None else _vector(joint_amax, n, "joint_amax")
+        if np.any(self.joint_vmax <= 0.0) or np.any(self.default_amax <= 0.0) or np.any(self.joint_amax <= 0.0):
             raise ValueError("vmax and amax must be > 0")
         self._amax = self.default_amax.copy()   # of the last plan, used by stop()
         self._setpoint = np.clip(start_array, self.lower, self.upper)
@@ -132,6 +147,12 @@ class PtpProfile:
         self._duration = 0.0
         self._time = 0.0
         self._offset = np.zeros(n)          # sum of RSI corrections since the plan began
+        # stream mode: the streamed target (None: not streaming) and the one before its last change
+        self._stream_target: np.ndarray | None = None
+        self._stream_previous = np.zeros(n)
+        self._stream_steps = 0              # steps since the streamed target last changed
+        self._stream_gap = 1                # steps between the previous target and the current one
+        self.clamped_steps = 0              # stream steps whose set-point was clamped to the limits
 
     # ------------------------------------------------------------------ state
     @property
@@ -146,8 +167,13 @@ class PtpProfile:
 
     @property
     def target(self) -> np.ndarray:
-        """Where the current plan ends (without RSI corrections), rad."""
-        return self._target.copy()
+        """Where the current plan ends (without RSI corrections), rad; when streaming, the streamed target."""
+        return (self._target if self._stream_target is None else self._stream_target).copy()
+
+    @property
+    def streaming(self) -> bool:
+        """True in stream mode (after `stream`, until `set_target`, `stop` or `hold`)."""
+        return self._stream_target is not None
 
     @property
     def remaining_s(self) -> float:
@@ -155,7 +181,9 @@ class PtpProfile:
 
     @property
     def moving(self) -> bool:
-        """True while a plan runs or the last step moved the set-point."""
+        """True while a plan runs, a streamed target is not reached, or the last step moved the set-point."""
+        if self._stream_target is not None and np.any(self._stream_target != self._setpoint):
+            return True
         return self._time < self._duration or bool(np.any(self._velocity != 0.0))
 
     # --------------------------------------------------------------- commands
@@ -172,6 +200,7 @@ class PtpProfile:
         am = self.default_amax.copy() if amax is None else _vector(amax, n, "amax")
         if np.any(vm <= 0.0) or np.any(am <= 0.0):
             raise ValueError("vmax and amax must be > 0")
+        self._stream_target = None
         vm = np.minimum(vm, self.joint_vmax)
         self._amax = am
         start = self._setpoint.copy()
@@ -206,6 +235,7 @@ class PtpProfile:
 
     def stop(self) -> float:
         """Decelerate to rest along the current direction; returns the time to rest, s."""
+        self._stream_target = None
         v0 = self._plan_velocity.copy()
         duration = float(np.max(np.abs(v0) / self._amax)) if np.any(v0) else 0.0
         if duration <= 0.0:
@@ -221,6 +251,7 @@ class PtpProfile:
         """Forget any motion and rest at `position` (e.g. the measured position after a reset)."""
         goal = np.clip(_vector(position, self.dof, "position"), self.lower, self.upper)
         zeros = np.zeros(self.dof)
+        self._stream_target = None
         self._setpoint = goal.copy()
         self._velocity = zeros.copy()
         self._plan_velocity = zeros.copy()
@@ -236,11 +267,32 @@ class PtpProfile:
         """
         self._correction = self._correction + _vector(delta, self.dof, "correction")
 
+    def stream(self, target: Sequence[float]) -> None:
+        """The set-point of the next step (rad; clamped to the position limits).
+
+        The first call enters stream mode (a running plan is dropped, the set-point's
+        velocity carries on); a target equal to the current one counts as held.
+        """
+        goal = np.clip(_vector(target, self.dof, "target"), self.lower, self.upper)
+        if self._stream_target is None:
+            here, zeros = self._setpoint.copy(), np.zeros(self.dof)
+            self._begin(here, here.copy(), zeros, zeros, zeros, zeros, zeros, 0.0)
+            self._amax = self.joint_amax.copy()        # a stop from stream mode brakes at the limits
+            self._stream_target, self._stream_previous, self._stream_steps = here, here.copy(), 1
+        if np.array_equal(goal, self._stream_target):
+            return
+        if self._stream_steps > 0:                    # the first change since the last step
+            self._stream_previous, self._stream_gap = self._stream_target, self._stream_steps
+        self._stream_target = goal
+        self._stream_steps = 0
+
     # ------------------------------------------------------------------- step
     def step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Advance by `dt` s; returns (set-point rad, velocity rad/s), both copies."""
         if dt <= 0.0:
             raise ValueError("dt must be > 0")
+        if self._stream_target is not None:
+            return self._stream_step(dt)
         previous = self._setpoint
         self._time += dt
         plan_position, plan_velocity = self._evaluate(self._time)
@@ -258,6 +310,35 @@ class PtpProfile:
         return setpoint.copy(), self._velocity.copy()
 
     # -------------------------------------------------------------- internals
+    def _stream_step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        if np.any(self._correction):                  # RSI on top of a stream shifts its target
+            self._stream_target = np.clip(self._stream_target + self._correction, self.lower, self.upper)
+            self._correction = np.zeros(self.dof)
+        previous, v0 = self._setpoint, self._velocity
+        if self._stream_steps == 0:                   # just changed: the target moves at this rate
+            target_velocity = (self._stream_target - self._stream_previous) / (self._stream_gap * dt)
+        else:                                         # held: come to rest on it
+            target_velocity = np.zeros(self.dof)
+        self._stream_steps += 1
+        reach = self.joint_amax * dt
+        low = np.clip(v0 - reach, -self.joint_vmax, self.joint_vmax)
+        high = np.clip(v0 + reach, -self.joint_vmax, self.joint_vmax)
+        error = self._stream_target - previous
+        exact = error / dt
+        feasible = ((exact >= low - _EPS) & (exact <= high + _EPS)
+                    & (np.abs(exact - target_velocity) <= reach + _EPS))
+        # fastest approach that can still brake to the target's velocity (discrete: v^2/2a + v dt/2)
+        closing = np.sqrt(0.25 * reach * reach + 2.0 * self.joint_amax * np.abs(error)) - 0.5 * reach
+        wanted = np.where(feasible, exact, target_velocity + np.sign(error) * closing)
+        velocity = np.clip(wanted, low, high)
+        if not np.all(feasible):
+            self.clamped_steps += 1
+        setpoint = np.where(feasible, self._stream_target, np.clip(previous + velocity * dt, self.lower, self.upper))
+        self._velocity = (setpoint - previous) / dt
+        self._plan_velocity = self._velocity.copy()
+        self._setpoint = setpoint
+        return setpoint.copy(), self._velocity.copy()
+
     def _begin(self, start: np.ndarray, goal: np.ndarray, v0: np.ndarray, a1: np.ndarray, t1: np.ndarray,
                vc: np.ndarray, t2: np.ndarray, duration: float, a3: np.ndarray | None = None) -> None:
         self._start, self._target, self._v0 = start, goal, v0

@@ -29,6 +29,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sarathi_core.framework.realtime import set_realtime_priority  # noqa: F401 (used here and re-exported)
+
 logger = logging.getLogger(__name__)
 
 _MIN_SLEEP_S = 20e-6
@@ -54,18 +56,6 @@ class TimingStats:
         return (f"cycle {self.period_s * 1e3:.3f} ms: period error p50 {self.error_p50_ms:.3f} ms, "
                 f"p99 {self.error_p99_ms:.3f} ms, max {self.error_max_ms:.3f} ms over {self.cycles} cycles, "
                 f"{self.overruns} overruns ({self.scheduling})")
-
-
-def set_realtime_priority(priority: int) -> tuple[bool, str]:
-    """Try SCHED_FIFO at `priority` for the calling thread; (granted, what happened)."""
-    try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
-    except (PermissionError, OSError, AttributeError) as exc:
-        return False, (f"real-time scheduling refused ({exc}); running with normal scheduling, expect "
-                       f"period errors of milliseconds under load. To allow it: `ulimit -r {priority}` in the "
-                       f"shell that starts the simulator, or a line '<user> - rtprio {priority}' in "
-                       f"/etc/security/limits.conf (then log in again)")
-    return True, f"SCHED_FIFO {priority}"
 
 
 class RealtimeLoop:

@@ -25,6 +25,15 @@ cycle is late even if it arrives). Each unanswered state adds one to
 ``late_cycles``, an answered one resets it; more than `max_late_cycles` in a row
 stop the arm with the error ``link_lost`` until a ``reset``.
 
+Stream mode (``stream`` commands, absolute set-points): each cycle the set-point
+moves to the newest target handled (one with an ``ipoc`` older than the newest
+``stream``, ``ptp`` or ``stop`` was reordered and is ignored), clamped to the joint
+velocity limits and to `ArmServerOptions.stream_acceleration_ratio` x those limits
+(`stream_clamped` counts the clamped cycles; see `PtpProfile.stream`). A
+stream-mode cycle that brings no target (its reply lost or late, also counted in
+``late_cycles``) holds the last one (`stream_held`); the mode stays ``stream``
+until a ``ptp``, a ``stop`` or an error.
+
 Ping: a ``{"cmd": "none"}`` with ``ipoc`` 0 (or without ``ipoc``) is answered at
 once, when it is read (between cycles too), with the last state sent; it neither
 registers the sender nor counts as a reply. A protocol client drops that state
@@ -168,6 +177,8 @@ class ArmServerOptions:
         default_acceleration_rad_s2: ptp acceleration when a command gives none.
         following_error_rad: a joint further than this from its set-point stops the
             arm (error joint_frozen if the joint is frozen, else following_error).
+        stream_acceleration_ratio: in stream mode, the acceleration limit of each joint
+            is this x its velocity limit, 1/s (as the robot component's acceleration_ratio).
         link: loss, delay and jitter of the link.
     """
 
@@ -177,6 +188,7 @@ class ArmServerOptions:
     encoder_noise_rad: float = 0.0
     default_acceleration_rad_s2: float = 5.0
     following_error_rad: float = 0.1
+    stream_acceleration_ratio: float = 2.0
     link: LinkOptions = dataclasses.field(default_factory=LinkOptions)
 
 
@@ -203,7 +215,9 @@ class ArmServer:
         self._noise_rng = noise_rng
         self.link = Link(self.options.port, self.options.link, link_rng, clock)
         self.profile = PtpProfile(start, lower, upper, vmax=velocity_limit,
-                                  amax=self.options.default_acceleration_rad_s2)
+                                  amax=self.options.default_acceleration_rad_s2,
+                                  joint_amax=np.asarray(velocity_limit, dtype=float)
+                                  * self.options.stream_acceleration_ratio)
         self.client: Address | None = None
         self.ipoc = 0
         self.mode = "idle"
@@ -212,6 +226,8 @@ class ArmServer:
         self.malformed = 0
         self.last_malformed = ""
         self.commands = 0
+        self.stream_held = 0                           # stream-mode cycles that brought no target
+        self._motion_ipoc = 0                          # ipoc of the newest ptp, stop or stream applied
         self.frozen: frozenset[int] = frozenset()      # indices of frozen joints (for the error code)
         self._answered = True
         self._sent_state = False                       # a state went out since the client registered
@@ -257,9 +273,12 @@ class ArmServer:
         cycle (`end_cycle`). Returns the new (set-point rad, velocity rad/s).
         """
         self.poll()
-        rsi = False
+        handled = set()
         for data, address in self.link.due():
-            rsi |= self._handle(data, address)
+            handled.add(self._handle(data, address))
+        rsi = "rsi" in handled
+        if self.mode == "stream" and "stream" not in handled:
+            self.stream_held += 1
         if self.client is not None and self._sent_state:
             self.late_cycles = 0 if self._answered else self.late_cycles + 1
             if self.late_cycles > self.options.max_late_cycles and self.mode != "error":
@@ -286,6 +305,11 @@ class ArmServer:
                              tuple(torque.tolist()))
 
     @property
+    def stream_clamped(self) -> int:
+        """Stream-mode cycles whose set-point was clamped to the velocity or acceleration limits."""
+        return self.profile.clamped_steps
+
+    @property
     def last_state(self) -> ArmState | None:
         """The state sent last (None before the first)."""
         return ArmState.decode(self._last_state) if self._last_state else None
@@ -305,15 +329,15 @@ class ArmServer:
             self._sent_state = True
             self._answered = False
 
-    def _handle(self, data: bytes, address: Address) -> bool:
-        """Apply one command; True if it was an RSI correction."""
+    def _handle(self, data: bytes, address: Address) -> str:
+        """Apply one command; returns its name if it moved the set-point (rsi, stream), else ""."""
         try:
             command = ArmCommand.decode(data, self.dof)
         except ProtocolError as exc:
             self.malformed += 1
             self.last_malformed = str(exc)
             logger.debug("malformed datagram from %s: %s", address, exc)
-            return False
+            return ""
         self.commands += 1
         if address != self.client:
             self.client = address
@@ -329,18 +353,26 @@ class ArmServer:
             self.late_cycles = 0
         elif command.cmd == "stop":
             self.profile.stop()
+            self._motion_ipoc = max(self._motion_ipoc, command.ipoc)
             if self.mode != "error":
                 self.mode = "stopped"
         elif self.mode == "error" or command.cmd in ("hello", "none"):
             pass
         elif command.cmd == "ptp":
             self.profile.set_target(command.target, command.velocity, command.acceleration or None)
+            self._motion_ipoc = max(self._motion_ipoc, command.ipoc)
             self.mode = "ptp"
         elif command.cmd == "rsi":
             self.profile.add_correction(command.correction)
-            self.mode = "rsi"
-            return True
-        return False
+            self.mode = "stream" if self.profile.streaming else "rsi"
+            return "rsi"
+        elif command.cmd == "stream":
+            if command.ipoc < self._motion_ipoc:
+                return ""                              # overtaken by a newer target, ptp or stop
+            self.profile.stream(command.target)
+            self.mode, self._motion_ipoc = "stream", command.ipoc
+            return "stream"
+        return ""
 
     def _fail(self, code: str) -> None:
         self.error = code

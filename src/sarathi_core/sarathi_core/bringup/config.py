@@ -5,6 +5,7 @@ A config is a YAML file::
     name: sim                      # shown in status output
     compose: false                 # true: every component in one process
     startup_timeout_s: 20          # per component, to come up
+    max_restarts: 3                # a component process that dies is started again this often
     processes:                     # helpers that are not components (e.g. the simulator)
       simulator:
         command: [python, -m, sarathi_sim.node]
@@ -48,7 +49,7 @@ DEFAULT_AFTER: Mapping[str, tuple[str, ...]] = {
     "command_processor": ("path_planner", "trajectory_generator", "motion_controller", "sequencer"),
 }
 
-_TOP_KEYS = {"name", "compose", "startup_timeout_s", "processes", "components"}
+_TOP_KEYS = {"name", "compose", "startup_timeout_s", "max_restarts", "processes", "components"}
 _COMPONENT_KEYS = {"plugin", "parameters", "after"}
 _PROCESS_KEYS = {"command", "ready_after_s", "env"}
 
@@ -77,6 +78,7 @@ class SystemConfig:
     components: tuple[ComponentConfig, ...]     # in bring-up order
     processes: tuple[ProcessConfig, ...]
     source: str
+    max_restarts: int = 3
 
     def component(self, name: str) -> ComponentConfig | None:
         return next((c for c in self.components if c.name == name), None)
@@ -138,6 +140,10 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
     compose = data.get("compose", False)
     if not isinstance(compose, bool):
         raise ConfigError(f"{source}: compose must be true or false", hint="compose: false")
+    restarts = data.get("max_restarts", 3)
+    if not isinstance(restarts, int) or isinstance(restarts, bool) or restarts < 0:
+        raise ConfigError(f"{source}: max_restarts must be a whole number >= 0",
+                          hint="for example: max_restarts: 3 (0: a component that dies stays down)")
     return SystemConfig(
         name=str(data.get("name") or pathlib.Path(source).stem),
         compose=compose,
@@ -145,6 +151,7 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
         components=tuple(components[n] for n in bringup_order(components)),
         processes=processes,
         source=source,
+        max_restarts=restarts,
     )
 
 

@@ -54,6 +54,9 @@ class Child:
     components: tuple[str, ...]
     process: subprocess.Popen
     log_path: pathlib.Path
+    command: tuple[str, ...] = ()
+    env: dict[str, str] = dataclasses.field(default_factory=dict)
+    restarts: int = 0
 
     def tail(self, lines: int = 8) -> str:
         try:
@@ -75,6 +78,7 @@ class Bringup:
         self.children: list[Child] = []
         self.outcomes: dict[str, Outcome] = {c.name: Outcome(c.name) for c in config.components}
         self.graph: GraphClient | None = None
+        self._events_pub = None
         self.startup_s = 0.0
 
     # ------------------------------------------------------------------ start
@@ -93,16 +97,20 @@ class Bringup:
     def _spawn(self, name: str, command: list[str], components: tuple[str, ...],
                env: dict[str, str] | None = None) -> Child:
         log_path = self.log_dir / f"{name}.log"
-        log = open(log_path, "wb")
+        child = Child(name, components, self._popen(command, log_path, env, "wb"), log_path, tuple(command),
+                      dict(env or {}))
+        self.children.append(child)
+        return child
+
+    def _popen(self, command, log_path: pathlib.Path, env: dict[str, str] | None, mode: str) -> subprocess.Popen:
+        log = open(log_path, mode)
         process = subprocess.Popen(
-            command, stdin=subprocess.DEVNULL,
+            list(command), stdin=subprocess.DEVNULL,
             stdout=None if self.verbose else log, stderr=subprocess.STDOUT if not self.verbose else None,
             env={**os.environ, **(env or {})}, preexec_fn=_die_with_parent,
             process_group=0)   # a terminal's Ctrl-C reaches only the manager, which stops them in order
         log.close()
-        child = Child(name, components, process, log_path)
-        self.children.append(child)
-        return child
+        return process
 
     def start(self) -> dict[str, Outcome]:
         """Start every process and bring every component up; returns each one's outcome."""
@@ -189,6 +197,44 @@ class Bringup:
     # ------------------------------------------------------------------ watch
     def dead_children(self) -> list[Child]:
         return [c for c in self.children if c.process.poll() is not None]
+
+    def report_crash(self, child: Child) -> None:
+        """A CRITICAL component_crashed event per component of `child` (its process has exited): the event
+        processor latches a fault and stops motion, the command processor aborts the goal it waited on."""
+        if self.graph is None or not child.components:
+            return
+        from diagnostic_msgs.msg import KeyValue
+        from sarathi_msgs.msg import Event
+
+        from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC
+        from sarathi_core.ros.messages import error_msg
+
+        if self._events_pub is None:
+            self._events_pub = self.graph.node.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
+        for name in child.components:
+            event = Event(source=f"{NAMESPACE}/lifecycle_manager", severity=Event.CRITICAL, type="component_crashed",
+                          error=error_msg(ErrorCode.COMPONENT_CRASHED,
+                                          f"{name}'s process exited with code {child.process.returncode}",
+                                          f"see {child.log_path}; the lifecycle manager restarts it"),
+                          data=[KeyValue(key="component", value=name), KeyValue(key="node", value=f"{NAMESPACE}/{name}")])
+            event.header.stamp = self.graph.node.get_clock().now().to_msg()
+            self._events_pub.publish(event)
+
+    def restart(self, child: Child) -> list[Outcome]:
+        """Start a component process that died again (its log goes on) and bring its components up.
+
+        The event processor has reported it meanwhile (component_crashed) and the goal it
+        served was aborted; its remembered settings apply again on the new start."""
+        self.report_crash(child)
+        child.restarts += 1
+        with open(child.log_path, "ab") as log:
+            log.write(f"\n--- restarted by the lifecycle manager (restart {child.restarts}) ---\n".encode())
+        child.process = self._popen(child.command, child.log_path, child.env, "ab")
+        began = time.monotonic()
+        for name in child.components:
+            self.outcomes[name] = Outcome(name)
+            self._bring_up(name, began)
+        return [self.outcomes[name] for name in child.components]
 
     # ------------------------------------------------------------------- stop
     def stop(self, grace_s: float = 5.0) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import re
 import signal
 import sys
 import threading
@@ -17,7 +18,7 @@ from collections.abc import Sequence
 
 import yaml
 
-from sarathi_core.framework.errors import SarathiError
+from sarathi_core.framework.errors import ErrorCode, SarathiError
 
 USAGE_ERROR = 2
 
@@ -119,6 +120,26 @@ def cmd_status(args: argparse.Namespace) -> int:
         return fail("no Sarathi component is running",
                     "start one with './sarathi up' (or './sarathi demo')")
     print(status_table([status_row(s) for s in statuses]))
+    return 0
+
+
+def cmd_reset(args: argparse.Namespace) -> int:
+    """Clear the latched fault (/sarathi/reset); the robot's own link is reset with /sarathi/robot/reset."""
+    from std_srvs.srv import Trigger
+
+    from sarathi_core.ros.graph import GraphClient, GraphError
+
+    with GraphClient() as graph:
+        try:
+            answer = graph.call(Trigger, "/sarathi/reset", Trigger.Request(), timeout_s=5.0)
+            if args.robot:
+                robot = graph.call(Trigger, "/sarathi/robot/reset", Trigger.Request(), timeout_s=10.0)
+                print(f"robot: {robot.message}")
+                if not robot.success:
+                    return fail(f"the robot did not reset: {robot.message}", "check the robot servers")
+        except GraphError as exc:
+            return fail(exc)
+    print(answer.message)
     return 0
 
 
@@ -236,10 +257,19 @@ def cmd_up(args: argparse.Namespace) -> int:
         reported: set[str] = set()
         while not stop.wait(0.5):
             for child in bringup.dead_children():
-                if child.name not in reported:
-                    reported.add(child.name)
-                    print(f"component process {child.name} exited with code {child.process.returncode}; "
-                          f"log: {child.log_path}", file=sys.stderr)
+                if child.name in reported:
+                    continue
+                print(f"process {child.name} exited with code {child.process.returncode}; log: {child.log_path}",
+                      file=sys.stderr)
+                if not child.components or child.restarts >= config.max_restarts:
+                    reported.add(child.name)       # a helper (the simulator) or restarted too often: left down
+                    if child.components:
+                        print(f"  not restarted: it died {child.restarts + 1} times (max_restarts "
+                              f"{config.max_restarts})", file=sys.stderr)
+                    continue
+                outcomes = bringup.restart(child)
+                print(f"  restarted {child.name}: " + ", ".join(f"{o.name} {o.state}" for o in outcomes),
+                      file=sys.stderr)
         return 0
     finally:
         bringup.stop()
@@ -247,14 +277,24 @@ def cmd_up(args: argparse.Namespace) -> int:
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """The main job: bring up the simulator system, show every component, move the robot."""
+    """The main job: bring up the simulator system, show every component, move the robot, record and
+    plot the motion into a run folder."""
     from sarathi_core.bringup.manager import Bringup
+    from sarathi_core.cli import demo
 
     try:
         config = _load_system(args.config)
     except SarathiError as exc:
         return fail(exc)
-    print(f"Sarathi demo: bringing up '{config.name}' ({config.source})")
+    folder, record, problems = None, False, []
+    try:
+        folder = demo.run_folder(args.out)
+        config, record = demo.recording_into(config, folder), True
+    except SarathiError as exc:          # the demo still runs: only its recording is lost
+        problems.append(demo.failed("recording", exc))
+        print(f"! not recording: {exc.message} (hint: {exc.hint})")
+    print(f"Sarathi demo: bringing up '{config.name}' ({config.source})"
+          + (f"; the run is recorded and plotted into {folder}" if folder is not None else ""))
     with Bringup(config) as bringup:
         try:
             bringup.start()
@@ -269,17 +309,69 @@ def cmd_demo(args: argparse.Namespace) -> int:
             print("\nsome components did not come up:")
             _print_outcomes(bringup)
         elif bringup.outcomes.get("robot") is not None:
-            from sarathi_core.cli.demo import move_robot
-
-            try:
-                ok = move_robot(bringup.graph)
-            except SarathiError as exc:
-                ok = False
-                fail(exc)
-        print("\ncomponents marked 'pending' run with a placeholder plugin: their interfaces answer "
-              "NOT_AVAILABLE until the real plugins land (see README, 'Status').")
+            ok = demo.run(bringup.graph, folder, record, problems)
         print(f"logs: {bringup.log_dir}")
     return 0 if ok and code == 0 else 1
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import bags
+
+    try:
+        return bags.record(args)
+    except SarathiError as exc:
+        return fail(exc)
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import bags
+
+    try:
+        return bags.replay(args)
+    except SarathiError as exc:
+        return fail(exc, code=USAGE_ERROR if exc.code == ErrorCode.INVALID_REQUEST else 1)
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import plot
+
+    try:
+        plot.check_scaling(args.velocity_scaling)
+        names = plot.generator_names(args.generators)
+    except SarathiError as exc:
+        return fail(exc, code=USAGE_ERROR)
+    try:
+        paths = plot.plot_trajectories(names, args.velocity_scaling, args.out or pathlib.Path.cwd() / "plots",
+                                       args.path)
+    except SarathiError as exc:
+        return fail(exc, code=USAGE_ERROR if exc.code == ErrorCode.UNKNOWN_PLUGIN else 1)
+    for path in paths:
+        print(path)
+    return 0
+
+
+def cmd_move(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import motion
+
+    return motion.move(args)
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import motion
+
+    return motion.plan(args)
+
+
+def cmd_execute(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import motion
+
+    return motion.execute(args)
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import motion
+
+    return motion.scene(args)
 
 
 def cmd_config_check(args: argparse.Namespace) -> int:
@@ -293,6 +385,39 @@ def cmd_config_check(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------ main
+#: a comma-separated list of numbers that starts with a negative one (argparse takes it for an option)
+_NEGATIVE_LIST = re.compile(r"^-(\d|\.\d)[\d.eE+-]*(,[\d.eE+-]*)+$")
+
+
+def protect_negative_lists(argv: Sequence[str]) -> list[str]:
+    """`argv` with each value like ``-0.17,0.39,...`` marked as a value (argparse takes any
+    argument with a space for a positional or an option's value; the numbers' parser strips it)."""
+    return [f" {arg}" if _NEGATIVE_LIST.match(arg) else arg for arg in argv]
+
+
+class _ViaPoint(argparse.Action):
+    """--via and --via-pose append (kind, text) to one list, keeping the command line's order."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        points = list(getattr(namespace, self.dest, None) or [])
+        points.append(("pose" if option_string == "--via-pose" else "joint", values))
+        setattr(namespace, self.dest, points)
+
+
+def _key_point_options(parser: argparse.ArgumentParser) -> None:
+    """The key points of move and plan (read by `sarathi_core.cli.motion.key_points_of`)."""
+    parser.add_argument("--joint", metavar="Q1,Q2,...", help="destination in joint space, rad")
+    parser.add_argument("--pose", metavar="X,Y,Z[,QX,QY,QZ,QW]",
+                        help="destination pose of --link in the robot's base frame, m (quaternion default: none)")
+    parser.add_argument("--via", metavar="Q1,Q2,...", action=_ViaPoint, dest="via",
+                        help="a joint key point on the way (repeat for more; in order with --via-pose)")
+    parser.add_argument("--via-pose", metavar="X,Y,Z[,...]", action=_ViaPoint, dest="via",
+                        help="a Cartesian key point on the way")
+    parser.add_argument("--link", default="", help="the link of the poses (default: the robot's tip, the tcp)")
+    parser.add_argument("--planner", default="", help="planner plugin for this request (default: the planner's)")
+    parser.add_argument("--planning-time", type=float, default=0.0, help="s (default: the planner's)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="sarathi", description="Sarathi motion planning and control.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -305,6 +430,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="the main job on the simulator")
     demo.add_argument("--config", help="system config YAML (default: config/sim.yaml)")
+    demo.add_argument("--out", help="folder of the run's bag and plots (default: a new "
+                                    "$SARATHI_STATE_DIR/runs/demo-<time>/)")
     demo.set_defaults(func=cmd_demo)
 
     status = sub.add_parser("status", help="every component's state, plugin and activity")
@@ -319,6 +446,10 @@ def build_parser() -> argparse.ArgumentParser:
     param.add_argument("value", nargs="?", help="YAML value: 0.5, true, text, [1, 2]")
     param.set_defaults(func=cmd_param)
 
+    reset = sub.add_parser("reset", help="clear the latched fault (after removing its cause)")
+    reset.add_argument("--robot", action="store_true", help="also reset the robot's link")
+    reset.set_defaults(func=cmd_reset)
+
     lifecycle = sub.add_parser("lifecycle", help="run a lifecycle transition of a component")
     lifecycle.add_argument("node")
     lifecycle.add_argument("transition", help="configure, activate, deactivate, cleanup, shutdown")
@@ -330,6 +461,84 @@ def build_parser() -> argparse.ArgumentParser:
     check = sub.add_parser("config", help="check a system config and show its bring-up order")
     check.add_argument("config", nargs="?")
     check.set_defaults(func=cmd_config_check)
+
+    record = sub.add_parser("record", help="record topics and requests of the running system into a rosbag2 "
+                                           "bag until Ctrl-C")
+    record.add_argument("--out", help="the bag's directory (a new bag inside it if it is an existing directory; "
+                                      "default: a new one under $SARATHI_STATE_DIR/bags)")
+    record.add_argument("--topics", nargs="+", metavar="TOPIC",
+                        help="topics to record (default: those of the reporter's record_topics default)")
+    record.add_argument("--format", default="mcap", choices=("mcap", "sqlite3"), help="storage (default mcap)")
+    record.add_argument("--no-requests", action="store_true",
+                        help="leave out the requests (action goals, cancels, results, service calls)")
+    record.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (default: Ctrl-C)")
+    record.set_defaults(func=cmd_record)
+
+    replay = sub.add_parser("replay", help="publish a bag's topics again with their timing, or re-issue its "
+                                           "requests against the running system (--requests)")
+    replay.add_argument("bag", help="the bag's directory, its name under $SARATHI_STATE_DIR/bags, or 'latest'")
+    replay.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1: as recorded)")
+    replay.add_argument("--loop", action="store_true", help="play the topics again and again until Ctrl-C")
+    replay.add_argument("--topics", nargs="+", metavar="TOPIC",
+                        help="only these topics (with --requests: only the requests of these actions/services)")
+    replay.add_argument("--requests", action="store_true",
+                        help="re-issue the recorded goals and service calls, in order and with their spacing, "
+                             "waiting for each goal's result, and print what each returned")
+    replay.add_argument("--delay", type=float, default=1.0,
+                        help="s to wait after creating the publishers, so that subscribers match (default 1)")
+    replay.add_argument("--timeout", type=float, default=120.0,
+                        help="longest wait for each goal's result and each call's answer, s (default 120)")
+    replay.set_defaults(func=cmd_replay)
+
+    plot = sub.add_parser("plot", help="PNG plots of position, velocity, acceleration and jerk of each "
+                                       "trajectory generator, limits drawn (no running system needed)")
+    plot.add_argument("what", choices=("trajectory",))
+    plot.add_argument("--generators",
+                      help="comma-separated generator plugins (default: toppra,spline_scaling,ruckig)")
+    plot.add_argument("--velocity-scaling", type=float, default=1.0,
+                      help="fraction of the joint velocity limits, in (0, 1] (default 1)")
+    plot.add_argument("--out", help="directory for the PNGs (default: plots/ under the current directory)")
+    plot.add_argument("--path", help="YAML file with joint_names and points: [[...], ...] (rad); "
+                                     "default: the trajectory bench's 50-point path of the KR5")
+    plot.set_defaults(func=cmd_plot)
+
+    move = sub.add_parser("move", help="plan, time and move through key points (/sarathi/move_to)")
+    _key_point_options(move)
+    move.add_argument("--generator", default="", help="trajectory generator plugin for this request")
+    move.add_argument("--controller", default="", help="controller plugin for this request")
+    move.add_argument("--scaling", type=float, default=0.0,
+                      help="fraction of the joint velocity and acceleration limits, [0, 1] (0: the default)")
+    move.add_argument("--plan-only", action="store_true", help="plan and time, do not move")
+    move.add_argument("--out", help="also write the planned path to this YAML file")
+    move.set_defaults(func=cmd_move)
+
+    plan = sub.add_parser("plan", help="a collision-free path through key points, nothing moved (/sarathi/plan_path)")
+    _key_point_options(plan)
+    plan.add_argument("--out", help="write the path to this YAML file (for 'execute' and 'plot trajectory --path')")
+    plan.set_defaults(func=cmd_plan)
+
+    execute = sub.add_parser("execute", help="move along a path from a YAML file (/sarathi/execute_path)")
+    execute.add_argument("file", help="YAML: joint_names: [...], points: [[...], ...] (rad), e.g. from 'plan --out'")
+    execute.add_argument("--controller", default="", help="controller plugin for this request")
+    execute.add_argument("--scaling", type=float, default=0.0,
+                         help="fraction of the joint velocity limits, [0, 1] (0: the controller's default)")
+    execute.set_defaults(func=cmd_execute)
+
+    scene = sub.add_parser("scene", help="load, show or change the planning scene")
+    actions = scene.add_subparsers(dest="scene_action", metavar="ACTION")
+    load = actions.add_parser("load", help="replace the scene by a YAML or Open Inventor file")
+    load.add_argument("file")
+    load.add_argument("--add", action="store_true", help="add the file's obstacles to the scene instead")
+    actions.add_parser("show", help="the scene's obstacles")
+    add = actions.add_parser("add", help="add an obstacle (m, robot base frame): box NAME X,Y,Z SX,SY,SZ, "
+                                         "sphere NAME X,Y,Z R, cylinder NAME X,Y,Z R,H")
+    add.add_argument("kind", choices=("box", "sphere", "cylinder"))
+    add.add_argument("name")
+    add.add_argument("xyz", metavar="X,Y,Z")
+    add.add_argument("size", metavar="SIZE")
+    remove = actions.add_parser("remove", help="remove obstacles by name")
+    remove.add_argument("names", nargs="+", metavar="NAME")
+    scene.set_defaults(func=cmd_scene)
     return parser
 
 
@@ -343,7 +552,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if argv[0] not in choices and not argv[0].startswith("-"):
         return fail(f"unknown command '{argv[0]}'",
                     f"commands: {', '.join(choices)}, test, exec, bench, setup", USAGE_ERROR)
-    args = parser.parse_args(argv)
+    args = parser.parse_args(protect_negative_lists(argv))
     if not hasattr(args, "func"):
         parser.print_help()
         return USAGE_ERROR

@@ -7,7 +7,11 @@ import dataclasses
 
 import numpy as np
 
-from sarathi_core.framework.plugins import Plugin, pending_plugin
+from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.framework.plugins import Plugin
+
+#: The largest count of dropped samples an estimate can carry (a uint32 in sarathi_msgs/JointEstimate).
+SAMPLES_DROPPED_MAX = 2**32 - 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -21,7 +25,11 @@ class JointSample:
 
 @dataclasses.dataclass(frozen=True)
 class JointStateEstimate:
-    """Filtered state; every array has shape (n,), SI units, variances squared units."""
+    """Filtered state; every array has shape (n,), SI units, variances squared units.
+
+    samples_dropped: raw samples missed (a gap in the stream) or rejected since the
+    previous estimate.
+    """
 
     stamp_s: float
     names: tuple[str, ...]
@@ -31,6 +39,15 @@ class JointStateEstimate:
     position_variance: np.ndarray
     velocity_variance: np.ndarray
     acceleration_variance: np.ndarray
+    samples_dropped: int = 0
+
+
+class RejectedSample(SarathiError):
+    """A sample the estimator did not use (not finite, malformed, or not newer than the last).
+
+    The plugin counts it in the next estimate's `samples_dropped`."""
+
+    default_code = ErrorCode.INVALID_JOINT_VALUES
 
 
 class EstimatorPlugin(Plugin):
@@ -41,8 +58,11 @@ class EstimatorPlugin(Plugin):
 
     @abc.abstractmethod
     def update(self, sample: JointSample) -> JointStateEstimate:
-        """Fold in one sample and return the estimate at its time."""
+        """Fold in one sample and return the estimate at its time.
 
+        Raises:
+            RejectedSample: the sample is not used; the estimate is unchanged.
+        """
 
-PendingEstimator = pending_plugin(EstimatorPlugin, "joint state estimation",
-                                  "the 'Sarathi as a service' issue (Kalman filter)")
+    def reset(self) -> None:
+        """Forget the state: the next sample starts the estimate afresh (no-op if stateless)."""

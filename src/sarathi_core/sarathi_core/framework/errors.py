@@ -104,3 +104,116 @@ class NotAvailableError(SarathiError):
 
 class BusyError(SarathiError):
     default_code = ErrorCode.BUSY
+
+
+class FaultActiveError(NotReadyError):
+    """A fault is latched (e.g. a lost link); reset it before asking again."""
+
+    default_code = ErrorCode.FAULT_ACTIVE
+
+
+class LimitError(InvalidRequestError):
+    """A position, velocity or acceleration beyond the robot's limits."""
+
+    default_code = ErrorCode.JOINT_LIMITS_VIOLATED
+
+
+class InvalidSceneError(InvalidRequestError):
+    """A scene file or object that cannot be read."""
+
+    default_code = ErrorCode.INVALID_SCENE
+
+
+class SarathiTimeout(SarathiError):
+    """No answer, or no result, within the time allowed."""
+
+    default_code = ErrorCode.TIMEOUT
+
+
+class CancelledError(SarathiError):
+    """The goal was cancelled (by its client) or preempted; the robot was stopped."""
+
+    default_code = ErrorCode.CANCELLED
+
+
+class PlanningError(SarathiError):
+    """No path: the planner failed, the goal is unreachable, or the scene changed under it."""
+
+    default_code = ErrorCode.PLANNING_FAILED
+
+
+class IKError(PlanningError):
+    """No joint values within the limits reach a Cartesian key point."""
+
+    default_code = ErrorCode.NO_IK_SOLUTION
+
+
+class CollisionError(PlanningError):
+    """The start, the goal or the path is in collision."""
+
+    default_code = ErrorCode.PATH_IN_COLLISION
+
+
+class TrajectoryError(SarathiError):
+    """The path could not be timed."""
+
+    default_code = ErrorCode.TRAJECTORY_GENERATION_FAILED
+
+
+class ControlError(SarathiError):
+    """The motion failed: tracking error, robot stuck or in error, gripper moved, tolerance missed."""
+
+    default_code = ErrorCode.CONTROL_FAILED
+
+
+class CommunicationError(SarathiError):
+    """A link is down: the robot's (COMMUNICATION_LOST) or a component that went away mid-request."""
+
+    default_code = ErrorCode.COMMUNICATION_LOST
+
+
+#: the class of exception each error code raises (codes not listed: SarathiError itself)
+ERROR_CLASSES: dict[ErrorCode, type[SarathiError]] = {
+    ErrorCode.INVALID_REQUEST: InvalidRequestError,
+    ErrorCode.INVALID_JOINT_NAMES: InvalidRequestError,
+    ErrorCode.INVALID_JOINT_VALUES: InvalidRequestError,
+    ErrorCode.INVALID_LINK_NAME: InvalidRequestError,
+    ErrorCode.INVALID_FRAME: InvalidRequestError,
+    ErrorCode.JOINT_LIMITS_VIOLATED: LimitError,
+    ErrorCode.INVALID_SCENE: InvalidSceneError,
+    ErrorCode.INVALID_PARAMETER: ParameterError,
+    ErrorCode.NOT_READY: NotReadyError,
+    ErrorCode.COMPONENT_CRASHED: NotReadyError,
+    ErrorCode.FAULT_ACTIVE: FaultActiveError,
+    ErrorCode.NOT_AVAILABLE: NotAvailableError,
+    ErrorCode.UNKNOWN_PLUGIN: PluginError,
+    ErrorCode.PLUGIN_LOAD_FAILED: PluginError,
+    ErrorCode.BUSY: BusyError,
+    ErrorCode.TIMEOUT: SarathiTimeout,
+    ErrorCode.CANCELLED: CancelledError,
+    ErrorCode.PREEMPTED: CancelledError,
+    ErrorCode.PLANNING_FAILED: PlanningError,
+    ErrorCode.UNREACHABLE: PlanningError,
+    ErrorCode.SCENE_CHANGED: PlanningError,
+    ErrorCode.NO_IK_SOLUTION: IKError,
+    ErrorCode.START_STATE_IN_COLLISION: CollisionError,
+    ErrorCode.GOAL_IN_COLLISION: CollisionError,
+    ErrorCode.PATH_IN_COLLISION: CollisionError,
+    ErrorCode.TRAJECTORY_GENERATION_FAILED: TrajectoryError,
+    ErrorCode.CONTROL_FAILED: ControlError,
+    ErrorCode.TRACKING_ERROR: ControlError,
+    ErrorCode.ROBOT_STUCK: ControlError,
+    ErrorCode.GRIPPER_MOVED: ControlError,
+    ErrorCode.ROBOT_ERROR: ControlError,
+    ErrorCode.GOAL_TOLERANCE_VIOLATED: ControlError,
+    ErrorCode.COMMUNICATION_LOST: CommunicationError,
+}
+
+
+def error_for(code: int, message: str, hint: str = "") -> SarathiError:
+    """The exception for an error code received from the framework (an unknown value: FAILURE)."""
+    try:
+        known = ErrorCode(code)
+    except ValueError:
+        known, message = ErrorCode.FAILURE, f"{message} (error code {code})"
+    return ERROR_CLASSES.get(known, SarathiError)(message, hint, known)

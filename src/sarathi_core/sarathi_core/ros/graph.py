@@ -26,8 +26,8 @@ from sarathi_msgs.srv import GetStatus
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 
 NAMESPACE = "/sarathi"
-#: Nodes of Sarathi's own tools (CLI, lifecycle manager), not components.
-_TOOL_NODES = ("sarathi_cli_", "sarathi_lifecycle_manager_")
+#: Nodes of Sarathi's own tools (CLI, lifecycle manager, client library), not components.
+_TOOL_NODES = ("sarathi_cli_", "sarathi_lifecycle_manager_", "sarathi_client_")
 TRANSITIONS = {
     "configure": Transition.TRANSITION_CONFIGURE,
     "activate": Transition.TRANSITION_ACTIVATE,
@@ -113,17 +113,24 @@ class GraphClient:
     def wait_service(self, name: str, srv_type: type, timeout_s: float) -> bool:
         return self._client(srv_type, name).wait_for_service(timeout_sec=timeout_s)
 
-    def call(self, srv_type: type, name: str, request: Any, timeout_s: float = 5.0) -> Any:
-        """Call service `name`; raises GraphError if it is absent or does not answer in time."""
+    def call(self, srv_type: type, name: str, request: Any, timeout_s: float = 5.0, attempts: int = 1) -> Any:
+        """Call service `name`; raises GraphError if it is absent or does not answer in time.
+
+        attempts > 1 asks again after a timeout (only for calls without side effects: a fresh
+        client's first answer can be lost while DDS still matches the server's reply writer).
+        """
         client = self._client(srv_type, name)
         if not client.wait_for_service(timeout_sec=min(timeout_s, 3.0)):
             raise GraphError(f"service {name} is not available", code=ErrorCode.NOT_READY,
                              hint="is the system up? check with './sarathi status'")
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _f: done.set())
-        if not done.wait(timeout_s):
+        for _attempt in range(attempts):
+            done = threading.Event()
+            future = client.call_async(request)
+            future.add_done_callback(lambda _f: done.set())
+            if done.wait(timeout_s / attempts):
+                break
             future.cancel()
+        else:
             raise GraphError(f"service {name} did not answer within {timeout_s:.1f} s",
                              code=ErrorCode.TIMEOUT, hint="the component may be stuck; see its log")
         if future.exception() is not None:
@@ -133,15 +140,15 @@ class GraphClient:
     # --------------------------------------------------------------- lifecycle
     def status(self, node: str, max_events: int = 0, timeout_s: float = 3.0) -> ComponentStatus:
         response = self.call(GetStatus, f"{node}/get_status",
-                             GetStatus.Request(max_events=max_events), timeout_s)
+                             GetStatus.Request(max_events=max_events), timeout_s, attempts=2)
         return response.components[0]
 
-    def lifecycle_state(self, node: str, timeout_s: float = 3.0) -> str:
-        return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s).current_state.label
+    def lifecycle_state(self, node: str, timeout_s: float = 10.0) -> str:
+        return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
 
-    def available_transitions(self, node: str, timeout_s: float = 3.0) -> list[str]:
+    def available_transitions(self, node: str, timeout_s: float = 10.0) -> list[str]:
         response = self.call(GetAvailableTransitions, f"{node}/get_available_transitions",
-                             GetAvailableTransitions.Request(), timeout_s)
+                             GetAvailableTransitions.Request(), timeout_s, attempts=3)
         return [t.transition.label for t in response.available_transitions]
 
     def change_state(self, node: str, transition: str, timeout_s: float = 30.0) -> bool:
@@ -161,15 +168,15 @@ class GraphClient:
     # --------------------------------------------------------------- parameters
     def list_parameters(self, node: str) -> list[str]:
         return sorted(self.call(ListParameters, f"{node}/list_parameters",
-                                ListParameters.Request()).result.names)
+                                ListParameters.Request(), 9.0, attempts=3).result.names)
 
     def describe_parameters(self, node: str, names: list[str]) -> list[Any]:
         return list(self.call(DescribeParameters, f"{node}/describe_parameters",
-                              DescribeParameters.Request(names=names)).descriptors)
+                              DescribeParameters.Request(names=names), 9.0, attempts=3).descriptors)
 
     def get_parameters(self, node: str, names: list[str]) -> list[Any]:
         return list(self.call(GetParameters, f"{node}/get_parameters",
-                              GetParameters.Request(names=names)).values)
+                              GetParameters.Request(names=names), 9.0, attempts=3).values)
 
     def set_parameter(self, node: str, parameter: ParameterMsg) -> tuple[bool, str]:
         response = self.call(SetParameters, f"{node}/set_parameters",

@@ -42,7 +42,7 @@ def status_msg(state: ComponentState, node: str, lifecycle: tuple[int, str], sta
         activity_detail=state.detail,
         active_goal_id=state.active_goal_id,
         last_error=last_error_msg(state.last_error),
-        values=[KeyValue(key=k, value=v) for k, v in state.values.items()],
+        values=[KeyValue(key=k, value=str(v)) for k, v in state.values.items()],
     )
 
 

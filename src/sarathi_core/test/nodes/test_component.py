@@ -1,15 +1,24 @@
 """The component framework inside a real (in-process) lifecycle node.
 
 Uses the estimator component with plugin distributions written to a temporary
-site directory: selection, run-time switching, errors, parameter checks, settings.
+site directory: selection, run-time switching, errors, parameter checks, settings;
+and the command processor for what every action server does with a goal it cannot serve.
 """
+
+import threading
+import time
 
 import pytest
 import rclpy
+from rclpy.action import ActionClient
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.parameter import Parameter
-from sarathi_msgs.msg import ComponentStatus
+from sarathi_msgs.action import MoveTo
+from sarathi_msgs.msg import ComponentStatus, Event
 
 from plugin_dists import make_distribution
+from sarathi_core.command_processor.node import CommandProcessor
+from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC
 from sarathi_core.estimator.node import Estimator
 from sarathi_core.event_processor.node import EventProcessor
 from sarathi_core.framework.errors import ErrorCode, NotReadyError
@@ -78,7 +87,7 @@ def test_plugin_is_chosen_by_parameter(plugins, context):
         assert ("Alpha", "configure", 3.0) in calls("alpha")
         status = node.status()
         assert status.plugin == "alpha" and status.plugin_loaded
-        assert {"alpha", "beta", "pending"} <= set(status.available_plugins)
+        assert {"alpha", "beta", "kalman"} <= set(status.available_plugins)
     finally:
         node.destroy_node()
 
@@ -207,3 +216,37 @@ def test_settings_do_not_record_defaults(plugins, context, tmp_path):
     node.trigger_configure()
     node.destroy_node()
     assert not (tmp_path / "state" / "settings" / "estimator.yaml").exists()
+
+
+def test_a_goal_that_fails_is_answered_with_its_code_and_is_an_event_too(context, tmp_path, monkeypatch):
+    monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
+    node = make(context, CommandProcessor)            # unconfigured: a goal cannot be served
+    caller = rclpy.create_node("goal_caller", context=context)
+    seen: list[Event] = []
+    caller.create_subscription(Event, EVENTS_TOPIC, seen.append, EVENTS_QOS)
+    executor = MultiThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(caller)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        client = ActionClient(caller, MoveTo, "/sarathi/move_to")
+        assert client.wait_for_server(timeout_sec=10.0)
+        done, answer = threading.Event(), {}
+        client.send_goal_async(MoveTo.Goal()).add_done_callback(
+            lambda f: f.result().get_result_async().add_done_callback(
+                lambda r: (answer.update(result=r.result().result), done.set())))
+        assert done.wait(10.0)
+        assert answer["result"].error_code.val == ErrorCode.NOT_READY
+        deadline = time.monotonic() + 5.0
+        while not [e for e in seen if e.type == "goal_failed"] and time.monotonic() < deadline:
+            time.sleep(0.05)
+        failed = [e for e in seen if e.type == "goal_failed"]
+        assert failed and failed[0].severity == Event.WARN and failed[0].source == "/sarathi/command_processor"
+        assert failed[0].error.val == ErrorCode.NOT_READY and failed[0].error.message == \
+            answer["result"].error_code.message and failed[0].error.hint
+        assert {kv.key: kv.value for kv in failed[0].data}["action"] == "/sarathi/move_to"
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        caller.destroy_node()
+        node.destroy_node()

@@ -50,6 +50,23 @@ _INF = math.inf
 _COAL_TOLERANCE_M = 2e-6
 
 
+def _van_der_corput(count: int) -> tuple[float, ...]:
+    """0.5, 0.25, 0.75, 0.125, ...: each prefix spreads evenly over (0, 1)."""
+    out = []
+    for k in range(1, count + 1):
+        value, denominator = 0.0, 1.0
+        while k:
+            denominator *= 2.0
+            k, bit = divmod(k, 2)
+            value += bit / denominator
+        out.append(value)
+    return tuple(out)
+
+
+_SCREEN_MAX = 32
+_SCREEN_ORDER = _van_der_corput(_SCREEN_MAX)
+
+
 @dataclasses.dataclass(frozen=True)
 class CheckerOptions:
     """Tunables of a `CollisionChecker`.
@@ -62,6 +79,8 @@ class CheckerOptions:
         start_margin_m: clearance asked of an edge's first state, m.
         finest_margin_m: an edge whose states cannot be given this clearance is
             rejected (it may touch an obstacle within this distance), m.
+        screen_step_rad: an edge is screened at one state per this much motion of its
+            longest-moving joint (at most 32) before it is certified, rad.
         weight_floor: smallest margin weight of a slow pair (see `motion_valid`).
         batch_block: configurations per numpy block in `check_batch`.
         keep_heap: let glibc keep freed memory for reuse (`keep_heap`), process-wide.
@@ -73,6 +92,7 @@ class CheckerOptions:
     coarsest_margin_m: float = 0.32
     start_margin_m: float = 0.04
     finest_margin_m: float = 1e-4
+    screen_step_rad: float = 0.1
     weight_floor: float = 0.1
     batch_block: int = 2048
     keep_heap: bool = False
@@ -89,6 +109,7 @@ class CheckCounters:
         batch_exact: of those, how many needed the exact test.
         edges: `motion_valid` calls.
         edge_checks: state tests spent on edges (with or without a margin).
+        screens: `motion_screen` calls.
         distances: `distance` calls.
         certify_states: states re-checked by `certify`.
     """
@@ -97,6 +118,7 @@ class CheckCounters:
     batch_configs: int = 0
     batch_exact: int = 0
     edges: int = 0
+    screens: int = 0
     edge_checks: int = 0
     distances: int = 0
     certify_states: int = 0
@@ -390,6 +412,31 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ edges
 
+    def motion_screen(self, q_a: Sequence[float] | np.ndarray, q_b: Sequence[float] | np.ndarray,
+                      step_rad: float | None = None) -> bool:
+        """False if the segment is surely blocked; True means only *probably* free.
+
+        The end states and one state per ``step_rad`` (default the options'
+        ``screen_step_rad``) of the longest joint motion, midpoint first, exactly. Not a
+        certificate: a lazy planner grows its trees with this and certifies the edges
+        of the path it returns with `motion_valid`.
+        """
+        a = self._active(q_a)
+        b = self._active(q_b)
+        full, index = self._q, self._index
+        compute, model, data, manager = self._compute, self._model, self._data, self._manager
+        step = b - a
+        count = max(1, math.ceil(float(np.max(np.abs(step))) / (step_rad or self.options.screen_step_rad)))
+        fractions = (1.0, 0.0) + (_SCREEN_ORDER[:count] if count <= _SCREEN_MAX else
+                                  tuple((np.arange(1, count) / count).tolist()))
+        self.counters.screens += 1
+        for fraction in fractions:
+            full[index] = a + fraction * step
+            self.counters.edge_checks += 1
+            if compute(model, data, manager, full, True):
+                return False
+        return True
+
     def motion_valid(self, q_a: Sequence[float] | np.ndarray, q_b: Sequence[float] | np.ndarray) -> bool:
         """True if the straight joint-space segment from ``q_a`` to ``q_b`` is free, certified.
 
@@ -431,11 +478,15 @@ class CollisionChecker:
         step = b - a
         if len(self._pairs) == 0 or not step.any():
             return True
-        # the midpoint first: most colliding edges collide there
-        full[index] = a + 0.5 * step
-        counters.edge_checks += 1
-        if compute(model, data, self._manager, full, True):
-            return False
+        # a coarse screen first — the midpoint, then quarter points and so on, one state per
+        # `screen_step_rad` of the longest joint motion: most colliding edges are rejected
+        # here for a few exact tests, before the certifying sweep
+        count = min(_SCREEN_MAX, max(1, math.ceil(float(np.max(np.abs(step))) / self.options.screen_step_rad)))
+        for fraction in _SCREEN_ORDER[:count]:
+            full[index] = a + fraction * step
+            counters.edge_checks += 1
+            if compute(model, data, self._manager, full, True):
+                return False
         # margins of level l are margins[l] * weight[p]: reach = margins[l] / speed
         speed = float(np.max(self.pair_speed @ np.abs(step) / self._weights))  # m per unit t
         margins, managers, factors = self._margins, self._level_managers, self._reach_factor

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
 
+from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.plugins import Plugin, pending_plugin
 
 
@@ -23,6 +25,9 @@ class Validity(Protocol):
         """True only if the whole straight joint-space segment is collision-free (certified)."""
         ...
 
+    # optional: motion_screen(q_a, q_b) -> bool, a cheap test that is False only for a
+    # surely blocked segment (lazy planners grow trees with it, then certify the path)
+
 
 @dataclasses.dataclass(frozen=True)
 class PlanningProblem:
@@ -31,7 +36,9 @@ class PlanningProblem:
     start: shape (dof,), rad; key_points: shape (k, dof), rad; lower/upper: joint
     limits, shape (dof,), rad; validity: the scene's checks; time_limit_s: for the
     whole request, s; scene_revision: changes whenever the scene does (a
-    multi-query planner may keep its roadmap while it stays the same).
+    multi-query planner may keep its roadmap while it stays the same);
+    cancelled: True once the request is cancelled — a planner should stop soon after
+    and raise CANCELLED (`check_cancelled`); None: it cannot be cancelled.
     """
 
     start: np.ndarray
@@ -42,6 +49,8 @@ class PlanningProblem:
     time_limit_s: float
     simplify: bool = True
     scene_revision: int = 0
+    joint_names: tuple[str, ...] = ()     # of the active joints, for messages
+    cancelled: Callable[[], bool] | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,3 +75,34 @@ class PlannerPlugin(Plugin):
 
 
 PendingPlanner = pending_plugin(PlannerPlugin, "path planning", "the path planning issue (OMPL planners)")
+
+
+def check_cancelled(problem: PlanningProblem) -> None:
+    """Raise CANCELLED if `problem`'s request has been cancelled."""
+    if problem.cancelled is not None and problem.cancelled():
+        raise SarathiError("planning was cancelled", code=ErrorCode.CANCELLED,
+                           hint="nothing was moved; send a new request when ready")
+
+
+def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
+    """Raise a specific SarathiError unless the start and every key point are finite, within
+    the limits and collision-free (naming the joints out of limits and the links in contact)."""
+    names = problem.joint_names or tuple(f"joint {i + 1}" for i in range(len(problem.start)))
+    for index, q in enumerate(points):
+        which = "the start" if index == 0 else f"key point {index}"
+        if q.shape != problem.start.shape or not np.all(np.isfinite(q)):
+            raise SarathiError(f"{which} is not {len(problem.start)} finite joint values",
+                               code=ErrorCode.INVALID_JOINT_VALUES, hint="give one value per active joint")
+        outside = [f"{names[i]} = {q[i]:.4f} rad not in [{problem.lower[i]:.4f}, {problem.upper[i]:.4f}]"
+                   for i in np.flatnonzero((q < problem.lower - 1e-9) | (q > problem.upper + 1e-9))]
+        if outside:
+            raise SarathiError(f"{which} is outside the joint limits: {'; '.join(outside)}",
+                               code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                               hint="choose values within the robot's limits ('./sarathi param get robot' shows them)")
+        if not problem.validity.is_valid(q):
+            contacts = getattr(problem.validity, "collisions", None)
+            touching = ", ".join(f"{a} touches {b}" for a, b in contacts(q)) if contacts else ""
+            code = ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.GOAL_IN_COLLISION
+            raise SarathiError(f"{which} is in collision" + (f": {touching}" if touching else ""),
+                               code=code, hint="move it away from the obstacles (get_scene lists them) or "
+                                               "from the robot's own links")

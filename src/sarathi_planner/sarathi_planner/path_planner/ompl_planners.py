@@ -5,8 +5,8 @@ the same way: a real-vector space over the active joints with their limits, the
 scene's state check, and the scene's *certified* motion check as OMPL's motion
 validator (OMPL's own validator samples edges at a fixed resolution and can miss
 thin obstacles: see reference/planning-baselines.md). Paths through key points
-are planned segment by segment within one time budget, then simplified with
-OMPL's shortcutting under the same certified edge check.
+are planned segment by segment within one time budget, then shortened by
+`simplify` (vertex reduction and random shortcuts) under the same certified edge check.
 
 Multi-query planners (PRM, PRM*) keep their roadmap between queries while the
 scene revision and joint limits stay the same (thesis 3.1.3).
@@ -14,19 +14,27 @@ scene revision and joint limits stay the same (thesis 3.1.3).
 
 from __future__ import annotations
 
+import contextlib
+import threading
 import time
+from collections.abc import Iterator
 
 import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_planner.path_planner.interface import PlannedPath, PlannerPlugin, PlanningProblem, Validity
+from sarathi_planner.path_planner.interface import (PlannedPath, PlannerPlugin, PlanningProblem, Validity,
+                                                    check_cancelled, check_endpoints)
+from sarathi_planner.path_planner.simplify import Remembered, simplify
 
 
 def _ompl():
     import ompl.base as ob
     import ompl.geometric as og
+    import ompl.util as ou
 
+    if ou.getLogLevel() in (ou.LogLevel.LOG_INFO, ou.LogLevel.LOG_DEBUG):
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)     # OMPL's per-query Info lines would flood the log
     return ob, og
 
 
@@ -42,12 +50,18 @@ class OmplPlanner(PlannerPlugin):
                       max_value=10.0),
         ParameterSpec("simplify_time_s", 0.5, "Longest simplification per segment, s.",
                       min_value=0.0, max_value=60.0),
+        ParameterSpec("lazy_edges", True, "Grow the search with a cheap edge screen and certify only the "
+                      "edges of the path found (a blocked one is planned again, certified); false: certify "
+                      "every edge the planner tries."),
     )
 
     def configure(self, context) -> None:
         super().configure(context)
+        _ompl()                   # import now: the first request should not pay for it
         self._roadmap_key: tuple | None = None
         self._setup = None
+        self._simplified = 0      # seeds the shortcutter: reproducible, different per segment
+        self._fallbacks = 0       # lazy edges the certificate refused
 
     # ------------------------------------------------------------------ setup
     def _make_setup(self, problem: PlanningProblem):
@@ -67,7 +81,8 @@ class OmplPlanner(PlannerPlugin):
             return bool(validity.is_valid(np.fromiter((state[i] for i in range(dof)), float, dof)))
 
         setup.setStateValidityChecker(state_valid)
-        info.setMotionValidator(_CertifiedMotions(info, validity, dof))
+        motion = validity.motion_screen if self._lazy(problem) else validity.motion_valid
+        info.setMotionValidator(_Motions(info, motion, dof))
         planner = getattr(og, self.OMPL_CLASS)(info)
         if self.context.parameters.get("range_rad") and hasattr(planner, "setRange"):
             planner.setRange(self.context.parameters["range_rad"])
@@ -78,25 +93,34 @@ class OmplPlanner(PlannerPlugin):
         return setup
 
     def _setup_for(self, problem: PlanningProblem):
-        key = (problem.scene_revision, tuple(problem.lower), tuple(problem.upper), id(problem.validity))
+        key = (problem.scene_revision, tuple(problem.lower), tuple(problem.upper), id(problem.validity),
+               self._lazy(problem))
         if self.MULTI_QUERY and self._setup is not None and key == self._roadmap_key:
             return self._setup           # the roadmap stays valid: same scene, same limits
         self._setup, self._roadmap_key = self._make_setup(problem), key
         return self._setup
+
+    def _lazy(self, problem: PlanningProblem) -> bool:
+        return bool(self.context.parameters.get("lazy_edges", True)) and hasattr(problem.validity, "motion_screen")
 
     # ------------------------------------------------------------------- plan
     def plan(self, problem: PlanningProblem) -> PlannedPath:
         began = time.perf_counter()
         deadline = began + problem.time_limit_s
         points = [np.asarray(problem.start, float)] + [np.asarray(k, float) for k in problem.key_points]
-        _check_endpoints(points, problem)
+        check_endpoints(points, problem)
         waypoints = [points[0]]
         indices = []
         for index, (a, b) in enumerate(zip(points[:-1], points[1:])):
+            if problem.validity.motion_valid(a, b):   # a free straight segment needs no search, nor time
+                waypoints.append(b)
+                indices.append(len(waypoints) - 1)
+                continue
+            check_cancelled(problem)
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
-                raise SarathiError(f"planning ran out of time ({problem.time_limit_s:.2f} s) before key point "
-                                   f"{index + 1} of {len(points) - 1}", code=ErrorCode.TIMEOUT,
+                raise SarathiError(f"no path to key point {index + 1} of {len(points) - 1} within the time "
+                                   f"({problem.time_limit_s:.2f} s): it ran out before the search", code=ErrorCode.TIMEOUT,
                                    hint="allow more planning time, or use fewer key points")
             segments_left = len(points) - 1 - index       # share what is left fairly
             segment = self._segment(problem, a, b, remaining / segments_left if self.OPTIMIZING else remaining,
@@ -107,8 +131,7 @@ class OmplPlanner(PlannerPlugin):
 
     def _segment(self, problem: PlanningProblem, a: np.ndarray, b: np.ndarray, budget_s: float,
                  index: int) -> list[np.ndarray]:
-        if problem.validity.motion_valid(a, b):
-            return [a, b]                 # the straight segment is free: nothing to search
+        """Search a path from `a` to `b`, whose straight segment is known to be blocked."""
         ob, og = _ompl()
         setup = self._setup_for(problem)
         if not self.MULTI_QUERY:
@@ -121,54 +144,96 @@ class OmplPlanner(PlannerPlugin):
         for i, (va, vb) in enumerate(zip(a, b)):
             start[i], goal[i] = float(va), float(vb)
         setup.setStartAndGoalStates(start, goal)
-        status = setup.solve(float(budget_s))
+        termination = ob.timedPlannerTerminationCondition(float(budget_s))
+        with _cancelling(problem, termination):
+            status = setup.solve(termination)
+        check_cancelled(problem)
         if not setup.haveExactSolutionPath():
+            timed_out = str(status) in ("Timeout", "Approximate solution")
             raise SarathiError(
                 f"{self.OMPL_CLASS} found no path to key point {index + 1} within {budget_s:.2f} s ({status})",
-                code=ErrorCode.PLANNING_FAILED,
-                hint="allow more planning time, try another planner (e.g. rrt_connect), or move the key "
-                     "point away from obstacles")
-        if problem.simplify and self.context.parameters.get("simplify_time_s", 0.5) > 0:
-            setup.simplifySolution(float(min(self.context.parameters.get("simplify_time_s", 0.5),
-                                             max(0.0, budget_s))))
+                code=ErrorCode.TIMEOUT if timed_out else ErrorCode.PLANNING_FAILED,
+                hint="allow more planning time (allowed_planning_time or the planning_time parameter), try "
+                     "another planner (e.g. rrt_connect), or move the key point away from obstacles")
         path = setup.getSolutionPath()
         dof = len(a)
-        states = [np.array([path.getState(k)[i] for i in range(dof)]) for k in range(path.getStateCount())]
-        states[0], states[-1] = a.copy(), b.copy()   # exactly the key points, not float copies
-        return states
+        states = np.array([[path.getState(k)[i] for i in range(dof)] for k in range(path.getStateCount())])
+        states[0], states[-1] = a, b      # exactly the key points, not float copies
+        # shortcuts are certified as they are made; with lazy edges, what is left of the
+        # search's own edges is certified after (answers shared: no edge is checked twice)
+        validity = Remembered(problem.validity)
+        simplify_s = self.context.parameters.get("simplify_time_s", 0.5)
+        check_cancelled(problem)
+        if problem.simplify and simplify_s > 0:
+            self._simplified += 1
+            states = simplify(states, validity, min(simplify_s, max(0.0, budget_s)), seed=self._simplified)
+        if self._lazy(problem):
+            states = self._certified(problem, validity, states, budget_s, index)
+        return list(states)
 
 
-class _CertifiedMotions:
-    """OMPL motion validator that asks the scene's certified edge check."""
+    def _certified(self, problem: PlanningProblem, validity: Validity, states: np.ndarray, budget_s: float,
+                   index: int) -> np.ndarray:
+        """`states` with every edge certified: an edge the screen let through but the
+        certificate refuses is planned again with certified edges (rare)."""
+        out = [states[0]]
+        for a, b in zip(states[:-1], states[1:]):
+            if validity.motion_valid(a, b):
+                out.append(b)
+                continue
+            self._fallbacks += 1
+            strict = PlanningProblem(a, b[None], problem.lower, problem.upper, _Certifying(problem.validity),
+                                     max(0.01, budget_s), False, problem.scene_revision, problem.joint_names,
+                                     problem.cancelled)
+            detour = type(self)._segment(self, strict, a, b, budget_s, index)
+            out.extend(detour[1:])
+        return np.array(out)
 
-    def __new__(cls, info, validity: Validity, dof: int):
-        ob, _ = _ompl()
 
-        class Validator(ob.MotionValidator):
-            def __init__(self, si) -> None:
-                super().__init__(si)
+@contextlib.contextmanager
+def _cancelling(problem: PlanningProblem, termination, period_s: float = 0.02) -> Iterator[None]:
+    """While the block runs, end OMPL's search (`termination.terminate()`) once `problem` is cancelled.
 
-            def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
-                qa = np.fromiter((s1[i] for i in range(dof)), float, dof)
-                qb = np.fromiter((s2[i] for i in range(dof)), float, dof)
-                return bool(validity.motion_valid(qa, qb))
+    A thread of ours asks: OMPL must not call Python itself from its own threads (PRM's solution thread
+    would wait for the GIL that the solving thread holds while it joins it: a deadlock)."""
+    if problem.cancelled is None:
+        yield
+        return
+    done = threading.Event()
 
-        return Validator(info)
+    def watch() -> None:
+        while not done.wait(period_s):
+            if problem.cancelled():
+                termination.terminate()
+                return
+
+    watcher = threading.Thread(target=watch, name="planner-cancel", daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        done.set()
+        watcher.join()
 
 
-def _check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
-    for index, q in enumerate(points):
-        name = "the start" if index == 0 else f"key point {index}"
-        if q.shape != problem.start.shape or not np.all(np.isfinite(q)):
-            raise SarathiError(f"{name} is not {len(problem.start)} finite joint values",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="give one value per active joint")
-        if np.any(q < problem.lower - 1e-9) or np.any(q > problem.upper + 1e-9):
-            raise SarathiError(f"{name} is outside the joint limits", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="choose configurations within the robot's limits")
-        if not problem.validity.is_valid(q):
-            code = ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.GOAL_IN_COLLISION
-            raise SarathiError(f"{name} is in collision", code=code,
-                               hint="move it away from the obstacles (get_scene shows them)")
+class _Certifying:
+    """A validity without `motion_screen`: the planner certifies every edge it tries."""
+
+    def __init__(self, validity: Validity) -> None:
+        self.is_valid, self.motion_valid = validity.is_valid, validity.motion_valid
+
+
+def _Motions(info, motion_ok, dof: int):  # noqa: N802 (a class factory: OMPL's base is imported late)
+    """An OMPL motion validator asking `motion_ok(q_a, q_b)` (certified, or the lazy screen)."""
+    ob, _ = _ompl()
+
+    class Validator(ob.MotionValidator):
+        def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
+            qa = np.fromiter((s1[i] for i in range(dof)), float, dof)
+            qb = np.fromiter((s2[i] for i in range(dof)), float, dof)
+            return bool(motion_ok(qa, qb))
+
+    return Validator(info)
 
 
 def _planner(ompl_class: str, multi_query: bool = False, optimizing: bool = False) -> type[OmplPlanner]:

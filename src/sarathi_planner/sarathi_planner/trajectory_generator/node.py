@@ -1,39 +1,169 @@
-"""Trajectory generator node: a timing law on a path (``/sarathi/generate_trajectory``)."""
+"""Trajectory generator node: a timing law on a path (thesis 3.2, 5.1.1).
+
+Interface: ``/sarathi/generate_trajectory`` (GenerateTrajectory) in, the timed
+trajectory out on ``/sarathi/trajectory`` too. The robot's position and velocity
+limits come from ``/robot_description``; its acceleration limits from the
+``acceleration_ratio`` and ``acceleration_limits`` parameters (URDFs carry none,
+see `robot_limits`). A request may name another generator than the node's
+`plugin` (loaded once with its default parameters, then kept), scale the limits
+and choose the sample period.
+"""
 
 from __future__ import annotations
 
+import math
+import threading
+import time
+
+import numpy as np
+from builtin_interfaces.msg import Duration
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sarathi_msgs.msg import Event
 from sarathi_msgs.srv import GenerateTrajectory
-from trajectory_msgs.msg import JointTrajectory
+from std_msgs.msg import String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.component import Component, service_handler
-from sarathi_core.framework.errors import NotAvailableError
+from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_planner.trajectory_generator.interface import TrajectoryGeneratorPlugin
+from sarathi_planner.trajectory_generator.path import refine
+from sarathi_planner.trajectory_generator.interface import Trajectory, TrajectoryGeneratorPlugin
+from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class TrajectoryGenerator(Component):
     COMPONENT = "trajectory_generator"
     PLUGIN_INTERFACE = TrajectoryGeneratorPlugin
-    DEFAULT_PLUGIN = "pending"
+    DEFAULT_PLUGIN = "toppra"
     PARAMETERS = (
         ParameterSpec("velocity_scaling", 1.0, "Default fraction of the joint velocity limits.",
                       min_value=0.001, max_value=1.0),
         ParameterSpec("acceleration_scaling", 1.0, "Default fraction of the joint acceleration limits.",
                       min_value=0.001, max_value=1.0),
+        ParameterSpec("acceleration_ratio", 2.0, "Acceleration limit of a joint = this x its velocity limit "
+                      "from the URDF, 1/s, unless acceleration_limits gives it (URDFs carry no acceleration "
+                      "limits; the robot component's acceleration_ratio has the same default).",
+                      min_value=0.1, max_value=50.0),
+        ParameterSpec("refine_step_rad", 0.05, "Before timing, points are added on the path's straight edges "
+                      "every this much joint motion, so the spline keeps to the edges the planner certified "
+                      "(0: the spline runs through the given points only, and may bow off the edges), rad.",
+                      min_value=0.0, max_value=1.0),
+        ParameterSpec("acceleration_limits", [0.0], "Acceleration limit of each joint of the robot "
+                      "description, in its joint order, rad/s^2; a joint without a value > 0 here (by "
+                      "default none has one) gets acceleration_ratio x its velocity limit.", read_only=True),
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
+        self._robot: RobotLimits | None = None
+        self._robot_lock = threading.Lock()
         self._trajectory_pub = self.create_publisher(JointTrajectory, "/sarathi/trajectory", 10)
         self.create_service(GenerateTrajectory, "/sarathi/generate_trajectory", self._generate)
+        self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
+        self.state.values.update(robot="no robot description yet", timing_status="idle")
 
+    # ----------------------------------------------------------------- inputs
+    def check_parameter(self, name: str, value) -> str | None:
+        if name == "acceleration_limits" and not all(isinstance(v, (int, float)) and math.isfinite(v)
+                                                     for v in value):
+            return f"acceleration_limits must be numbers (rad/s^2; <= 0: derived), got {list(value)!r}"
+        return None
+
+    def _on_description(self, msg: String) -> None:
+        try:
+            robot = RobotLimits.from_urdf(msg.data)
+        except SarathiError as exc:
+            self.emit(Event.ERROR, "robot_description_rejected", exc.code, exc.message, exc.hint)
+            return
+        with self._robot_lock:
+            self._robot = robot
+        self.state.values["robot"] = f"{robot.robot_name} ({len(robot.joint_names)} joints)"
+
+    # -------------------------------------------------------------- interface
     @service_handler
     def _generate(self, request: GenerateTrajectory.Request,
                   response: GenerateTrajectory.Response) -> GenerateTrajectory.Response:
-        self.require_plugin()
-        raise NotAvailableError("generate_trajectory is not available yet: no timing law is installed",
-                                "toppra, spline_scaling and ruckig arrive with the trajectory and "
-                                "control issue")
+        name, generator = self.plugin_for_request(request.generator)
+        with self._robot_lock:
+            robot = self._robot
+        if robot is None:
+            raise NotReadyError("the trajectory generator has no robot yet (nothing on /robot_description)",
+                                hint="start the robot component; it publishes /robot_description")
+        names, waypoints = path_from_msg(request.path)
+        limits = robot.for_joints(names, robot.acceleration(self.param("acceleration_ratio"),
+                                                             self.param("acceleration_limits")),
+                                  _scaling("velocity_scaling", request.velocity_scaling,
+                                           self.param("velocity_scaling")),
+                                  _scaling("acceleration_scaling", request.acceleration_scaling,
+                                           self.param("acceleration_scaling")))
+        period = request.sample_period
+        if not (math.isfinite(period) and period >= 0.0):
+            raise SarathiError(f"sample_period {period} is not a period", code=ErrorCode.INVALID_REQUEST,
+                               hint="seconds > 0, or 0 for the generator's sample_period_s parameter")
+        with self.busy(f"timing a path of {len(waypoints)} points with {name}"):
+            began = time.perf_counter()
+            trajectory = generator.generate(refine(waypoints, self.param("refine_step_rad")), limits, period or None)
+            response.computation_time = time.perf_counter() - began
+        response.trajectory = trajectory_msg(trajectory, names, request.path.header.frame_id,
+                                             self.get_clock().now().to_msg())
+        response.generator = name
+        response.duration = trajectory.duration
+        self._trajectory_pub.publish(response.trajectory)
+        self.state.values["timing_status"] = (f"{name}: {len(waypoints)} points -> {trajectory.duration:.3f} s "
+                                              f"in {response.computation_time * 1000:.1f} ms")
+        return response
+
+
+def path_from_msg(path: JointTrajectory) -> tuple[list[str], np.ndarray]:
+    """The joint names and positions, shape (n, dof), rad, of a path message.
+
+    Raises:
+        SarathiError: INVALID_REQUEST for fewer than two points, INVALID_JOINT_VALUES for a point
+            whose number of positions differs from the number of joint names, or a value
+            that is not finite.
+    """
+    names = list(path.joint_names)
+    if not path.points:
+        raise SarathiError("the path has no points", code=ErrorCode.INVALID_REQUEST,
+                           hint="give the path planner's path: the start and every waypoint to the goal")
+    if len(path.points) < 2:
+        raise SarathiError("the path has one point: a trajectory needs at least a start and an end",
+                           code=ErrorCode.INVALID_REQUEST,
+                           hint="include the start configuration as the first point")
+    for index, point in enumerate(path.points):
+        if len(point.positions) != len(names):
+            raise SarathiError(f"path point {index + 1} has {len(point.positions)} positions for "
+                               f"{len(names)} joint names", code=ErrorCode.INVALID_JOINT_VALUES,
+                               hint="give one position per name in path.joint_names, in that order")
+    # finite values, limits: checked by the generator (trajectory_generator.path)
+    return names, np.array([point.positions for point in path.points], dtype=float).reshape(len(path.points), -1)
+
+
+def _scaling(name: str, requested: float, default: float) -> float:
+    """The request's scaling, or the parameter's when the request gives 0."""
+    if requested == 0.0:
+        return default
+    if not (math.isfinite(requested) and 0.0 < requested <= 1.0):
+        raise SarathiError(f"{name} {requested} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
+                           hint=f"give a fraction of the joint limits, e.g. 0.5, or 0 for the {name} parameter")
+    return float(requested)
+
+
+def trajectory_msg(trajectory: Trajectory, joint_names: list[str], frame_id: str, stamp) -> JointTrajectory:
+    """A JointTrajectory with positions, velocities, accelerations and times of `trajectory`."""
+    msg = JointTrajectory(joint_names=list(joint_names))
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    nanoseconds = np.rint(trajectory.times * 1e9).astype(np.int64)
+    msg.points = [
+        JointTrajectoryPoint(positions=q, velocities=v, accelerations=a,
+                             time_from_start=Duration(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000)))
+        for q, v, a, ns in zip(trajectory.positions.tolist(), trajectory.velocities.tolist(),
+                               trajectory.accelerations.tolist(), nanoseconds.tolist())
+    ]
+    return msg
 
 
 def main(args=None) -> int:

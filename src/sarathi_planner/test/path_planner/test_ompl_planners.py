@@ -1,7 +1,9 @@
 """OMPL planner plugins on a 2-D toy scene with an exact, analytic validity check."""
 
+import dataclasses
 import logging
 import pathlib
+import time
 
 import numpy as np
 import pytest
@@ -71,6 +73,8 @@ def test_a_free_straight_segment_is_taken_without_search():
     wall = Wall()
     result = make(ompl_planners.RRTConnect).plan(problem([-0.5, 0.5], [-0.5, -0.5], validity=wall))
     assert len(result.waypoints) == 2 and wall.motions == 1     # one edge check, no search
+    quick = make(ompl_planners.BITstar).plan(problem([-0.5, 0.5], [-0.5, -0.5], time_limit_s=1e-9))
+    assert len(quick.waypoints) == 2                            # answered, whatever the time limit
 
 
 @pytest.mark.parametrize("start, goal, code", [
@@ -85,22 +89,72 @@ def test_bad_endpoints_are_named(start, goal, code):
     assert caught.value.code == code and caught.value.hint
 
 
-def test_an_unsolvable_problem_fails_within_its_time():
+def test_an_unsolvable_problem_ends_at_its_time_limit_with_timeout():
+    # a sampling planner cannot tell "no path" from "not found yet": it is a timeout
     class Closed(Wall):
         def is_valid(self, q):
             return abs(q[0]) >= 0.05 and super().is_valid(q)      # no gap at all
     with pytest.raises(SarathiError) as caught:
         make(ompl_planners.RRTConnect).plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=0.2,
                                                     validity=Closed()))
-    assert caught.value.code == ErrorCode.PLANNING_FAILED and "time" in caught.value.hint
+    assert caught.value.code == ErrorCode.TIMEOUT and "time" in caught.value.hint
+
+
+@pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "PRM", "BITstar"])
+def test_a_cancelled_request_stops_searching_soon_with_cancelled(name):
+    class Closed(Wall):                 # unsolvable: the search would use its whole time
+        def is_valid(self, q):
+            return abs(q[0]) >= 0.05 and super().is_valid(q)
+    asked = time.monotonic()
+    cancelled = dataclasses.replace(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=10.0, validity=Closed()),
+                                    cancelled=lambda: time.monotonic() > asked + 0.2)
+    with pytest.raises(SarathiError) as caught:
+        make(getattr(ompl_planners, name)).plan(cancelled)
+    assert caught.value.code == ErrorCode.CANCELLED and caught.value.hint
+    assert time.monotonic() - asked < 2.0           # not the 10 s it was given
 
 
 def test_prm_keeps_its_roadmap_while_the_scene_stays_the_same():
     planner = make(ompl_planners.PRM)
     wall = Wall()
-    planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=0.5, validity=wall, revision=3))
+    planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=3.0, validity=wall, revision=3))
     first = planner._setup
-    planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=0.5, validity=wall, revision=3))
+    planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=3.0, validity=wall, revision=3))
     assert planner._setup is first                     # reused
-    planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=0.5, validity=wall, revision=4))
+    planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=3.0, validity=wall, revision=4))
     assert planner._setup is not first                 # the scene changed: a new roadmap
+
+
+def test_the_shortcutter_shortens_and_keeps_every_edge_certified():
+    from sarathi_planner.path_planner.simplify import path_length, simplify
+
+    wall = Wall()
+    detour = np.array([[-0.5, 0.5], [-0.5, -0.8], [-0.2, -0.8], [0.0, -0.8], [0.2, -0.8], [0.5, -0.8], [0.5, 0.5]])
+    assert path_is_free(detour, Wall())
+    short = simplify(detour, wall, budget_s=1.0, seed=3)
+    assert path_length(short) < path_length(detour) - 0.2
+    assert np.array_equal(short[0], detour[0]) and np.array_equal(short[-1], detour[-1])
+    assert path_is_free(short, Wall()) and len(short) <= len(detour)
+    assert min(short[:, 1]) < -0.6                     # still through the gap: no edge cut the wall
+
+
+class Careless(Wall):
+    """A lazy screen that sees only the end states: it lets edges through the wall."""
+
+    def motion_screen(self, a, b):
+        return self.is_valid(a) and self.is_valid(b)
+
+
+@pytest.mark.parametrize("name", ["RRTConnect", "PRM"])
+def test_lazy_edges_are_certified_and_a_refused_one_is_planned_again(name):
+    planner = make(getattr(ompl_planners, name))
+    result = planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=2.0, validity=Careless()))
+    assert path_is_free(result.waypoints, Wall())          # through the gap, whatever the screen said
+    assert planner._fallbacks >= 1
+
+
+def test_without_lazy_edges_every_tried_edge_is_certified():
+    planner = make(ompl_planners.RRTConnect, lazy_edges=False)
+    careless = Careless()
+    result = planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=2.0, validity=careless))
+    assert path_is_free(result.waypoints, Wall()) and planner._fallbacks == 0

@@ -13,6 +13,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from sarathi_core.framework.errors import NotAvailableError
 from sarathi_core.framework.plugins import Plugin
 
 
@@ -84,6 +85,17 @@ class RobotPlugin(Plugin):
     def goto_position(self, target: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> None:
         """Start moving the active joints to `target` (shape (robot_dof,), rad), at most
         `velocity` (rad/s) and `acceleration` (rad/s^2) per joint; returns at once."""
+
+    def stream(self, positions: np.ndarray) -> None:
+        """Make `positions` (shape (robot_dof,), rad) the active joints' set-point of the robot's
+        next interpolation cycle (RSI-like streaming); returns at once. The robot component
+        has checked them (`safety`); the robot holds the last one until the next.
+
+        A robot that cannot stream keeps this default, which refuses with NOT_AVAILABLE.
+        """
+        raise NotAvailableError(f"the robot plugin {type(self).__name__} cannot stream set-points",
+                                hint="send PTP commands (JointCommand.PTP) or use goto_position, or load a "
+                                     "robot plugin that streams (kuka_kr5_sdh, urdf_generic)")
 
     @abc.abstractmethod
     def move_passive(self, target: np.ndarray) -> None:

@@ -2,6 +2,8 @@
 
 Interface: ``/sarathi/goto_position`` (GotoPosition), ``/sarathi/get_position``,
 ``/sarathi/stop``, ``/sarathi/solve_ik``, ``/sarathi/solve_fk``, ``~/reset``;
+``/sarathi/robot/command`` (JointCommand, set-points checked by `safety`: PTP targets
+for the servo's trapezoid, or STREAM set-points for the next interpolation cycle);
 ``/joint_states`` (at the arm server's rate) and ``/robot_description`` out.
 Kinematics come from the plugin's URDF (`sarathi_robot_kuka.kinematics`), the
 same for every robot; the plugin talks to the robot's servers.
@@ -15,7 +17,7 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import GotoPosition
-from sarathi_msgs.msg import Event
+from sarathi_msgs.msg import Event, JointCommand
 from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -27,6 +29,8 @@ from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.status import Activity
 from sarathi_robot_kuka.kinematics import Kinematics
 from sarathi_robot_kuka.robot import targets
+from sarathi_robot_kuka.robot.safety import (JointLimits, StreamEnded, StreamGuard, StreamOptions,
+                                             check_command)
 from sarathi_robot_kuka.robot.interface import RobotPlugin, RobotReading
 from sarathi_robot_kuka.robot.poses import matrix_to_pose, pose_to_matrix
 
@@ -35,6 +39,7 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 
 class Robot(Component):
     COMPONENT = "robot"
+    INPUT_PRIORITY = 42         # the streamed commands (250 Hz) must reach the link within a cycle or two
     PLUGIN_INTERFACE = RobotPlugin
     DEFAULT_PLUGIN = "kuka_kr5_sdh"
     PARAMETERS = (
@@ -52,6 +57,14 @@ class Robot(Component):
                       "limit, 1/s (URDFs carry no acceleration limits).", min_value=0.1, max_value=50.0),
         ParameterSpec("goto_timeout_s", 60.0, "Longest goto_position when the goal gives none, s.",
                       min_value=0.1, max_value=3600.0),
+        ParameterSpec("stream_cycle_s", 0.004, "Control period of STREAM commands, s: the shortest time "
+                      "a stream step is judged over.", min_value=0.001, max_value=0.1),
+        ParameterSpec("stream_step_margin", 1.5, "A STREAM step may move a joint this x its velocity "
+                      "limit x max(time since the previous command, stream_cycle_s) (jitter margin).",
+                      min_value=1.0, max_value=5.0),
+        ParameterSpec("stream_gap_s", 0.1, "A STREAM command later than this after the previous one "
+                      "begins a new stream, judged from the robot's set-point, s.", min_value=0.002,
+                      max_value=1.0),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -67,6 +80,11 @@ class Robot(Component):
         self.create_service(SolveFK, "/sarathi/solve_fk", self._solve_fk)
         self.create_service(Trigger, "/sarathi/stop", self._stop)
         self.create_service(Trigger, "~/reset", self._reset)
+        # 50 deep (0.2 s of a 250 Hz stream): after a stall of this process a stream's commands are
+        # still there, each one step from the last, instead of a jump past the ones DDS dropped
+        self.fast_subscription(JointCommand, "/sarathi/robot/command", self._on_command)   # 250 Hz streams
+        self._stream = StreamGuard()
+        self.state.values.update(commands=0, commands_rejected=0, stream_commands_dropped=0)
 
     # --------------------------------------------------------------- lifecycle
     def on_configure_component(self) -> None:
@@ -103,6 +121,7 @@ class Robot(Component):
         self._watchdog = self.create_timer(0.05, self._watch_link)
 
     def on_deactivate_component(self) -> None:
+        self._stream.reset()
         if self._watchdog is not None:
             self.destroy_timer(self._watchdog)
             self._watchdog = None
@@ -124,6 +143,12 @@ class Robot(Component):
             actual = len(description.active_joints if name == "robot_dof" else description.passive_joints)
             if value != actual:
                 return f"{name} is given by the robot plugin ({self.state.plugin}: {actual})"
+        if name in ("stream_cycle_s", "stream_gap_s"):
+            other = "stream_gap_s" if name == "stream_cycle_s" else "stream_cycle_s"
+            if self.has_parameter(other):
+                cycle, gap = (value, self.param(other)) if name == "stream_cycle_s" else (self.param(other), value)
+                if gap <= cycle:
+                    return f"stream_gap_s ({gap:g} s) must be longer than stream_cycle_s ({cycle:g} s)"
         return None
 
     # ------------------------------------------------------------------ state
@@ -164,11 +189,17 @@ class Robot(Component):
             self.publish_status()
         self._link_error = error
 
-    def current(self) -> RobotReading:
+    def current(self, wait_s: float = 0.0) -> RobotReading:
+        """The newest reading; with `wait_s`, a link that is down gets that long to come back
+        (a goal that starts right after a server's hiccup need not fail)."""
         plugin = self.require_plugin()
-        reading = plugin.reading()
+        deadline = time.monotonic() + wait_s
         error = plugin.link_error()
-        if reading is None or error:
+        while error and time.monotonic() < deadline:
+            time.sleep(0.01)
+            error = plugin.link_error()
+        reading = plugin.reading()       # judged by the answer the loop ended on: asking again
+        if reading is None or error:     # could catch a link right at its timeout
             raise SarathiError(f"no current robot state: {error or 'nothing received yet'}",
                                code=ErrorCode.COMMUNICATION_LOST,
                                hint="check the robot servers; then call /sarathi/robot/reset")
@@ -177,7 +208,7 @@ class Robot(Component):
     # -------------------------------------------------------------- interface
     def _goto_position(self, goal_handle) -> GotoPosition.Result:
         goal = goal_handle.request
-        reading = self.current()
+        reading = self.current(wait_s=1.0)
         description = self.plugin.description()
         target = targets.resolve_key_point(goal.target, description, self.kinematics, reading.positions)
         n_active = len(description.active_joints)
@@ -191,6 +222,7 @@ class Robot(Component):
         timeout = goal.timeout or self.param("goto_timeout_s")
         result = GotoPosition.Result()
         with self.busy("moving to a position", goal_handle.goal_id.uuid.tobytes().hex()):
+            self._stream.end("a goto_position goal preempted the stream")
             self.plugin.goto_position(target[:n_active], velocity, acceleration)
             if not np.allclose(target[n_active:], reading.positions[n_active:], atol=1e-6):
                 self.plugin.move_passive(target[n_active:])
@@ -219,6 +251,67 @@ class Robot(Component):
         result.final_state = self._joint_state(reading)
         result.final_position_error = float(np.max(np.abs(reading.positions[:n_active] - target[:n_active])))
         return result
+
+    def _on_command(self, msg: JointCommand) -> None:
+        """A set-point from a controller: checked (`safety`), then sent (PTP: the servo's trapezoid;
+        STREAM: the set-point of the robot's next interpolation cycle)."""
+        plugin = self.plugin
+        if plugin is None or not self.is_active or self.kinematics is None:
+            return
+        received_s = time.monotonic()
+        stream = msg.mode == JointCommand.STREAM
+        options = self._stream_options() if stream else None
+        try:
+            if stream:
+                self._stream.admit(msg.sequence, received_s, options)     # first: a dropped stream stays quiet
+            if self.state.activity == Activity.BUSY:
+                raise SarathiError(f"the robot is busy ({self.state.detail})", code=ErrorCode.BUSY,
+                                   hint="one source of motion at a time: wait for goto_position to end")
+            if error := plugin.link_error():
+                raise SarathiError(f"robot link lost: {error}", code=ErrorCode.COMMUNICATION_LOST,
+                                   hint="check the robot servers; then call /sarathi/robot/reset")
+            if msg.mode not in (JointCommand.PTP, JointCommand.STREAM):
+                raise SarathiError(f"unknown command mode {msg.mode}", code=ErrorCode.INVALID_REQUEST,
+                                   hint="use JointCommand.PTP or JointCommand.STREAM")
+            limits = self._limits(plugin)
+            if stream:
+                target, _, _ = self._stream.check(     # velocities/accelerations: checked, not sent
+                    list(msg.joint_names), list(msg.positions), list(msg.velocities), list(msg.accelerations),
+                    received_s, limits, lambda: self.current().setpoint, options)
+                plugin.stream(target)
+            else:
+                target, velocity, acceleration = check_command(
+                    list(msg.joint_names), list(msg.positions), list(msg.velocities), list(msg.accelerations),
+                    limits.active_joints, limits.lower_rad, limits.upper_rad, limits.velocity_rad_s,
+                    limits.acceleration_rad_s2)
+                plugin.goto_position(target, velocity, acceleration)
+                self._stream.forget()
+            self.state.values["commands"] += 1
+        except StreamEnded as exc:
+            self.state.values["stream_commands_dropped"] += 1
+            if exc.announce:
+                self.emit(Event.WARN, "command_rejected", exc.code, exc.message, exc.hint)
+                self.publish_status()
+        except SarathiError as exc:
+            if stream:
+                self._stream.end(f"a command of this stream was refused ({exc.message})", announced=True)
+            self.state.values["commands_rejected"] += 1
+            if exc.code == ErrorCode.JOINT_LIMITS_VIOLATED or exc.code == ErrorCode.INVALID_JOINT_VALUES:
+                plugin.stop()                         # a controller that sends this must not move the robot on
+            self.emit(Event.ERROR, "command_rejected", exc.code, exc.message, exc.hint)
+            self.publish_status()
+
+    def _limits(self, plugin: RobotPlugin) -> JointLimits:
+        """The active joints' limits every command is checked against."""
+        joints = plugin.description().active_joints
+        n = len(joints)
+        vmax = self.kinematics.velocity_limits_rad_s[:n]
+        return JointLimits(tuple(joints), self.kinematics.lower_limits_rad[:n], self.kinematics.upper_limits_rad[:n],
+                           vmax, vmax * self.param("acceleration_ratio"))
+
+    def _stream_options(self) -> StreamOptions:
+        return StreamOptions(self.param("stream_cycle_s"), self.param("stream_step_margin"),
+                             self.param("stream_gap_s"))
 
     def _joint_state(self, reading: RobotReading) -> JointState:
         msg = JointState(name=list(self.plugin.description().joint_names), position=reading.positions.tolist())
@@ -279,6 +372,7 @@ class Robot(Component):
         return response
 
     def _stop(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self._stream.end("the robot was stopped (/sarathi/stop)")
         try:
             self.require_plugin().stop()
             response.success, response.message = True, "stopping"

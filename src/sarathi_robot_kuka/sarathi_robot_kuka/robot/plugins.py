@@ -47,7 +47,8 @@ class UdpArmRobot(RobotPlugin):
 
     interface_version = 2
     parameters = (
-        ParameterSpec("link_timeout_s", 0.05, "Silence after which the arm link counts as lost, s.",
+        ParameterSpec("link_timeout_s", 0.5, "Silence after which the arm link counts as lost, s (the "
+                      "simulator on a loaded machine went silent for 0.25 s; a real KR C4 stops the arm itself).",
                       min_value=0.005, max_value=5.0),
         ParameterSpec("connect_timeout_s", 3.0, "How long activation waits for the servers, s.",
                       min_value=0.1, max_value=60.0),
@@ -117,6 +118,9 @@ class UdpArmRobot(RobotPlugin):
 
     def goto_position(self, target: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> None:
         self._link().ptp(target, velocity, acceleration)
+
+    def stream(self, positions: np.ndarray) -> None:
+        self._link().stream(positions)
 
     def move_passive(self, target: np.ndarray) -> None:
         if len(target):

@@ -1,0 +1,289 @@
+"""Sarathi as a service on the simulator: latencies of the public interface, start-up, the estimator
+and the payload estimate.
+
+    ./sarathi bench service [--motions N] [--calls N]
+
+Brings up the whole graph of config/sim.yaml (simulator, every component, the appendix B
+scene; one process per component) and measures, each next to its baseline:
+
+- start-up: the config read -> every component active, s;
+- goal acceptance: `move_to` (plan only) sent -> accepted, ms; baseline: a plain service round
+  trip to the same system (`/sarathi/get_position`), ms;
+- goal -> first motion command: `move_to` sent (home <-> behind the cylinder, planned in the
+  appendix B scene, timed, executed) -> the first `/sarathi/robot/command` the robot receives, ms;
+  baseline: the same motion hand-wired by a client (`plan_path`, then `execute_path`);
+- `get_status` (the event processor's) latency while idle (baseline), while planning and while
+  moving, ms: a second client calls it back to back during the motions;
+- the estimator: RMS error of `/sarathi/joint_estimate` and of the raw `/joint_states` against the
+  simulator's ground truth during the motions, mrad (encoder noise 0.2 mrad: at 1 mrad the
+  time-invariant controller never sees the robot at rest at a corner and the motion hangs);
+- the payload: 2 kg attached at a known offset on the flange, the arm held in four poses, the
+  parameter estimator's mass error, %.
+
+Targets (issue 6): acceptance <= 20 ms, goal -> first command <= 150 ms, get_status <= 50 ms,
+estimate better than raw, payload error <= 5 %. Prints a table, then as the last line one JSON
+object with every figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "test"))
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)   # never meet a system that is running
+
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from robot_client import Client  # noqa: E402
+from sarathi_msgs.action import ExecutePath, GotoPosition, MoveTo, PlanPath  # noqa: E402
+from sarathi_msgs.msg import ErrorCode, JointCommand, JointEstimate, KeyPoint, PayloadEstimate  # noqa: E402
+from sarathi_msgs.srv import GetPosition, GetStatus, InjectFault  # noqa: E402
+from sarathi_system import System  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+from test_estimator import errors_from_truth, rms  # noqa: E402
+from test_parameter_estimator import MASS_KG, OFFSET_M, POSES, estimate_after  # noqa: E402
+from test_robot import free_udp_port  # noqa: E402
+
+from sarathi_core.cli.demo import BEHIND_CYLINDER, HOME  # noqa: E402
+
+TARGETS = {"accept_p99_ms": 20.0, "first_command_median_ms": 150.0, "get_status_p99_ms": 50.0,
+           "payload_error_pct": 5.0}
+STREAM = QoSProfile(depth=20000, reliability=ReliabilityPolicy.BEST_EFFORT)
+NOISE_RAD = 0.0002
+
+
+def config() -> str:
+    """config/sim.yaml on free ports, with encoder noise and a long payload window."""
+    arm, hand = free_udp_port(), free_udp_port()
+    text = (ROOT / "config" / "sim.yaml").read_text()
+    for old, new in (("49152", str(arm)), ("49153", str(hand)), ("config/scenes/", f"{ROOT}/config/scenes/"),
+                     ("  estimator:\n", f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"),
+                     ("max_late_cycles:=100]", f"max_late_cycles:=100, -p, encoder_noise_rad:={NOISE_RAD}]"),
+                     ("  parameter_estimator:\n", "  parameter_estimator:\n    parameters: {window_s: 30.0}\n")):
+        assert old in text, f"config/sim.yaml changed: no {old!r}"
+        text = text.replace(old, new)
+    return text.replace("name: sim", "name: bench-service")
+
+
+def percentile(values, q) -> float:
+    return float(np.percentile(values, q)) if len(values) else float("nan")
+
+
+def joint_goal(q) -> KeyPoint:
+    return KeyPoint(type=KeyPoint.JOINT, positions=[float(v) for v in q])
+
+
+def accept_ms(client, goal) -> tuple[float, object]:
+    """Time from sending `goal` to move_to to its acceptance, ms, and the goal handle."""
+    action = client._client("action", MoveTo, "/sarathi/move_to")
+    done, holder = threading.Event(), {}
+    began = time.perf_counter()
+    future = action.send_goal_async(goal)
+    future.add_done_callback(lambda f: (holder.update(handle=f.result(), t=time.perf_counter()), done.set()))
+    if not done.wait(10.0):
+        raise RuntimeError("move_to did not answer the goal within 10 s")
+    if not holder["handle"].accepted:
+        raise RuntimeError("move_to rejected the goal")
+    return 1e3 * (holder["t"] - began), holder["handle"]
+
+
+def first_command_ms(commands: list, sent: float, timeout_s: float = 10.0) -> float:
+    """ms from `sent` (monotonic s) to the first robot command received after it."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        later = [t for t, _ in list(commands) if t >= sent]
+        if later:
+            return 1e3 * (later[0] - sent)
+        time.sleep(0.002)
+    raise RuntimeError("no robot command within 10 s of the goal")
+
+
+def check(result, what: str) -> None:
+    if result.error_code.val != ErrorCode.SUCCESS:
+        raise RuntimeError(f"{what} failed: {result.error_code.message} ({result.error_code.hint})")
+
+
+class StatusPoller:
+    """A second client calling the event processor's get_status back to back; latencies by stage."""
+
+    def __init__(self) -> None:
+        self.client, self.stage = Client("bench_service_status"), "idle"
+        self.latencies: dict[str, list[float]] = {"idle": [], "planning": [], "moving": []}
+        self._stop, self._thread = threading.Event(), None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            stage, began = self.stage, time.perf_counter()
+            self.client.call(GetStatus, "/sarathi/event_processor/get_status", GetStatus.Request())
+            if stage == self.stage:                 # the same stage throughout the call
+                self.latencies[stage].append(1e3 * (time.perf_counter() - began))
+            time.sleep(0.01)
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(15.0)
+        self.client.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--motions", type=int, default=4, help="move_to motions (and as many hand-wired)")
+    parser.add_argument("--calls", type=int, default=30, help="plan-only goals and baseline service calls")
+    args = parser.parse_args()
+    workdir = pathlib.Path(tempfile.mkdtemp(prefix="sarathi-bench-service-"))
+    env = dict(os.environ, SARATHI_STATE_DIR=str(workdir / "state"))
+    system = System(config(), workdir, env)
+    figures: dict = {"motions": args.motions, "calls": args.calls}
+    client = poller = None
+    try:
+        began = time.monotonic()
+        system.start()
+        figures["startup_s"] = round(time.monotonic() - began, 2)
+        client, poller = Client("bench_service"), StatusPoller()
+        commands = client.record(JointCommand, "/sarathi/robot/command", STREAM)
+        raw = client.record(JointState, "/joint_states", STREAM)
+        estimates = client.record(JointEstimate, "/sarathi/joint_estimate", STREAM)
+        truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
+        payloads = client.record(PayloadEstimate, "/sarathi/payload_estimate")
+        goto = GotoPosition.Goal(velocity_scaling=0.5, timeout=60.0)
+        goto.target = joint_goal(HOME)
+        check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto home")
+
+        # acceptance, next to a plain service round trip
+        ping = []
+        for _ in range(args.calls):
+            t0 = time.perf_counter()
+            client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
+            ping.append(1e3 * (time.perf_counter() - t0))
+        accepts = []
+        for _ in range(args.calls):
+            latency, handle = accept_ms(client, MoveTo.Goal(key_points=[joint_goal(BEHIND_CYLINDER)], plan_only=True))
+            accepts.append(latency)
+            check(client.result(handle), "move_to plan-only")
+        poller.start()
+        time.sleep(1.0)                                         # idle samples
+
+        # goal -> first command: move_to, next to the hand-wired plan_path + execute_path
+        ours, wired, planning_s = [], [], []
+        estimate_from = time.monotonic()
+        for k in range(args.motions):
+            target = BEHIND_CYLINDER if k % 2 == 0 else HOME
+            poller.stage = "planning"
+            goal = MoveTo.Goal(key_points=[joint_goal(target)], velocity_scaling=0.5, acceleration_scaling=0.5)
+            sent = time.monotonic()
+            _, handle = accept_ms(client, goal)
+            ours.append(first_command_ms(commands, sent))
+            poller.stage = "moving"
+            result = client.result(handle, timeout=120.0)
+            check(result, "move_to")
+            planning_s.append(result.planning_time)
+            poller.stage = "idle"
+            back = HOME if k % 2 == 0 else BEHIND_CYLINDER          # the same motion, by hand
+            goto.target = joint_goal(back)
+            check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto")
+            sent = time.monotonic()
+            planned = client.send_goal(PlanPath, "/sarathi/plan_path",
+                                       PlanPath.Goal(key_points=[joint_goal(target)]))[1].result
+            check(planned, "plan_path")
+            handle = client.start_goal(ExecutePath, "/sarathi/execute_path",
+                                       ExecutePath.Goal(path=planned.path, velocity_scaling=0.5,
+                                                        acceleration_scaling=0.5))
+            wired.append(first_command_ms(commands, sent))
+            check(client.result(handle, timeout=120.0), "execute_path")
+        estimate_until = time.monotonic()
+        poller.close()
+        poller_latencies, poller = poller.latencies, None
+
+        # the estimator against the raw joint states, both against the ground truth
+        window = lambda samples: [m for t, m in list(samples) if estimate_from <= t <= estimate_until]  # noqa: E731
+        true = window(truth)
+        raw_error, _ = errors_from_truth(window(raw), true)
+        estimate_error, _ = errors_from_truth(window(estimates), true)
+
+        # the payload: attached, held still in a few poses (encoder noise as a real arm's, 0.02 mrad: at
+        # 1 mrad no sample counts as at rest)
+        noise = Parameter(name="encoder_noise_rad",
+                          value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2e-5))
+        client.call(SetParameters, "/sarathi_sim/simulator/set_parameters", SetParameters.Request(parameters=[noise]))
+        attached = client.call(InjectFault, "/sarathi_sim/inject_fault",
+                               InjectFault.Request(fault="attach_payload", value=MASS_KG, vector=OFFSET_M))
+        if not attached.success:
+            raise RuntimeError(f"attach_payload failed: {attached.message}")
+        client.call(Trigger, "/sarathi/parameter_estimator/reset", Trigger.Request())
+        now = lambda: client.node.get_clock().now().nanoseconds * 1e-9      # noqa: E731
+        for target in POSES:
+            goto.target = joint_goal(target)
+            check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto pose")
+            time.sleep(1.0)
+        payload = estimate_after(payloads, now() - 0.3)
+        payload_error_pct = 100.0 * abs(payload.mass - MASS_KG) / MASS_KG
+    finally:
+        if poller is not None:
+            poller.close()
+        if client is not None:
+            client.close()
+        system.stop()
+
+    figures.update({
+        "service_call_median_ms": round(percentile(ping, 50), 2), "service_call_p99_ms": round(percentile(ping, 99), 2),
+        "accept_median_ms": round(percentile(accepts, 50), 2), "accept_p99_ms": round(percentile(accepts, 99), 2),
+        "first_command_median_ms": round(percentile(ours, 50), 1), "first_command_max_ms": round(max(ours), 1),
+        "wired_first_command_median_ms": round(percentile(wired, 50), 1),
+        "wired_first_command_max_ms": round(max(wired), 1),
+        "planning_median_ms": round(1e3 * percentile(planning_s, 50), 1),
+        "payload_mass_kg": round(payload.mass, 4), "payload_error_pct": round(payload_error_pct, 2),
+        "estimate_rms_mrad": round(1e3 * rms(estimate_error), 3), "raw_rms_mrad": round(1e3 * rms(raw_error), 3),
+    })
+    for stage, values in poller_latencies.items():
+        figures[f"get_status_{stage}_median_ms"] = round(percentile(values, 50), 2)
+        figures[f"get_status_{stage}_p99_ms"] = round(percentile(values, 99), 2)
+        figures[f"get_status_{stage}_calls"] = len(values)
+    busy = poller_latencies["planning"] + poller_latencies["moving"]
+    figures["get_status_p99_ms"] = round(percentile(busy, 99), 2)
+
+    print(f"\nSarathi as a service: config/sim.yaml, {args.motions} motions each way, {args.calls} calls\n")
+    rows = [("start-up, config -> all active", f"{figures['startup_s']:.2f} s", "", "< 10 s"),
+            ("goal acceptance (move_to) median / p99", f"{figures['accept_median_ms']:.1f} / {figures['accept_p99_ms']:.1f} ms",
+             f"{figures['service_call_median_ms']:.1f} / {figures['service_call_p99_ms']:.1f} ms (service call)", "<= 20 ms"),
+            ("goal -> first command median / max", f"{figures['first_command_median_ms']:.0f} / {figures['first_command_max_ms']:.0f} ms",
+             f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
+             "<= 150 ms"),
+            ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),
+            ("get_status p99: idle / planning / moving",
+             f"{figures['get_status_planning_p99_ms']:.1f} / {figures['get_status_moving_p99_ms']:.1f} ms",
+             f"{figures['get_status_idle_p99_ms']:.1f} ms (idle)", "<= 50 ms"),
+            ("joint position RMS vs ground truth", f"{figures['estimate_rms_mrad']:.3f} mrad (estimate)",
+             f"{figures['raw_rms_mrad']:.3f} mrad (raw /joint_states)", "estimate < raw"),
+            ("payload 2 kg: mass error", f"{figures['payload_error_pct']:.2f} %", "", "<= 5 %")]
+    print(f"{'figure':<42}{'sarathi':<26}{'baseline':<36}{'target'}")
+    for row in rows:
+        print(f"{row[0]:<42}{row[1]:<26}{row[2]:<36}{row[3]}")
+    figures["meets_targets"] = bool(
+        figures["accept_p99_ms"] <= TARGETS["accept_p99_ms"]
+        and figures["first_command_median_ms"] <= TARGETS["first_command_median_ms"]
+        and figures["get_status_p99_ms"] <= TARGETS["get_status_p99_ms"]
+        and figures["estimate_rms_mrad"] < figures["raw_rms_mrad"]
+        and figures["payload_error_pct"] <= TARGETS["payload_error_pct"])
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,237 @@
+"""The motion controller's control loop in a process of its own.
+
+`LoopProcess` (in the component) starts the process once, hands it one `Job` per
+motion over a pipe, forwards control messages (speed, abort, stop, parameter
+changes) and receives feedback and the `Outcome`. The process (`main`) has its own
+rclpy context with one plain node, ``/sarathi/motion_controller/loop``: it reads
+``/joint_states``, ``/sarathi/joint_estimate`` and the robot's status on a
+single-threaded executor thread, and publishes the set-points on
+``/sarathi/robot/command`` and ``/sarathi/tracking`` from the loop's thread. It dies
+with the component's process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+import sys
+
+from sarathi_control.motion_controller.control_loop import Job, Outcome, active_sample, run
+from sarathi_control.motion_controller.interface import ControlStep, RobotSample, SetPoint
+from sarathi_core.framework.errors import ErrorCode, SarathiError
+
+#: the executor thread runs just below the loop, so that it too is not preempted while it holds the GIL
+_INPUT_PRIORITY_BELOW_LOOP = 1
+
+
+class LoopProcess:
+    """The component's side of the loop's process (one motion at a time)."""
+
+    def __init__(self, state_source: str) -> None:
+        context = multiprocessing.get_context("spawn")     # never fork a process with rclpy threads
+        self._conn, child = context.Pipe()
+        self._send_lock = threading.Lock()
+        self.process = context.Process(target=main, args=(child, state_source), name="sarathi-control-loop",
+                                       daemon=True)
+        self.process.start()
+        child.close()
+
+    def alive(self) -> bool:
+        return self.process.is_alive()
+
+    def send(self, message: tuple) -> None:
+        with self._send_lock:
+            self._conn.send(message)
+
+    def run(self, job: Job, on_feedback, should_stop, timeout_s: float) -> Outcome:
+        """Run `job`; `on_feedback(progress, index, tracking_error, actual)` as it goes; `should_stop()`
+        polled every 50 ms sends a stop. Raises CONTROL_FAILED if the process dies."""
+        self.send(("run", job))
+        stopped, deadline = False, time.monotonic() + timeout_s
+        while True:
+            if not self._conn.poll(0.05):
+                if not self.process.is_alive():
+                    raise SarathiError("the control loop's process died", code=ErrorCode.CONTROL_FAILED,
+                                       hint="see the motion controller's log; the next motion starts a new one")
+                if not stopped and should_stop():
+                    self.send(("stop",))
+                    stopped = True
+                if time.monotonic() > deadline:
+                    self.send(("stop",))
+                    raise SarathiError("the control loop did not end in time", code=ErrorCode.TIMEOUT,
+                                       hint="raise timeout_s")
+                continue
+            message = self._conn.recv()
+            if message[0] == "feedback":
+                on_feedback(*message[1:])
+            elif message[0] == "done":
+                return message[1]
+
+    def close(self) -> None:
+        try:
+            self.send(("quit",))
+        except (OSError, EOFError, BrokenPipeError):
+            pass
+        self.process.join(timeout=2.0)
+        if self.process.is_alive():
+            self.process.kill()
+        self._conn.close()
+
+
+class _RosIO:
+    """The loop's rclpy side: inputs kept by the executor thread, outputs published from the loop."""
+
+    def __init__(self, conn: Any, state_source: str) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from sarathi_msgs.msg import ComponentStatus, JointCommand, JointEstimate, Tracking
+        from sensor_msgs.msg import JointState
+
+        self._conn, self._state_source = conn, state_source
+        self._JointCommand, self._Tracking = JointCommand, Tracking
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, args=[])
+        self.node = rclpy.create_node("loop", namespace="/sarathi/motion_controller", context=self.context,
+                                      start_parameter_services=False)
+        self._lock = threading.Lock()
+        self._state = self._estimate = None
+        self._robot_error = ""
+        self._control: list[tuple] = []
+        self.node.create_subscription(JointState, "/joint_states", self._on_state, 50)
+        self.node.create_subscription(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50)
+        self.node.create_subscription(ComponentStatus, "/sarathi/component_status", self._on_status,
+                                      QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        self._command_pub = self.node.create_publisher(JointCommand, "/sarathi/robot/command", 10)
+        self._tracking_pub = self.node.create_publisher(Tracking, "/sarathi/tracking", 50)
+        self._executor = SingleThreadedExecutor(context=self.context)
+        self._executor.add_node(self.node)
+        self._spinner = threading.Thread(target=self._spin, name="control-loop-input", daemon=True)
+        self._spinner.start()
+        self.job: Job | None = None
+
+    def _spin(self) -> None:
+        from rclpy.executors import ExternalShutdownException
+
+        try:
+            while self.context.ok():
+                self._executor.spin_once(timeout_sec=0.1)
+        except ExternalShutdownException:
+            pass
+
+    # inputs (executor thread)
+    def _on_state(self, msg) -> None:
+        with self._lock:
+            self._state = (list(msg.name), np.asarray(msg.position, float), time.monotonic())
+
+    def _on_estimate(self, msg) -> None:
+        if len(msg.velocity) == len(msg.position) == len(msg.name):
+            with self._lock:
+                self._estimate = (list(msg.name), np.asarray(msg.position, float),
+                                  np.asarray(msg.velocity, float), time.monotonic())
+
+    def _on_status(self, msg) -> None:
+        if msg.name == "robot":
+            self._robot_error = msg.last_error.message if msg.last_error.val == ErrorCode.COMMUNICATION_LOST else ""
+
+    # the loop (its own thread)
+    def sample(self) -> tuple[RobotSample | None, float, str]:
+        with self._lock:
+            state, estimate = self._state, self._estimate
+        if state is None:
+            return None, float("inf"), self._robot_error
+        names, positions, received = state
+        velocities = None
+        if self._state_source == "estimate" and estimate is not None and estimate[0] == names \
+                and estimate[3] > received - 0.05:                    # a fresh estimate of the same joints
+            names, positions, velocities, received = estimate
+        try:
+            sample = active_sample(names, positions, velocities, received, self.job.robot_joints, self.job.joint_names)
+        except KeyError as exc:
+            return None, float("inf"), f"/joint_states lacks {exc}"
+        return sample, time.monotonic() - received, self._robot_error
+
+    def command(self, set_point: SetPoint, stream: bool, sequence: int) -> None:
+        command = self._JointCommand(mode=self._JointCommand.STREAM if stream else self._JointCommand.PTP,
+                                     positions=set_point.positions.tolist(), velocities=set_point.velocities.tolist(),
+                                     accelerations=set_point.accelerations.tolist(), sequence=sequence)
+        command.header.stamp = self.node.get_clock().now().to_msg()
+        self._command_pub.publish(command)
+
+    def tracking(self, job: Job, step: ControlStep, sample: RobotSample) -> None:
+        msg = self._Tracking(goal_id=job.goal_id, controller=job.plugin, joint_names=list(job.joint_names),
+                             trajectory_time=step.trajectory_time, progress=step.progress,
+                             speed_factor=step.speed_factor, lag=step.lag_s, clock_rate=step.clock_rate,
+                             desired=step.desired.tolist() if step.desired is not None else [],
+                             actual=sample.position.tolist(), tracking_error=step.tracking_error,
+                             set_point_index=step.index)
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        self._tracking_pub.publish(msg)
+
+    def feedback(self, step: ControlStep, sample: RobotSample) -> None:
+        self._conn.send(("feedback", step.progress, step.index, step.tracking_error, sample.position.tolist()))
+
+    def control(self) -> list[tuple]:
+        messages = []
+        while self._conn.poll():
+            messages.append(self._conn.recv())
+        return messages
+
+    def close(self) -> None:
+        import rclpy
+
+        self._executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def _thread_priority(native_id: int | None, priority: int) -> None:
+    """SCHED_FIFO `priority` for thread `native_id` (0: normal scheduling); quietly nothing if not allowed."""
+    import os
+
+    if native_id is None:
+        return
+    try:
+        if priority > 0:
+            os.sched_setscheduler(native_id, os.SCHED_FIFO, os.sched_param(priority))
+        else:
+            os.sched_setscheduler(native_id, os.SCHED_OTHER, os.sched_param(0))
+    except (PermissionError, OSError):
+        pass
+
+
+def main(conn: Any, state_source: str) -> None:
+    """The loop's process: wait for jobs, run each, answer its outcome; end on "quit" or a closed pipe."""
+    import ctypes
+    import signal
+
+    try:   # die with the component's process, even if it is killed
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)       # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+    sys.setswitchinterval(0.0002)     # the loop gets the GIL back within 0.2 ms, not CPython's 5 ms
+    io = _RosIO(conn, state_source)
+    try:
+        while True:
+            try:
+                message = conn.recv()
+            except (EOFError, OSError):
+                return
+            if message[0] == "quit":
+                return
+            if message[0] == "state_source":
+                io._state_source = message[1]
+            elif message[0] == "run":
+                job = io.job = message[1]
+                _thread_priority(io._spinner.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
+                outcome = run(job, io)
+                _thread_priority(io._spinner.native_id, 0)
+                conn.send(("done", outcome))
+            # a stray control message (the motion already ended) is dropped
+    finally:
+        io.close()

@@ -1,0 +1,201 @@
+"""The time-invariant motion controller (thesis 5.3.1, algorithm 1), pure Python.
+
+The path is sampled along its straight segments — the edges the path planner
+certified collision-free — every `sample_spacing_rad` (largest joint motion), and
+the samples become successive point-to-point set-points of the robot's own servo
+(the KUKA's trapezoidal profile). Algorithm 1, per control step:
+
+1. first step: assert the gripper has not moved, go to the next set-point;
+2. assert the robot is not stuck (no motion for `stuck_time_s`);
+3. at the last set-point: finished once within `position_tolerance`, at rest;
+4. close enough to the set-point being approached: assert the gripper has not
+   moved, go to the next one.
+
+"Close enough" is the larger of `approach_rad` (the first tuning parameter of thesis
+6.2: tracking accuracy) and `smoothness` × the braking distance v²/2a at the current
+speed (the second: the next set-point is fed before the servo's trapezoid starts to
+ramp down, figure 5.8; 0 stops at every set-point). Each set-point carries per-joint
+speeds and accelerations in proportion to the joint's share of the edge, so the
+servo's profiles are scaled copies of one another and the robot stays on the edge
+while set-points are blended. At a corner of the planned path (a waypoint) the robot
+must come within `corner_approach_rad` and to rest first, so no corner is cut by
+more than that. Where the thesis splined the path (GNU
+spline), this follows the certified straight edges: a spline through a planned path
+leaves the edges that were checked.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
+                                                         ControlStep, RobotSample, SetPoint, check_gripper)
+from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.framework.parameters import ParameterSpec
+
+#: the tracking error looks this many set-points back at most (the robot is never further behind)
+_TRACKING_WINDOW = 12
+#: a joint that moves less than this in a segment still gets this fraction of its speed limit (> 0 for safety checks)
+_MIN_SPEED_FRACTION = 1e-3
+#: the slowest a slowed motion goes, x the request's speed
+_MIN_SPEED_FACTOR = 0.05
+
+
+def sample_segments(waypoints: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points every `spacing` rad (largest joint step) along the straight segments, and a flag
+    per point: True where it is one of the waypoints (a corner). Shapes (m, dof), (m,)."""
+    points, corner = [waypoints[0]], [True]
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        count = max(1, math.ceil(float(np.max(np.abs(b - a))) / spacing))
+        for k in range(1, count + 1):
+            points.append(a + (b - a) * (k / count))
+            corner.append(k == count)
+    return np.array(points), np.array(corner)
+
+
+def segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """Euclidean distance of `q` from the segment a-b, rad."""
+    d = b - a
+    length2 = float(d @ d)
+    t = 0.0 if length2 == 0.0 else min(1.0, max(0.0, float((q - a) @ d) / length2))
+    return float(np.linalg.norm(q - (a + t * d)))
+
+
+class TimeInvariant(ControllerPlugin):
+    """Algorithm 1 of the thesis on certified straight edges, with live-tunable accuracy and smoothness."""
+
+    interface_version = 3
+    summary = "time-invariant point-to-point set-points along the path (thesis algorithm 1)"
+    parameters = (
+        ParameterSpec("sample_spacing_rad", 0.1, "Set-points every this much of the largest joint motion, rad.",
+                      min_value=0.001, max_value=1.0),
+        ParameterSpec("approach_rad", 0.02, "Tracking accuracy: the next set-point is fed once the robot is "
+                      "this close to the current one, rad (largest joint error).", min_value=1e-4, max_value=1.0),
+        ParameterSpec("smoothness", 1.0, "Feed the next set-point within this x the braking distance v^2/2a: "
+                      "1 = the latest moment before a trapezoidal servo ramps down (thesis figure 5.8), > 1 "
+                      "earlier; below 1 the servo is already braking, so it stops at every set-point like 0.",
+                      min_value=0.0, max_value=3.0),
+        ParameterSpec("corner_approach_rad", 0.005, "At a waypoint of the planned path the robot must come "
+                      "this close before it is sent on, rad.", min_value=1e-4, max_value=0.5),
+        ParameterSpec("rest_speed_rad_s", 0.01, "At a corner the robot counts as at rest below this speed, "
+                      "rad/s.", min_value=1e-4, max_value=1.0),
+        ParameterSpec("gripper_tolerance_rad", 0.02, "A passive (gripper) joint that moves more than this "
+                      "aborts the motion, rad.", min_value=1e-4, max_value=1.0),
+        ParameterSpec("stuck_time_s", 2.0, "No motion for this long before the end: the robot is stuck, s.",
+                      min_value=0.05, max_value=60.0),
+    )
+
+    def erase_path(self) -> None:
+        self._points: np.ndarray | None = None
+        self._corner = np.zeros(0, bool)
+        self._index = 0
+        self._passive_reference: np.ndarray | None = None
+
+    def set_path(self, waypoints: np.ndarray, limits: ControlLimits, position_tolerance: float) -> int:
+        points = np.asarray(waypoints, float)
+        if points.ndim != 2 or len(points) < 1 or not np.all(np.isfinite(points)):
+            raise SarathiError(f"a path of shape {points.shape} with finite values is needed",
+                               code=ErrorCode.INVALID_JOINT_VALUES, hint="give (n, dof) joint positions, rad")
+        self._points, self._corner = sample_segments(points, self.settings["sample_spacing_rad"])
+        self._limits = limits
+        self._tolerance = position_tolerance
+        self._index = 0
+        self._passive_reference = None
+        self._previous: RobotSample | None = None
+        self._velocity = np.zeros(points.shape[1])
+        self._last_motion_s: float | None = None
+        self._moved_from = None
+        self._speed = 1.0
+        return len(self._points)
+
+    def set_speed(self, factor: float) -> None:
+        """Slowing scales the speeds of the set-points fed from now on; pausing (0) feeds none, so the
+        robot comes to rest at the set-point it is approaching, on the path, and waits there."""
+        self._speed = min(1.0, max(0.0, float(factor)))
+
+    # ------------------------------------------------------------------ step
+    def update(self, sample: RobotSample) -> ControlStep:
+        if self._points is None:
+            raise SarathiError("no path to follow", code=ErrorCode.INVALID_REQUEST,
+                               hint="give the path with execute_path or set_path first")
+        q = sample.position
+        self._estimate_velocity(sample)
+        last = len(self._points) - 1
+        command = None
+        if self._passive_reference is None:                       # lines 2-5: moving for the first time
+            self._passive_reference = sample.passive.copy()
+            self._last_motion_s, self._moved_from = sample.stamp_s, q.copy()
+            if last > 0:
+                self._index = 1
+                command = self._set_point(self._points[0], self._points[1])
+        self._check_gripper(sample)
+        if self._speed == 0.0:                                     # paused: not stuck, nothing fed
+            self._last_motion_s = sample.stamp_s
+        self._check_stuck(sample)                                  # line 6
+        target = self._points[self._index]
+        error = float(np.max(np.abs(q - target)))
+        if self._index == last:                                    # lines 7-9
+            if error <= self._tolerance and float(np.max(np.abs(self._velocity))) < 0.01:
+                return self._step(ControlStatus.FINISHED, None, q)
+        elif command is None and self._speed > 0.0 and error <= self._threshold() and self._may_leave():  # 10-13
+            self._index += 1
+            command = self._set_point(target, self._points[self._index])
+        return self._step(ControlStatus.WORKING, command, q)
+
+    def _may_leave(self) -> bool:
+        """Off a corner only from rest: the next edge then starts synchronised, on its line."""
+        return not self._corner[self._index] or float(np.max(np.abs(self._velocity))) < self.settings["rest_speed_rad_s"]
+
+    def _threshold(self) -> float:
+        if self._corner[self._index]:
+            return self.settings["corner_approach_rad"]
+        braking = float(np.max(self._velocity ** 2 / (2.0 * self._limits.acceleration)))
+        return max(self.settings["approach_rad"], self.settings["smoothness"] * braking)
+
+    def _set_point(self, start: np.ndarray, goal: np.ndarray) -> SetPoint:
+        """Speeds and accelerations per joint in proportion to its share of the step: every joint's
+        motion is then the same profile scaled, and the robot stays on the straight edge (the
+        joint nearest its limit sets the pace). Set-points of one edge are collinear, so the
+        shares carry over from one to the next while the robot moves."""
+        step = np.abs(goal - start)
+        slowed = max(self._speed, _MIN_SPEED_FACTOR)
+        vmax, amax = self._limits.velocity * slowed, self._limits.acceleration * slowed
+        moving = step > 1e-12
+        if not np.any(moving):
+            return SetPoint(goal.copy(), vmax.copy(), amax.copy())
+        pace_v = float(np.min(vmax[moving] / step[moving]))
+        pace_a = float(np.min(amax[moving] / step[moving]))
+        speeds = np.maximum(np.minimum(step * pace_v, vmax), vmax * _MIN_SPEED_FRACTION)
+        accelerations = np.maximum(np.minimum(step * pace_a, amax), amax * _MIN_SPEED_FRACTION)
+        return SetPoint(goal.copy(), speeds, accelerations)
+
+    def _estimate_velocity(self, sample: RobotSample) -> None:
+        previous, self._previous = self._previous, sample
+        if previous is not None and sample.stamp_s > previous.stamp_s:
+            raw = (sample.position - previous.position) / (sample.stamp_s - previous.stamp_s)
+            self._velocity = 0.5 * self._velocity + 0.5 * raw      # light low-pass against encoder noise
+
+    def _check_gripper(self, sample: RobotSample) -> None:
+        check_gripper(self._passive_reference, sample.passive, self.settings["gripper_tolerance_rad"])
+
+    def _check_stuck(self, sample: RobotSample) -> None:
+        if float(np.max(np.abs(sample.position - self._moved_from))) > 1e-3:
+            self._last_motion_s, self._moved_from = sample.stamp_s, sample.position.copy()
+        elif sample.stamp_s - self._last_motion_s > self.settings["stuck_time_s"]:
+            raise SarathiError(f"the robot has not moved for {sample.stamp_s - self._last_motion_s:.1f} s, "
+                               f"{float(np.max(np.abs(sample.position - self._points[-1]))):.3f} rad from the end",
+                               code=ErrorCode.ROBOT_STUCK,
+                               hint="is a joint blocked or the robot stopped? see './sarathi status robot'")
+
+    def _step(self, status: ControlStatus, command: SetPoint | None, q: np.ndarray) -> ControlStep:
+        i = self._index
+        # the robot may be several set-points behind the one it is sent to (they are fed ahead),
+        # but not before the last corner it left
+        corners = np.flatnonzero(self._corner[:i])
+        first = max(int(corners[-1]) if len(corners) else 0, i - _TRACKING_WINDOW)
+        tracking = min(segment_distance(q, self._points[j], self._points[min(j + 1, i)]) for j in range(first, i + 1))
+        progress = 1.0 if status is ControlStatus.FINISHED else (i - 1) / max(1, len(self._points) - 1)
+        return ControlStep(status, command, i, len(self._points), max(0.0, progress), tracking,
+                           speed_factor=self._speed)

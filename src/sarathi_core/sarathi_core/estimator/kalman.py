@@ -1,0 +1,313 @@
+"""Joint state estimation with a Kalman filter (thesis 3.4), pure Python on filterpy.
+
+Every joint is a constant-acceleration model — state position, velocity and
+acceleration — driven by white jerk of spectral density `jerk_spectral_density`
+(filterpy's ``Q_continuous_white_noise``) and measured in position with noise of
+standard deviation `measurement_noise_rad`. The joints are independent, so the n
+joints are one filterpy ``KalmanFilter`` whose state is ordered by derivative,
+``[q_1..q_n, dq_1..dq_n, ddq_1..ddq_n]``: F = F3 (x) I_n, Q = Q3 (x) I_n,
+H = [I_n 0 0], R = sigma^2 I_n. For 13 joints one update costs about 0.1 ms; 13
+one-joint filterpy filters cost about three times as much.
+
+Transition and process noise are built for the actual interval between sample
+stamps, so jitter is accounted for, and a gap (lost samples) is bridged by
+predicting over it: the variances grow with the gap. Per sample, `update` decides:
+
+- not one finite position per joint name, no joints, a stamp that is not finite:
+  INVALID, rejected and counted;
+- a stamp not after the last accepted one (reordered, duplicate, late): STALE,
+  rejected and counted. A stamp more than `max_gap_s` before the last one means the
+  source's clock went back (a restarted simulation or replay), and restarts instead;
+- the first sample, other joint names, a gap longer than `max_gap_s`, or the first
+  sample after `reset()`: RESTARTED, the state starts at the measured positions,
+  with velocity and acceleration zero and wide (`INITIAL_*_STD`);
+- otherwise FILTERED, or BRIDGED when samples were missed before it.
+
+Missed samples are counted against the stream's own period (the median of recent
+intervals): an interval of k periods (rounded) counts k - 1. So a sample that
+arrives more than half a period late is counted as missed, although it is not.
+The counts of rejected and missed samples since the previous estimate go into the
+estimate's `samples_dropped`.
+
+`KalmanEstimator` is the ``kalman`` plugin of group ``sarathi.estimators``: the filter
+with its options as live parameters.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+import time
+
+import numpy as np
+from filterpy.common import Q_continuous_white_noise
+from filterpy.kalman import KalmanFilter
+
+from sarathi_core.estimator.interface import (SAMPLES_DROPPED_MAX, EstimatorPlugin, JointSample, JointStateEstimate,
+                                              RejectedSample)
+from sarathi_core.framework.errors import ParameterError
+from sarathi_core.framework.parameters import ParameterSpec
+
+#: Standard deviation of a joint's velocity when the filter (re)starts, rad/s (above any KR5 joint's limit).
+INITIAL_VELOCITY_STD_RAD_S = 10.0
+#: Standard deviation of a joint's acceleration when the filter (re)starts, rad/s^2.
+INITIAL_ACCELERATION_STD_RAD_S2 = 100.0
+#: Intervals kept to learn the stream's period; it is learnt once this many are in.
+_PERIOD_WINDOW = 32
+_PERIOD_MIN_INTERVALS = 8
+
+
+@dataclasses.dataclass(frozen=True)
+class KalmanOptions:
+    """Tunables of `JointKalmanFilter`.
+
+    Attributes:
+        measurement_noise_rad: standard deviation of a position measurement, rad
+            (m for a prismatic joint).
+        jerk_spectral_density: spectral density of the white jerk that drives each
+            joint, rad^2/s^5: larger follows changes of acceleration faster, smaller
+            smooths more.
+        max_gap_s: a longer gap between sample stamps restarts the filter from the
+            sample instead of predicting over it, s.
+    """
+
+    measurement_noise_rad: float = 1e-4
+    jerk_spectral_density: float = 1e3
+    max_gap_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise ParameterError(f"KalmanOptions.{field.name} must be a positive finite number, got {value!r}",
+                                     hint="see the option's unit in the KalmanOptions docstring")
+
+
+class SampleOutcome(enum.Enum):
+    """What `JointKalmanFilter.update` did with a sample."""
+
+    FILTERED = "filtered"
+    BRIDGED = "bridged"          # samples were missed before it: predicted over the gap, then filtered
+    RESTARTED = "restarted"      # the state starts again at this sample
+    INVALID = "invalid"          # rejected: not one finite position per joint
+    STALE = "stale"              # rejected: not newer than the last accepted sample
+
+    @property
+    def accepted(self) -> bool:
+        return self not in (SampleOutcome.INVALID, SampleOutcome.STALE)
+
+
+@dataclasses.dataclass(frozen=True)
+class FilterStep:
+    """The result of one `JointKalmanFilter.update`.
+
+    Attributes:
+        outcome: what was done with the sample.
+        estimate: the estimate at the sample's stamp; None if the sample was rejected.
+        reason: why the sample was rejected or the filter restarted ('' otherwise).
+    """
+
+    outcome: SampleOutcome
+    estimate: JointStateEstimate | None
+    reason: str = ""
+
+
+def _by_derivative(block: np.ndarray, n: int) -> np.ndarray:
+    """block (x) I_n: a 3x3 per-joint matrix for n joints, state ordered by derivative, (3n, 3n)."""
+    return (block[:, None, :, None] * np.eye(n)[None, :, None, :]).reshape(3 * n, 3 * n)
+
+
+def _transition(dt: float) -> np.ndarray:
+    """Constant-acceleration transition over dt seconds, one joint, (3, 3)."""
+    return np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+
+
+class JointKalmanFilter:
+    """A constant-acceleration Kalman filter for every joint of a stream of samples.
+
+    A step API: `update(sample)` folds in one sample and returns a `FilterStep`.
+    `options` may be replaced at any time; the next sample uses the new values.
+    """
+
+    def __init__(self, options: KalmanOptions | None = None) -> None:
+        self.options = options or KalmanOptions()
+        self._names: tuple[str, ...] = ()
+        self._kf: KalmanFilter | None = None
+        self._last_stamp_s: float | None = None
+        self._restart_reason = "first sample"
+        self._dropped = 0
+        self._intervals = np.zeros(_PERIOD_WINDOW)
+        self._interval_count = 0
+        self._period_s: float | None = None
+
+    # ----------------------------------------------------------------- state
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Joints of the current estimate (empty before the first sample)."""
+        return self._names
+
+    @property
+    def period_s(self) -> float | None:
+        """The stream's period as learnt from recent intervals, s; None until known."""
+        return self._period_s
+
+    @property
+    def samples_dropped(self) -> int:
+        """Samples missed or rejected since the last estimate."""
+        return self._dropped
+
+    def reset(self, reason: str = "reset") -> None:
+        """Forget the state; the next accepted sample restarts the filter."""
+        self._kf = None
+        self._restart_reason = reason
+
+    # ------------------------------------------------------------------ step
+    def update(self, sample: JointSample) -> FilterStep:
+        """Fold in one sample (stamp_s in s, positions shape (n,) in rad or m)."""
+        options = self.options                       # one set of values for the whole step
+        names = tuple(sample.names)
+        z = np.asarray(sample.positions, dtype=float)
+        reason = self._invalid(sample.stamp_s, names, z)
+        if reason:
+            return self._reject(SampleOutcome.INVALID, reason)
+        stamp = float(sample.stamp_s)
+        outcome = SampleOutcome.FILTERED
+        if names != self._names:
+            self._names = names
+            self._forget_period()
+            if self._kf is not None:
+                self.reset(f"the joint names changed to {', '.join(names)}")
+        elif self._last_stamp_s is not None:
+            dt = stamp - self._last_stamp_s
+            if dt <= 0.0 and -dt <= options.max_gap_s:
+                return self._reject(SampleOutcome.STALE, f"a sample stamped {-dt * 1e3:.3f} ms before the "
+                                    "last one (reordered, duplicate or late)")
+            if dt < 0.0:
+                self._forget_period()
+                self.reset(f"the stamps went back by {-dt:.3f} s (a restarted source?)")
+            elif self._kf is not None:
+                missed = self._count_missed(dt)
+                if dt > options.max_gap_s:
+                    self._dropped = min(SAMPLES_DROPPED_MAX, self._dropped + missed)
+                    self.reset(f"no sample for {dt:.3f} s (max_gap_s {options.max_gap_s:g})")
+                else:
+                    self._learn_interval(dt)
+                    self._dropped = min(SAMPLES_DROPPED_MAX, self._dropped + missed)
+                    outcome = SampleOutcome.BRIDGED if missed else SampleOutcome.FILTERED
+                    self._kf.predict(F=_by_derivative(_transition(dt), len(names)),
+                                     Q=Q_continuous_white_noise(3, dt, options.jerk_spectral_density,
+                                                                block_size=len(names), order_by_dim=False))
+        self._last_stamp_s = stamp
+        reason = ""
+        if self._kf is None:
+            self._start(z, options)
+            outcome, reason = SampleOutcome.RESTARTED, self._restart_reason
+        else:
+            self._kf.update(z, R=options.measurement_noise_rad ** 2)
+        return FilterStep(outcome, self._estimate(stamp), reason)
+
+    # -------------------------------------------------------------- helpers
+    @staticmethod
+    def _invalid(stamp_s: float, names: tuple[str, ...], z: np.ndarray) -> str:
+        if not names:
+            return "a sample without joint names"
+        if z.shape != (len(names),):
+            return f"{z.size} positions for {len(names)} joint names"
+        if not np.all(np.isfinite(z)):
+            bad = [n for n, v in zip(names, z) if not math.isfinite(v)]
+            return f"positions that are not finite ({', '.join(bad)})"
+        if not math.isfinite(stamp_s):
+            return f"a stamp that is not finite ({stamp_s})"
+        if len(set(names)) != len(names):
+            return "a joint name given twice"
+        return ""
+
+    def _reject(self, outcome: SampleOutcome, reason: str) -> FilterStep:
+        self._dropped = min(SAMPLES_DROPPED_MAX, self._dropped + 1)
+        return FilterStep(outcome, None, reason)
+
+    def _start(self, z: np.ndarray, options: KalmanOptions) -> None:
+        n = len(z)
+        kf = KalmanFilter(dim_x=3 * n, dim_z=n)
+        kf.x = np.concatenate([z, np.zeros(2 * n)])
+        kf.P = np.diag(np.repeat([options.measurement_noise_rad ** 2, INITIAL_VELOCITY_STD_RAD_S ** 2,
+                                  INITIAL_ACCELERATION_STD_RAD_S2 ** 2], n))
+        kf.H = np.hstack([np.eye(n), np.zeros((n, 2 * n))])
+        self._kf = kf
+
+    def _estimate(self, stamp: float) -> JointStateEstimate:
+        n, x, variance = len(self._names), self._kf.x, np.diag(self._kf.P)
+        dropped, self._dropped = self._dropped, 0
+        return JointStateEstimate(
+            stamp_s=stamp, names=self._names,
+            position=x[:n].copy(), velocity=x[n:2 * n].copy(), acceleration=x[2 * n:].copy(),
+            position_variance=variance[:n].copy(), velocity_variance=variance[n:2 * n].copy(),
+            acceleration_variance=variance[2 * n:].copy(), samples_dropped=dropped)
+
+    def _count_missed(self, dt: float) -> int:
+        if self._period_s is None:
+            return 0
+        return max(0, min(SAMPLES_DROPPED_MAX, round(dt / self._period_s) - 1))
+
+    def _learn_interval(self, dt: float) -> None:
+        self._intervals[self._interval_count % _PERIOD_WINDOW] = dt
+        self._interval_count += 1
+        count = self._interval_count
+        if count >= _PERIOD_MIN_INTERVALS and (self._period_s is None or count % (_PERIOD_WINDOW // 2) == 0):
+            self._period_s = float(np.median(self._intervals[:min(count, _PERIOD_WINDOW)]))
+
+    def _forget_period(self) -> None:
+        self._interval_count = 0
+        self._period_s = None
+
+
+_DEFAULTS = KalmanOptions()
+
+
+class KalmanEstimator(EstimatorPlugin):
+    """The ``kalman`` plugin: `JointKalmanFilter` with live-tunable options (take effect on the next sample)."""
+
+    interface_version = 1
+    summary = "Kalman filter per joint: constant acceleration, white jerk (filterpy)"
+    parameters = (
+        ParameterSpec("measurement_noise_rad", _DEFAULTS.measurement_noise_rad,
+                      "Standard deviation of the position measurement noise, rad (m for prismatic joints).",
+                      min_value=1e-9, max_value=1.0),
+        ParameterSpec("jerk_spectral_density", _DEFAULTS.jerk_spectral_density,
+                      "Spectral density of the white jerk driving each joint's constant-acceleration model, "
+                      "rad^2/s^5: larger follows changes of acceleration faster, smaller smooths more.",
+                      min_value=1e-6, max_value=1e12),
+        ParameterSpec("max_gap_s", _DEFAULTS.max_gap_s,
+                      "Longest gap between samples that is bridged by prediction; a longer one restarts the "
+                      "filter from the next sample, s.", min_value=0.001, max_value=60.0),
+    )
+    #: restarts are logged at most this often, s
+    LOG_PERIOD_S = 5.0
+
+    def configure(self, context) -> None:
+        super().configure(context)
+        values = {spec.name: float(context.parameters.get(spec.name, spec.default)) for spec in self.parameters}
+        self.filter = JointKalmanFilter(KalmanOptions(**values))
+        self._logged_s = -math.inf
+
+    def activate(self) -> None:
+        self.filter.reset("activated")     # a gap while inactive is no gap in the stream
+
+    def on_parameter_changed(self, name: str, value) -> None:
+        if any(spec.name == name for spec in self.parameters):
+            self.filter.options = dataclasses.replace(self.filter.options, **{name: float(value)})
+
+    def reset(self) -> None:
+        self.filter.reset("reset requested")
+
+    def update(self, sample: JointSample) -> JointStateEstimate:
+        step = self.filter.update(sample)
+        if step.estimate is None:
+            raise RejectedSample(f"sample rejected: {step.reason}",
+                                 hint="the estimate is unchanged; the sample counts in samples_dropped")
+        if step.outcome is SampleOutcome.RESTARTED and time.monotonic() - self._logged_s > self.LOG_PERIOD_S:
+            self._logged_s = time.monotonic()
+            self.context.logger.info(f"kalman filter (re)started for {len(step.estimate.names)} joints: "
+                                     f"{step.reason}")
+        return step.estimate
