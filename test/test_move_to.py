@@ -205,14 +205,20 @@ def test_a_new_obstacle_in_the_way_is_planned_around(system, client):
     # the block goes on the rest of the motion, well ahead of where the robot is measured to be now
     here = moving(samples, waypoints[0])
     centre, _point = blocks.place(waypoints, here)
+    adding = time.monotonic()
     added = client.call(SetScene, "/sarathi/set_scene", SetScene.Request(mode=SetScene.Request.ADD,
                                                                          objects=[box_object("block", 0.08, centre)]))
     assert added.error_code.val == ErrorCode.SUCCESS, added.error_code.message
+    added_after_s, there = time.monotonic() - adding, np.array(samples[-1][1].position[:6])
     result = client.result(running, 120.0)
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
     assert result.final_position_error <= 0.005
-    assert recent_events(client, "replanning"), ("the command processor did not re-plan", here.tolist(),
-                                                 centre.tolist())
+    # what the sequencer made of the change, for the failure message
+    seen = [f"{e.type}: {e.error.message}" for kind in ("motion_rechecked", "motion_not_rechecked", "replan_requested")
+            for e in recent_events(client, kind)]
+    assert recent_events(client, "replanning"), ("the command processor did not re-plan", f"set_scene took "
+                                                 f"{added_after_s:.2f} s", "robot then", there.round(3).tolist(),
+                                                 "block at", _point.round(3).tolist(), seen)
     deadline = time.monotonic() + 10.0     # our own recording of /joint_states may lag behind on a busy machine
     while np.max(np.abs(arm_positions(samples, began)[-1] - BEHIND_CYLINDER)) > 0.005 and time.monotonic() < deadline:
         time.sleep(0.1)

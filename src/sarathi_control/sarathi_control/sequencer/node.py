@@ -39,6 +39,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 CONTROLLER = "/sarathi/motion_controller"
 #: a motion counts as running while its tracking samples are at most this old, s
 _RUNNING_WITHIN_S = 0.5
+#: a scene change seen while nothing ran is checked against a motion sample that comes this soon, s
+_PENDING_FOR_S = 5.0
 
 
 class Sequencer(Component):
@@ -70,7 +72,9 @@ class Sequencer(Component):
         self._active: JointTrajectory | None = None
         self._scene_revision: str | None = None
         self._executing = ""                 # the ExecutePath goal the motion controller is busy with, hex
-        self._pending_revision: str | None = None    # a scene change to check once that goal's motion shows
+        # a scene change that came while no motion was seen running: checked at the next motion sample
+        # within _PENDING_FOR_S (the controller's status or its samples can reach a loaded sequencer late)
+        self._pending: tuple[str, float] | None = None      # (revision, monotonic time of the change)
         self._checking = threading.Lock()
         calls = ReentrantCallbackGroup()
         self._speed_client = self.create_client(SetSpeed, f"{CONTROLLER}/set_speed", callback_group=calls)
@@ -96,9 +100,11 @@ class Sequencer(Component):
         self._tracking = (msg, time.monotonic())
         if not self.is_active:
             return
-        if self._pending_revision is not None and msg.goal_id == self._executing:
-            revision, self._pending_revision = self._pending_revision, None
-            self._start_recheck(revision)           # the scene changed just before this motion's first sample
+        pending = self._pending
+        if pending is not None and msg.progress < 1.0:
+            self._pending = None
+            if time.monotonic() - pending[1] <= _PENDING_FOR_S:
+                self._start_recheck(pending[0])     # the scene changed just before this motion's sample
         if msg.goal_id != self.monitor.goal_id:
             self.state.values.update(watching=f"goal {msg.goal_id[:8]} ({msg.controller})")
         if not msg.desired:
@@ -113,8 +119,6 @@ class Sequencer(Component):
     def _on_status(self, msg: ComponentStatus) -> None:
         if msg.name == "motion_controller":
             self._executing = msg.active_goal_id if msg.activity == ComponentStatus.BUSY else ""
-            if not self._executing:
-                self._pending_revision = None
             return
         if msg.name != "path_planner":
             return
@@ -126,10 +130,11 @@ class Sequencer(Component):
             return
         if self._running():
             self._start_recheck(revision)
-        elif self._executing:
-            # the controller is busy with a motion whose first tracking sample has not come yet (it is
-            # about to move, or this component lags behind): check it as soon as one comes
-            self._pending_revision = revision
+        else:
+            # no motion seen running: one may be about to move, or its samples and the controller's
+            # status reach this component late; check it as soon as a sample comes (a motion planned
+            # after the change is checked once more, which finds it free)
+            self._pending = (revision, time.monotonic())
 
     def _start_recheck(self, revision: str) -> None:
         threading.Thread(target=self._recheck_rest, args=(revision,), name="sequencer-recheck", daemon=True).start()
@@ -181,7 +186,9 @@ class Sequencer(Component):
         with self._checking:
             tracking, active = self._running(), self._active
             if tracking is None:
-                return                          # it ended meanwhile
+                self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the motion "
+                          "ended before its rest was checked")
+                return
             names = list(active.joint_names) if active is not None else []
             if not names or not active.points or len(tracking.actual) == 0 or names != list(tracking.joint_names):
                 self.emit(Event.WARN, "motion_not_rechecked", ErrorCode.NOT_READY,
@@ -208,7 +215,9 @@ class Sequencer(Component):
                           f"motion ({len(rest)} points) is still free")
                 return
             if self._running() is None:
-                return                          # it ended meanwhile
+                self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the rest of the "
+                          f"motion collides ({checked.error_code.message}), but it ended meanwhile")
+                return
             why = checked.error_code.message or "a segment is no longer free"
             if self.param("scene_change_action") == "replan":
                 self._abort(ErrorCode.SCENE_CHANGED, f"the scene changed (revision {revision}): the rest of the "

@@ -236,13 +236,24 @@ class Sarathi:
         return NotReadyError(f"{name} is not available: the {component} component is not running",
                              hint=f"the system config must list {component}; './sarathi status' shows what runs")
 
+    def _discovered(self, wait: Callable[[float], bool], component: str) -> bool:
+        """`wait(s)` for a server, for `_discovery_s`; for the rest of `timeout_s` too if the
+        component's node is up (a system still starting, or a loaded machine, announces its
+        servers after its nodes)."""
+        if wait(self._discovery_s):
+            return True
+        remaining = self.timeout_s - self._discovery_s
+        if remaining <= 0 or f"/sarathi/{component}" not in self._graph.sarathi_nodes(settle_s=SETTLE_S):
+            return False
+        return wait(remaining)
+
     def _action(self, action_type: type, name: str, component: str) -> ActionClient:
         with self._lock:
             client = self._actions.get(name)
             if client is None:
                 client = self._actions[name] = ActionClient(self._graph.node, action_type, name)
         if name not in self._ready:
-            if not client.wait_for_server(timeout_sec=self._discovery_s):
+            if not self._discovered(lambda s: client.wait_for_server(timeout_sec=s), component):
                 raise self._not_running(name, component)
             time.sleep(SETTLE_S)
             self._ready.add(name)
@@ -251,7 +262,7 @@ class Sarathi:
     def _call(self, srv_type: type, name: str, request: Any, component: str, repeatable: bool) -> Any:
         """The answer of service `name`, its error code checked. `repeatable`: asked again if lost."""
         if name not in self._ready:
-            if not self._graph.wait_service(name, srv_type, self._discovery_s):
+            if not self._discovered(lambda s: self._graph.wait_service(name, srv_type, s), component):
                 raise self._not_running(name, component)
             time.sleep(SETTLE_S)
             self._ready.add(name)
