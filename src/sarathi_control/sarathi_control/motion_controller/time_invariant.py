@@ -41,6 +41,63 @@ _TRACKING_WINDOW = 12
 _MIN_SPEED_FRACTION = 1e-3
 #: the slowest a slowed motion goes, x the request's speed
 _MIN_SPEED_FACTOR = 0.05
+#: the robot's speed and rest are judged over this much of its recent motion, s: one 4 ms
+#: difference of 1 mrad encoder noise reads as 0.35 rad/s; a 0.1 s least-squares slope as ~0.01
+_MOTION_WINDOW_S = 0.1
+
+
+class RecentMotion:
+    """The robot's recent positions, so that encoder noise neither hides rest nor fakes motion: a
+    least-squares slope and the mean over the last `window_s`, the noise's size,
+    and a lightly low-passed speed of the newest samples (which sees a turn that the slope averages
+    out)."""
+
+    def __init__(self, window_s: float = _MOTION_WINDOW_S) -> None:
+        self.window_s = window_s
+        self._stamps: list[float] = []
+        self._positions: list[np.ndarray] = []
+        self._now: np.ndarray | None = None
+
+    def add(self, stamp_s: float, position: np.ndarray) -> None:
+        if self._stamps and stamp_s <= self._stamps[-1]:
+            return                                  # the same sample again, or an older one
+        if self._stamps:
+            raw = (position - self._positions[-1]) / (stamp_s - self._stamps[-1])
+            self._now = raw if self._now is None else 0.5 * self._now + 0.5 * raw
+        self._stamps.append(stamp_s)
+        self._positions.append(position.copy())
+        while self._stamps[-1] - self._stamps[0] > self.window_s:
+            del self._stamps[0], self._positions[0]
+
+    def _fit(self) -> tuple[np.ndarray, np.ndarray]:
+        """(slope, rad/s; the noise's standard deviation, rad), per joint. The noise comes from the
+        second differences (a smooth motion adds only a*dt^2 to them), robustly (median)."""
+        t = np.array(self._stamps) - self._stamps[-1]
+        q = np.array(self._positions)
+        t0, q0 = t - t.mean(), q - q.mean(axis=0)
+        slope = (t0 @ q0) / float(t0 @ t0)
+        second = q[2:] - 2.0 * q[1:-1] + q[:-2]
+        return slope, 1.4826 * np.median(np.abs(second), axis=0) / np.sqrt(6.0)
+
+    def velocity(self) -> np.ndarray:
+        """The slope over the window, rad/s, shape (dof,); zeros until three samples came."""
+        if len(self._stamps) < 3:
+            return np.zeros_like(self._positions[0]) if self._positions else np.zeros(0)
+        return self._fit()[0]
+
+    def at_rest(self, speed: float) -> bool:
+        """Slower than `speed` (rad/s): over the window, and now, to within what the noise lets one
+        tell (an exact encoder: strictly; 1 mrad of noise: the window's slope decides)."""
+        if len(self._stamps) < 3 or self._now is None:
+            return False
+        slope, noise = self._fit()
+        period = (self._stamps[-1] - self._stamps[0]) / (len(self._stamps) - 1)
+        margin = 3.0 * np.sqrt(2.0) * noise / period          # ~3 sigma of the low-passed difference
+        return bool(np.all(np.abs(slope) < speed) and np.all(np.abs(self._now) < speed + margin))
+
+    def position(self) -> np.ndarray:
+        """Mean of the window, rad, shape (dof,) (it trails a moving robot: for rest and stuck checks)."""
+        return np.mean(self._positions, axis=0)
 
 
 def sample_segments(waypoints: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
@@ -103,8 +160,8 @@ class TimeInvariant(ControllerPlugin):
         self._tolerance = position_tolerance
         self._index = 0
         self._passive_reference = None
-        self._previous: RobotSample | None = None
         self._velocity = np.zeros(points.shape[1])
+        self._motion = RecentMotion()
         self._last_motion_s: float | None = None
         self._moved_from = None
         self._speed = 1.0
@@ -126,10 +183,10 @@ class TimeInvariant(ControllerPlugin):
         command = None
         if self._passive_reference is None:                       # lines 2-5: moving for the first time
             self._passive_reference = sample.passive.copy()
-            self._last_motion_s, self._moved_from = sample.stamp_s, q.copy()
+            self._last_motion_s, self._moved_from = sample.stamp_s, self._motion.position()
             if last > 0:
                 self._index = 1
-                command = self._set_point(self._points[0], self._points[1])
+                command = self._set_point(self._points[0], self._points[1], q)
         self._check_gripper(sample)
         if self._speed == 0.0:                                     # paused: not stuck, nothing fed
             self._last_motion_s = sample.stamp_s
@@ -137,16 +194,21 @@ class TimeInvariant(ControllerPlugin):
         target = self._points[self._index]
         error = float(np.max(np.abs(q - target)))
         if self._index == last:                                    # lines 7-9
-            if error <= self._tolerance and float(np.max(np.abs(self._velocity))) < 0.01:
+            if error <= self._tolerance and self._at_rest():
                 return self._step(ControlStatus.FINISHED, None, q)
         elif command is None and self._speed > 0.0 and error <= self._threshold() and self._may_leave():  # 10-13
             self._index += 1
-            command = self._set_point(target, self._points[self._index])
+            command = self._set_point(target, self._points[self._index], q)
         return self._step(ControlStatus.WORKING, command, q)
 
     def _may_leave(self) -> bool:
         """Off a corner only from rest: the next edge then starts synchronised, on its line."""
-        return not self._corner[self._index] or float(np.max(np.abs(self._velocity))) < self.settings["rest_speed_rad_s"]
+        return not self._corner[self._index] or self._at_rest()
+
+    def _at_rest(self) -> bool:
+        """Slower than rest_speed_rad_s over the recent motion (an estimator's velocity at rest is
+        noise of ~0.1 rad/s with 1 mrad encoders: too much to tell rest by)."""
+        return self._motion.at_rest(self.settings["rest_speed_rad_s"])
 
     def _threshold(self) -> float:
         if self._corner[self._index]:
@@ -154,12 +216,14 @@ class TimeInvariant(ControllerPlugin):
         braking = float(np.max(self._velocity ** 2 / (2.0 * self._limits.acceleration)))
         return max(self.settings["approach_rad"], self.settings["smoothness"] * braking)
 
-    def _set_point(self, start: np.ndarray, goal: np.ndarray) -> SetPoint:
+    def _set_point(self, start: np.ndarray, goal: np.ndarray, actual: np.ndarray) -> SetPoint:
         """Speeds and accelerations per joint in proportion to its share of the step: every joint's
         motion is then the same profile scaled, and the robot stays on the straight edge (the
         joint nearest its limit sets the pace). Set-points of one edge are collinear, so the
-        shares carry over from one to the next while the robot moves."""
-        step = np.abs(goal - start)
+        shares carry over from one to the next while the robot moves. A joint's share is at least
+        what it still has to go from where it is (`actual`): a joint left a little off by its servo
+        catches up in step instead of creeping at the least speed."""
+        step = np.maximum(np.abs(goal - start), np.abs(goal - actual))
         slowed = max(self._speed, _MIN_SPEED_FACTOR)
         vmax, amax = self._limits.velocity * slowed, self._limits.acceleration * slowed
         moving = step > 1e-12
@@ -168,21 +232,24 @@ class TimeInvariant(ControllerPlugin):
         pace_v = float(np.min(vmax[moving] / step[moving]))
         pace_a = float(np.min(amax[moving] / step[moving]))
         speeds = np.maximum(np.minimum(step * pace_v, vmax), vmax * _MIN_SPEED_FRACTION)
-        accelerations = np.maximum(np.minimum(step * pace_a, amax), amax * _MIN_SPEED_FRACTION)
+        # ... and enough to brake what speed a joint still has within its share (else it overshoots)
+        braking = self._velocity ** 2 / (2.0 * np.maximum(step, 1e-6))
+        accelerations = np.minimum(np.maximum(np.maximum(step * pace_a, braking), amax * _MIN_SPEED_FRACTION), amax)
         return SetPoint(goal.copy(), speeds, accelerations)
 
     def _estimate_velocity(self, sample: RobotSample) -> None:
-        previous, self._previous = self._previous, sample
-        if previous is not None and sample.stamp_s > previous.stamp_s:
-            raw = (sample.position - previous.position) / (sample.stamp_s - previous.stamp_s)
-            self._velocity = 0.5 * self._velocity + 0.5 * raw      # light low-pass against encoder noise
+        """For the braking distance: the estimator's velocity where the sample has one, else the
+        slope of the recent motion."""
+        self._motion.add(sample.stamp_s, sample.position)
+        self._velocity = sample.velocity if sample.velocity is not None else self._motion.velocity()
 
     def _check_gripper(self, sample: RobotSample) -> None:
         check_gripper(self._passive_reference, sample.passive, self.settings["gripper_tolerance_rad"])
 
     def _check_stuck(self, sample: RobotSample) -> None:
-        if float(np.max(np.abs(sample.position - self._moved_from))) > 1e-3:
-            self._last_motion_s, self._moved_from = sample.stamp_s, sample.position.copy()
+        here = self._motion.position()                              # noise-free enough to tell 1 mrad
+        if float(np.max(np.abs(here - self._moved_from))) > 1e-3:
+            self._last_motion_s, self._moved_from = sample.stamp_s, here
         elif sample.stamp_s - self._last_motion_s > self.settings["stuck_time_s"]:
             raise SarathiError(f"the robot has not moved for {sample.stamp_s - self._last_motion_s:.1f} s, "
                                f"{float(np.max(np.abs(sample.position - self._points[-1]))):.3f} rad from the end",

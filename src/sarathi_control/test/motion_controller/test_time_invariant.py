@@ -38,10 +38,15 @@ class Servo:
         self.q = self.q + self.v * dt
 
 
-def run(controller, servo, seconds=30.0, passive=lambda t: np.zeros(2)):
+def exact(servo, t):
+    return RobotSample(servo.q.copy(), np.zeros(2), t)
+
+
+def run(controller, servo, seconds=30.0, passive=lambda t: np.zeros(2), measure=exact):
     t, steps, errors = 0.0, [], []
     while t < seconds:
-        step = controller.update(RobotSample(servo.q.copy(), passive(t), t))
+        sample = measure(servo, t)
+        step = controller.update(RobotSample(sample.position, passive(t), t, sample.velocity))
         if step.command is not None:
             servo.command(step.command)
         steps.append(step)
@@ -109,6 +114,37 @@ def test_a_moved_gripper_and_a_stuck_robot_abort_with_their_codes():
     with pytest.raises(SarathiError) as caught:
         run(controller, frozen)
     assert caught.value.code == ErrorCode.ROBOT_STUCK and caught.value.hint
+
+
+def noisy(seed: int, noise_rad: float = 1e-3, velocity_noise: float | None = 0.1):
+    """Encoder noise on the positions; an estimator's velocity as noisy as a Kalman filter's at rest
+    with 1 mrad encoders (~0.1 rad/s), or none."""
+    rng = np.random.default_rng(seed)
+
+    def measure(servo, t):
+        velocity = None if velocity_noise is None else servo.v + rng.normal(0.0, velocity_noise, DOF)
+        return RobotSample(servo.q + rng.normal(0.0, noise_rad, DOF), np.zeros(2), t, velocity)
+    return measure
+
+
+@pytest.mark.parametrize("velocity_noise", [None, 0.1])
+def test_with_1_mrad_encoder_noise_it_still_sees_rest_finishes_and_tells_a_stuck_robot(velocity_noise):
+    controller = make()
+    controller.set_path(PATH, LIMITS, 0.005)
+    servo = Servo(PATH[0])
+    steps, _errors = run(controller, servo, measure=noisy(1, velocity_noise=velocity_noise))
+    assert steps[-1].status is ControlStatus.FINISHED and np.max(np.abs(servo.q - PATH[-1])) <= 0.005
+    exact_controller = make()
+    exact_controller.set_path(PATH, LIMITS, 0.005)
+    assert len(steps) < 1.5 * len(run(exact_controller, Servo(PATH[0]))[0])      # corners not held long
+
+    controller = make(stuck_time_s=0.5)
+    controller.set_path(PATH, LIMITS, 0.005)
+    frozen = Servo(PATH[0])
+    frozen.step = lambda dt: None
+    with pytest.raises(SarathiError) as caught:
+        run(controller, frozen, measure=noisy(2, velocity_noise=velocity_noise))
+    assert caught.value.code == ErrorCode.ROBOT_STUCK
 
 
 def test_tuning_is_live_and_a_path_is_needed():
