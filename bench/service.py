@@ -15,8 +15,9 @@ scene; one process per component) and measures, each next to its baseline:
 - `get_status` (the event processor's) latency while idle (baseline), while planning and while
   moving, ms: a second client calls it back to back during the motions;
 - the estimator: RMS error of `/sarathi/joint_estimate` and of the raw `/joint_states` against the
-  simulator's ground truth during the motions, mrad (encoder noise 0.2 mrad: at 1 mrad the
-  time-invariant controller never sees the robot at rest at a corner and the motion hangs);
+  simulator's ground truth during the motions, mrad, with 1 mrad encoder noise; in all, and
+  split into the samples at rest (every joint slower than 0.01 rad/s) and in motion (where a
+  millisecond of stamp offset against the ground truth is a milliradian at 1 rad/s);
 - the payload: 2 kg attached at a known offset on the flange, the arm held in four poses, the
   parameter estimator's mass error, %.
 
@@ -41,7 +42,8 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "test"))
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)   # never meet a system that is running
+# never meet a system that is running; the status poller's process (spawned) inherits the domain
+os.environ["ROS_DOMAIN_ID"] = os.environ.setdefault("SARATHI_BENCH_DOMAIN", str(150 + os.getpid() % 50))
 
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
@@ -52,6 +54,7 @@ from sarathi_msgs.msg import ErrorCode, JointCommand, JointEstimate, KeyPoint, P
 from sarathi_msgs.srv import GetPosition, GetStatus, InjectFault  # noqa: E402
 from sarathi_system import System  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from test_estimator import errors_from_truth, rms  # noqa: E402
 from test_parameter_estimator import MASS_KG, OFFSET_M, POSES, estimate_after  # noqa: E402
@@ -62,7 +65,7 @@ from sarathi_core.cli.demo import BEHIND_CYLINDER, HOME  # noqa: E402
 TARGETS = {"accept_p99_ms": 20.0, "first_command_median_ms": 150.0, "get_status_p99_ms": 50.0,
            "payload_error_pct": 5.0}
 STREAM = QoSProfile(depth=20000, reliability=ReliabilityPolicy.BEST_EFFORT)
-NOISE_RAD = 0.0002
+NOISE_RAD = 0.001
 
 
 def config() -> str:
@@ -88,7 +91,7 @@ def joint_goal(q) -> KeyPoint:
 
 def accept_ms(client, goal) -> tuple[float, object]:
     """Time from sending `goal` to move_to to its acceptance, ms, and the goal handle."""
-    action = client._client("action", MoveTo, "/sarathi/move_to")
+    action = client.action_client(MoveTo, "/sarathi/move_to")
     done, holder = threading.Event(), {}
     began = time.perf_counter()
     future = action.send_goal_async(goal)
@@ -111,36 +114,76 @@ def first_command_ms(commands: list, sent: float, timeout_s: float = 10.0) -> fl
     raise RuntimeError("no robot command within 10 s of the goal")
 
 
+def stage_ms(stages: dict, sent: float) -> dict:
+    """ms from `sent` to the first message after it on each recorded stage topic (NaN if none)."""
+    return {name: next((1e3 * (t - sent) for t, _ in list(messages) if t >= sent), float("nan"))
+            for name, messages in stages.items()}
+
+
 def check(result, what: str) -> None:
     if result.error_code.val != ErrorCode.SUCCESS:
         raise RuntimeError(f"{what} failed: {result.error_code.message} ({result.error_code.hint})")
 
 
+STAGES = ("idle", "planning", "moving")
+
+
+def _poll_status(stage, stop, out) -> None:
+    """In a process of its own (this one's GIL is busy decoding four 250 Hz streams): call the
+    event processor's get_status back to back; put (stage, ms) of every call made within one stage."""
+    client = Client("bench_service_status")
+    try:
+        while not stop.is_set():
+            before, began = stage.value, time.perf_counter()
+            client.call(GetStatus, "/sarathi/event_processor/get_status", GetStatus.Request())
+            if stage.value == before:
+                out.put((STAGES[before], 1e3 * (time.perf_counter() - began)))
+            time.sleep(0.01)
+    finally:
+        client.close()
+        out.put(None)
+
+
 class StatusPoller:
-    """A second client calling the event processor's get_status back to back; latencies by stage."""
+    """A second client, in its own process, calling get_status back to back; latencies by stage."""
 
     def __init__(self) -> None:
-        self.client, self.stage = Client("bench_service_status"), "idle"
-        self.latencies: dict[str, list[float]] = {"idle": [], "planning": [], "moving": []}
-        self._stop, self._thread = threading.Event(), None
+        import multiprocessing
+
+        spawn = multiprocessing.get_context("spawn")
+        self._stage, self._stop, self._out = spawn.Value("i", 0), spawn.Event(), spawn.Queue()
+        self._process = spawn.Process(target=_poll_status, args=(self._stage, self._stop, self._out), daemon=True)
+        self.latencies: dict[str, list[float]] = {name: [] for name in STAGES}
+
+    @property
+    def stage(self) -> str:
+        return STAGES[self._stage.value]
+
+    @stage.setter
+    def stage(self, name: str) -> None:
+        self._stage.value = STAGES.index(name)
 
     def start(self) -> None:
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        while not self._stop.is_set():
-            stage, began = self.stage, time.perf_counter()
-            self.client.call(GetStatus, "/sarathi/event_processor/get_status", GetStatus.Request())
-            if stage == self.stage:                 # the same stage throughout the call
-                self.latencies[stage].append(1e3 * (time.perf_counter() - began))
-            time.sleep(0.01)
+        self._process.start()
 
     def close(self) -> None:
+        if not self._process.is_alive() and self._process.exitcode is None:
+            return                                  # never started
         self._stop.set()
-        if self._thread is not None:
-            self._thread.join(15.0)
-        self.client.close()
+        deadline = time.monotonic() + 15.0
+        while time.monotonic() < deadline:
+            try:
+                item = self._out.get(timeout=1.0)
+            except Exception:   # queue.Empty: the process may have died
+                if not self._process.is_alive():
+                    break
+                continue
+            if item is None:
+                break
+            self.latencies[item[0]].append(item[1])
+        self._process.join(5.0)
+        if self._process.is_alive():
+            self._process.kill()
 
 
 def main() -> None:
@@ -163,6 +206,12 @@ def main() -> None:
         estimates = client.record(JointEstimate, "/sarathi/joint_estimate", STREAM)
         truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
         payloads = client.record(PayloadEstimate, "/sarathi/payload_estimate")
+        # where the time to the first command goes: the path planned, the trajectory timed, the motion
+        # controller's re-checked path (active), the first command
+        stages = {"planned": client.record(JointTrajectory, "/sarathi/planned_path", 100),
+                  "timed": client.record(JointTrajectory, "/sarathi/trajectory", 100),
+                  "active": client.record(JointTrajectory, "/sarathi/active_trajectory", 100)}
+        breakdown: list[dict] = []
         goto = GotoPosition.Goal(velocity_scaling=0.5, timeout=60.0)
         goto.target = joint_goal(HOME)
         check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto home")
@@ -191,6 +240,7 @@ def main() -> None:
             sent = time.monotonic()
             _, handle = accept_ms(client, goal)
             ours.append(first_command_ms(commands, sent))
+            breakdown.append(stage_ms(stages, sent))
             poller.stage = "moving"
             result = client.result(handle, timeout=120.0)
             check(result, "move_to")
@@ -215,8 +265,8 @@ def main() -> None:
         # the estimator against the raw joint states, both against the ground truth
         window = lambda samples: [m for t, m in list(samples) if estimate_from <= t <= estimate_until]  # noqa: E731
         true = window(truth)
-        raw_error, _ = errors_from_truth(window(raw), true)
-        estimate_error, _ = errors_from_truth(window(estimates), true)
+        raw_error, raw_speed = errors_from_truth(window(raw), true)
+        estimate_error, estimate_speed = errors_from_truth(window(estimates), true)
 
         # the payload: attached, held still in a few poses (encoder noise as a real arm's, 0.02 mrad: at
         # 1 mrad no sample counts as at rest)
@@ -249,8 +299,14 @@ def main() -> None:
         "wired_first_command_median_ms": round(percentile(wired, 50), 1),
         "wired_first_command_max_ms": round(max(wired), 1),
         "planning_median_ms": round(1e3 * percentile(planning_s, 50), 1),
+        **{f"{name}_after_median_ms": round(percentile([b[name] for b in breakdown], 50), 1)
+           for name in ("planned", "timed", "active")},
         "payload_mass_kg": round(payload.mass, 4), "payload_error_pct": round(payload_error_pct, 2),
         "estimate_rms_mrad": round(1e3 * rms(estimate_error), 3), "raw_rms_mrad": round(1e3 * rms(raw_error), 3),
+        "estimate_rest_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed < 0.01]), 3),
+        "raw_rest_rms_mrad": round(1e3 * rms(raw_error[raw_speed < 0.01]), 3),
+        "estimate_moving_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed >= 0.01]), 3),
+        "raw_moving_rms_mrad": round(1e3 * rms(raw_error[raw_speed >= 0.01]), 3),
     })
     for stage, values in poller_latencies.items():
         figures[f"get_status_{stage}_median_ms"] = round(percentile(values, 50), 2)
@@ -267,11 +323,16 @@ def main() -> None:
              f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
              "<= 150 ms"),
             ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),
+            ("  path / trajectory / active path out after",
+             f"{figures['planned_after_median_ms']:.0f} / {figures['timed_after_median_ms']:.0f} / "
+             f"{figures['active_after_median_ms']:.0f} ms", "(medians)", ""),
             ("get_status p99: idle / planning / moving",
              f"{figures['get_status_planning_p99_ms']:.1f} / {figures['get_status_moving_p99_ms']:.1f} ms",
              f"{figures['get_status_idle_p99_ms']:.1f} ms (idle)", "<= 50 ms"),
             ("joint position RMS vs ground truth", f"{figures['estimate_rms_mrad']:.3f} mrad (estimate)",
              f"{figures['raw_rms_mrad']:.3f} mrad (raw /joint_states)", "estimate < raw"),
+            ("  at rest / in motion", f"{figures['estimate_rest_rms_mrad']:.3f} / {figures['estimate_moving_rms_mrad']:.3f} mrad",
+             f"{figures['raw_rest_rms_mrad']:.3f} / {figures['raw_moving_rms_mrad']:.3f} mrad", ""),
             ("payload 2 kg: mass error", f"{figures['payload_error_pct']:.2f} %", "", "<= 5 %")]
     print(f"{'figure':<42}{'sarathi':<26}{'baseline':<36}{'target'}")
     for row in rows:

@@ -6,7 +6,7 @@ import threading
 import time
 
 import rclpy
-from rclpy.action import ActionClient
+from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 
 
@@ -42,6 +42,10 @@ class Client:
             time.sleep(0.3)           # let the server discover us too
             self._clients[key] = client
         return self._clients[key]
+
+    def action_client(self, action_type, name: str):
+        """The kept ActionClient of action `name`, its server found (for timing a goal's acceptance)."""
+        return self._client("action", action_type, name)
 
     def call(self, srv_type, name: str, request, timeout: float = 10.0):
         client = self._client("service", srv_type, name)

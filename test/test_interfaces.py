@@ -6,7 +6,7 @@ import threading
 
 import pytest
 import rclpy
-from rclpy.action import ActionClient
+from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from sarathi_msgs.action import MoveTo, PlanPath
 from sarathi_msgs.msg import ErrorCode

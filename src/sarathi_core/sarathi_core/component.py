@@ -23,6 +23,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import functools
+import time
 import traceback
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any, ClassVar
@@ -48,6 +49,26 @@ from sarathi_core.ros.messages import diagnostic_status, error_from_exception, e
 NAMESPACE = "/sarathi"
 EVENTS_TOPIC = "/sarathi/events"
 STATUS_TOPIC = "/sarathi/component_status"
+#: /joint_states and /sarathi/joint_estimate thinned to SLOW_RATE_HZ, for the components that need
+#: the current state but not every sample (a 250 Hz subscription costs an rclpy process ~12 % of a core)
+SLOW_JOINT_STATES_TOPIC = "/sarathi/joint_states_slow"
+SLOW_ESTIMATE_TOPIC = "/sarathi/joint_estimate_slow"
+SLOW_RATE_HZ = 50.0
+
+
+class Thinned:
+    """Passes a stream on at most every 1/`rate_hz` s (the first message at once)."""
+
+    def __init__(self, rate_hz: float = SLOW_RATE_HZ) -> None:
+        self._period_s, self._next_s = 1.0 / rate_hz, 0.0
+
+    def due(self) -> bool:
+        now = time.monotonic()
+        if now < self._next_s:
+            return False
+        # keep the rate against jitter, but never burst after a pause
+        self._next_s = max(self._next_s + self._period_s, now + 0.5 * self._period_s)
+        return True
 
 #: Latched: a late subscriber gets every component's latest status.
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

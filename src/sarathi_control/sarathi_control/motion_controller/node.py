@@ -32,7 +32,6 @@ import threading
 import time
 
 import numpy as np
-from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import ExecutePath, PlanPath
@@ -46,10 +45,10 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from sarathi_control.motion_controller.control_loop import Job
 from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, TimedSetPoints
 from sarathi_control.motion_controller.loop_process import LoopProcess
-from sarathi_core.component import Component, service_handler
+from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.actions import answer_of, result_of
+from sarathi_core.ros.actions import ActionClient, answer_of, result_of
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: the path planner's answers to a re-check that mean the path collides (the others: it could not check)
@@ -124,8 +123,9 @@ class MotionController(Component):
         self._generate_client = self.create_client(GenerateTrajectory, "/sarathi/generate_trajectory",
                                                    callback_group=calls)
         self._interpolate_client = self.create_client(Interpolate, "/sarathi/interpolate", callback_group=calls)
-        self.fast_subscription(JointState, "/joint_states", self._on_joint_state)
-        self.fast_subscription(JointEstimate, "/sarathi/joint_estimate", self._on_estimate)
+        # the state at a motion's start (the loop's process follows the full-rate topics)
+        self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
+        self.fast_subscription(JointEstimate, SLOW_ESTIMATE_TOPIC, self._on_estimate)
         self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
         self.create_subscription(ComponentStatus, "/sarathi/component_status", self._on_status, 50)
         self.action_server(ExecutePath, "/sarathi/execute_path", self._execute)
@@ -169,14 +169,19 @@ class MotionController(Component):
                                 hint="start the robot component")
         return self._kinematics
 
-    def _path_from(self, msg) -> np.ndarray:
+    def _active_order(self, msg, what: str) -> tuple[list[str], list[str], list[int]]:
+        """(the active joints, the message's joint names, where each active joint is in them) of a
+        JointTrajectory `msg` (empty joint_names: the active joints in order)."""
         kinematics = self._require_robot()
         active = [kinematics.joint_names[i] for i in kinematics.active_indices]
         names = list(msg.joint_names) or active
         if sorted(names) != sorted(active):
-            raise SarathiError(f"the path must name the active joints ({', '.join(active)}), not {', '.join(names)}",
+            raise SarathiError(f"the {what} must name the active joints ({', '.join(active)}), not {', '.join(names)}",
                                code=ErrorCode.INVALID_JOINT_NAMES, hint="leave joint_names empty for that order")
-        order = [names.index(j) for j in active]
+        return active, names, [names.index(j) for j in active]
+
+    def _path_from(self, msg) -> np.ndarray:
+        active, names, order = self._active_order(msg, "path")
         if not msg.points or any(len(p.positions) != len(names) for p in msg.points):
             raise SarathiError("the path is empty or a point has the wrong number of positions",
                                code=ErrorCode.INVALID_JOINT_VALUES, hint="one position per joint name")
@@ -320,13 +325,7 @@ class MotionController(Component):
 
     def _arrays(self, trajectory: JointTrajectory) -> TimedSetPoints:
         """A JointTrajectory as arrays in the active joints' order (velocities/accelerations 0 where not given)."""
-        kinematics = self._require_robot()
-        active = [kinematics.joint_names[i] for i in kinematics.active_indices]
-        names = list(trajectory.joint_names) or active
-        if sorted(names) != sorted(active):
-            raise SarathiError(f"the trajectory must name the active joints ({', '.join(active)})",
-                               code=ErrorCode.INVALID_JOINT_NAMES, hint="leave joint_names empty for that order")
-        order = [names.index(j) for j in active]
+        _active, names, order = self._active_order(trajectory, "trajectory")
         points = trajectory.points
 
         def column(field: str) -> np.ndarray:

@@ -19,7 +19,6 @@ import threading
 import time
 
 import numpy as np
-from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import PlanPath
@@ -33,7 +32,7 @@ from sarathi_control.sequencer.monitor import (Action, Decision, MonitorSettings
 from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.actions import result_of
+from sarathi_core.ros.actions import ActionClient, result_of
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CONTROLLER = "/sarathi/motion_controller"

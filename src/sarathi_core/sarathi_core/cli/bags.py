@@ -189,7 +189,7 @@ class _Replayed:
 
 def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
     """Re-issue the bag's requests against the live system; print what each returned."""
-    from rclpy.action import ActionClient
+    from sarathi_core.ros.actions import ActionClient
     from rclpy.serialization import deserialize_message
 
     from sarathi_core.ros.graph import GraphClient

@@ -47,7 +47,7 @@ _CLIENTS: dict = {}
 def _action(node, action_type, name: str, goal, timeout_s: float, component: str, feedback=None):
     """The result of one goal of `name`, waiting up to `timeout_s`. One client per action, kept and
     given a moment to be discovered: a fresh client's first answer can be lost."""
-    from rclpy.action import ActionClient
+    from sarathi_core.ros.actions import ActionClient
 
     client = _CLIENTS.get(name)
     if client is None:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 import yaml
 from action_msgs.msg import GoalStatus
-from rclpy.action import ActionClient
+from sarathi_core.ros.actions import ActionClient
 from sarathi_msgs.action import ExecutePath, FreeMotion, MoveTo, PlanPath
 from sarathi_msgs.srv import GetPosition, GetScene, GetStatus, SetScene, SolveFK, SolveIK
 from sensor_msgs.msg import JointState

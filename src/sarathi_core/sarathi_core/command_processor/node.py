@@ -26,7 +26,6 @@ import threading
 import time
 
 import numpy as np
-from rclpy.action import ActionClient
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import ExecutePath, MoveTo, PlanPath
@@ -38,7 +37,7 @@ from sarathi_core.command_processor.pipeline import GoalQueue, remaining_key_poi
 from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_TOPIC, Component
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.actions import answer_of
+from sarathi_core.ros.actions import ActionClient, answer_of
 from sarathi_core.ros.messages import error_msg
 
 #: every component's latest status (latched), room for a burst from all of them

@@ -22,7 +22,7 @@ from sarathi_msgs.msg import JointEstimate
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from sarathi_core.component import Component
+from sarathi_core.component import SLOW_ESTIMATE_TOPIC, Component, Thinned
 from sarathi_core.estimator.interface import (SAMPLES_DROPPED_MAX, EstimatorPlugin, JointSample, JointStateEstimate,
                                               RejectedSample)
 from sarathi_core.framework.errors import SarathiError
@@ -36,7 +36,7 @@ class Estimator(Component):
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
-        self._publisher = None
+        self._publisher = self._slow_publisher = None
         self._lock = threading.Lock()     # one plugin call at a time
         self._failed = 0                  # samples lost to plugin failures (the plugin counts its own rejections)
         self.create_service(Trigger, "~/reset", self._on_reset)
@@ -44,15 +44,18 @@ class Estimator(Component):
 
     def on_configure_component(self) -> None:
         self._publisher = self.create_lifecycle_publisher(JointEstimate, "/sarathi/joint_estimate", 10)
+        self._slow_publisher = self.create_lifecycle_publisher(JointEstimate, SLOW_ESTIMATE_TOPIC, 10)
+        self._slow = Thinned()
 
     def on_cleanup_component(self) -> None:
         if self._publisher is not None:
             self.destroy_lifecycle_publisher(self._publisher)
-            self._publisher = None
+            self.destroy_lifecycle_publisher(self._slow_publisher)
+            self._publisher = self._slow_publisher = None
 
     def _on_joint_state(self, msg: JointState) -> None:
-        plugin, publisher = self.plugin, self._publisher
-        if not self.is_active or plugin is None or publisher is None:
+        plugin, publisher, slow = self.plugin, self._publisher, self._slow_publisher
+        if not self.is_active or plugin is None or publisher is None or slow is None:
             return
         stamp = msg.header.stamp
         if stamp.sec == 0 and stamp.nanosec == 0:
@@ -78,6 +81,8 @@ class Estimator(Component):
         out.header.frame_id = msg.header.frame_id
         self._failed = 0
         publisher.publish(out)
+        if self._slow.due():
+            slow.publish(out)
 
     def _message(self, estimate: JointStateEstimate) -> JointEstimate:
         """The message of `estimate`; its header is the caller's."""

@@ -31,7 +31,8 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from sarathi_core.component import NAMESPACE, STATUS_QOS, STATUS_TOPIC, Component
+from sarathi_core.component import (NAMESPACE, SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, STATUS_QOS, STATUS_TOPIC,
+                                    Component)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.settings import state_dir
@@ -103,8 +104,8 @@ class Reporter(Component):
         self._scene_asked_s = float("-inf")
         self._scene_client = self.create_client(GetScene, "/sarathi/get_scene")
         self.create_subscription(ComponentStatus, STATUS_TOPIC, self._on_status, STATUS_QOS)
-        self.fast_subscription(JointState, "/joint_states", self._on_joint_state)    # 250 Hz: side node
-        self.fast_subscription(JointEstimate, "/sarathi/joint_estimate", self._on_estimate)
+        self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
+        self.fast_subscription(JointEstimate, SLOW_ESTIMATE_TOPIC, self._on_estimate)
         self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
         self.create_subscription(JointTrajectory, "/sarathi/planned_path", self._on_planned_path, LATCHED)
         self.state.values["recording"] = "off"
@@ -173,7 +174,7 @@ class Reporter(Component):
                 self._ask_scene()
 
     def _on_joint_state(self, msg: JointState) -> None:
-        """On the side node's thread (250 Hz): keep the state, add a trail point when one is due."""
+        """On the side node's thread (50 Hz): keep the state, add a trail point when one is due."""
         self._joint_state = msg
         tcp = self._trail_tcp
         if tcp is not None:

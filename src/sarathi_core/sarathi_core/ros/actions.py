@@ -1,9 +1,45 @@
-"""Waiting for one action goal's result, or one service answer, from a thread other than the executor's."""
+"""Action clients safe to use from any thread, and waiting for one action goal's result, or one
+service answer, from a thread other than the executor's."""
 
 from __future__ import annotations
 
 import threading
 from typing import Any
+
+import rclpy.action
+
+
+class ActionClient(rclpy.action.ActionClient):
+    """rclpy's ActionClient, with its race between a request and its response closed.
+
+    rclpy (Jazzy) sends a goal, cancel or result request and only then files the request's
+    future by its sequence number, unlocked. If the executor thread takes the response in
+    between — the sending thread lost the GIL to a busy executor, and the server answered
+    within those milliseconds — the response is dropped ("Ignoring unexpected goal response")
+    and the caller waits for its timeout. Here sending and filing happen under one lock, and
+    handling a response first waits for a send in progress to finish filing.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._sending = threading.RLock()
+
+    def send_goal_async(self, *args: Any, **kwargs: Any) -> Any:
+        with self._sending:
+            return super().send_goal_async(*args, **kwargs)
+
+    def _cancel_goal_async(self, goal_handle: Any) -> Any:
+        with self._sending:
+            return super()._cancel_goal_async(goal_handle)
+
+    def _get_result_async(self, goal_handle: Any) -> Any:
+        with self._sending:
+            return super()._get_result_async(goal_handle)
+
+    async def execute(self, taken_data: Any) -> None:
+        with self._sending:      # a barrier: the request this answers has been filed
+            pass
+        await super().execute(taken_data)
 
 
 def result_of(client: Any, goal: Any, timeout_s: float, feedback: Any = None) -> Any | None:

@@ -10,7 +10,7 @@ import time
 
 import pytest
 import rclpy
-from rclpy.action import ActionClient
+from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.parameter import Parameter
 from sarathi_msgs.action import MoveTo

@@ -23,7 +23,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
-from sarathi_core.component import STATUS_QOS, STATUS_TOPIC
+from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, STATUS_QOS, STATUS_TOPIC
 from sarathi_core.reporter.node import Reporter
 from sarathi_core.reporter.recording import Bag
 
@@ -69,7 +69,8 @@ class Peer:
         self.status = self.node.create_publisher(ComponentStatus, STATUS_TOPIC, STATUS_QOS)
         self.description = self.node.create_publisher(String, "/robot_description", LATCHED)
         self.path = self.node.create_publisher(JointTrajectory, "/sarathi/planned_path", LATCHED)
-        self.states = self.node.create_publisher(JointState, "/joint_states", 100)
+        self.states = self.node.create_publisher(JointState, "/joint_states", 100)            # what it records
+        self.slow_states = self.node.create_publisher(JointState, SLOW_JOINT_STATES_TOPIC, 100)  # what it shows
         self.markers: list[MarkerArray] = []
         self.node.create_subscription(MarkerArray, "/sarathi/markers", self.markers.append, 100)
 
@@ -88,6 +89,7 @@ class Peer:
         msg = JointState(name=list(ARM), position=[float(v) for v in positions])
         msg.header.stamp = self.node.get_clock().now().to_msg()
         self.states.publish(msg)
+        self.slow_states.publish(msg)       # the robot thins /joint_states to this
 
 
 @pytest.fixture

@@ -25,6 +25,7 @@ hand values need a new checker.
 
 from __future__ import annotations
 
+import collections
 import ctypes
 import dataclasses
 import logging
@@ -65,6 +66,8 @@ def _van_der_corput(count: int) -> tuple[float, ...]:
 
 _SCREEN_MAX = 32
 _SCREEN_ORDER = _van_der_corput(_SCREEN_MAX)
+#: certified edges a checker remembers
+_CERTIFIED_KEPT = 4096
 
 
 @dataclasses.dataclass(frozen=True)
@@ -265,6 +268,9 @@ class CollisionChecker:
         self._names = [(robot.solids[i].owner, robot.solids[j].owner) for i, j in self._pairs]
         self._dof = robot.dof
         self.counters = CheckCounters()
+        # edges certified free, both ways, newest last: this checker's scene, robot and held joints
+        # never change (a change builds a new checker), so an edge asked again is answered at once
+        self._certified: collections.OrderedDict[bytes, None] = collections.OrderedDict()
         logger.info(
             "collision checker: %d pairs tested, %d left out, built in %.0f ms",
             len(self._pairs), len(self.disabled_pairs), (time.perf_counter() - began) * 1e3,
@@ -465,6 +471,20 @@ class CollisionChecker:
         a = self._active(q_a)
         b = self._active(q_b)
         self.counters.edges += 1
+        key = a.tobytes() + b.tobytes()
+        if key in self._certified:          # certified before (e.g. a motion controller's re-check)
+            self._certified.move_to_end(key)
+            return True
+        if self._certify_edge(a, b):
+            for edge in (key, b.tobytes() + a.tobytes()):
+                self._certified[edge] = None
+            while len(self._certified) > _CERTIFIED_KEPT:
+                self._certified.popitem(last=False)
+            return True
+        return False
+
+    def _certify_edge(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """`motion_valid`'s check of the edge a-b (active joints), without the cache."""
         counters = self.counters
         full = self._q
         index = self._index

@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from sarathi_core.component import Component, service_handler
+from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_planner.path_planner import scene_messages
@@ -64,7 +64,7 @@ class PathPlanner(Component):
         self.create_service(GetScene, "/sarathi/get_scene", self._get_scene)
         self.create_subscription(SceneUpdate, "/sarathi/scene_updates", self._on_scene_update, 50)
         self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
-        self.fast_subscription(JointState, "/joint_states", self._on_joint_state)
+        self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
         self.state.values.update(planning_status="no scene", planner_status="idle")
 
     # ----------------------------------------------------------------- inputs

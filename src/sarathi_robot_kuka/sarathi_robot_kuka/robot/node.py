@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from sarathi_core.component import Component, service_handler
+from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, Thinned, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.status import Activity
@@ -70,7 +70,7 @@ class Robot(Component):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.kinematics: Kinematics | None = None
-        self._joint_pub = None
+        self._joint_pub = self._slow_pub = None
         self._description_pub = self.create_publisher(String, "/robot_description", LATCHED)
         self._watchdog = None
         self._link_error = ""
@@ -89,6 +89,8 @@ class Robot(Component):
     # --------------------------------------------------------------- lifecycle
     def on_configure_component(self) -> None:
         self._joint_pub = self.create_publisher(JointState, "/joint_states", 50)
+        self._slow_pub = self.create_publisher(JointState, SLOW_JOINT_STATES_TOPIC, 10)
+        self._slow = Thinned()
         self._adopt_description()
 
     def _adopt_description(self) -> None:
@@ -130,7 +132,8 @@ class Robot(Component):
         self.on_deactivate_component()
         if self._joint_pub is not None:
             self.destroy_publisher(self._joint_pub)
-            self._joint_pub = None
+            self.destroy_publisher(self._slow_pub)
+            self._joint_pub = self._slow_pub = None
         self.kinematics = None
 
     def on_plugin_switched(self) -> None:
@@ -154,8 +157,8 @@ class Robot(Component):
     # ------------------------------------------------------------------ state
     def _publish_reading(self, reading: RobotReading) -> None:
         """Called from the plugin's receive thread: publish the reading on /joint_states."""
-        plugin, publisher = self.plugin, self._joint_pub
-        if plugin is None or publisher is None or not self.is_active:
+        plugin, publisher, slow = self.plugin, self._joint_pub, self._slow_pub
+        if plugin is None or publisher is None or slow is None or not self.is_active:
             return
         msg = JointState(name=list(plugin.description().joint_names), position=reading.positions.tolist())
         if reading.torques is not None and len(reading.torques) == len(reading.setpoint):
@@ -163,6 +166,8 @@ class Robot(Component):
         msg.header.stamp = self._stamp(reading.received_s)
         msg.header.frame_id = plugin.description().base_frame
         publisher.publish(msg)
+        if self._slow.due():
+            slow.publish(msg)
 
     def _stamp(self, received_monotonic_s: float):
         """ROS time of the moment a reading was received (its monotonic receipt time)."""
