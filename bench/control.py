@@ -184,9 +184,9 @@ def main() -> None:
         ours, base, periods, plans = {"tcp": [], "final": [], "time": []}, {"tcp": [], "final": [], "time": []}, [], [0]
         streamed = {"tcp": [], "final": [], "time": []}
         for target in targets:
-            start_q = np.array(samples[-1][1].position[:6])
             path = plan(client, target)
             waypoints = np.array([p.positions for p in path.points])
+            start_q = waypoints[0]      # where the planner saw the robot (our own recording may lag behind)
             error = TcpError(kinematics, waypoints)
             loaded = None if args.no_load else (loader, plans)
             execute_and_measure(client, samples, path, error, ours, periods, loaded)

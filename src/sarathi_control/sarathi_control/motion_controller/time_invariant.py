@@ -71,13 +71,16 @@ class RecentMotion:
 
     def _fit(self) -> tuple[np.ndarray, np.ndarray]:
         """(slope, rad/s; the noise's standard deviation, rad), per joint. The noise comes from the
-        second differences (a smooth motion adds only a*dt^2 to them), robustly (median)."""
+        third differences (a braking servo's constant deceleration cancels in them, its jerk adds
+        next to nothing), robustly (median)."""
         t = np.array(self._stamps) - self._stamps[-1]
         q = np.array(self._positions)
         t0, q0 = t - t.mean(), q - q.mean(axis=0)
         slope = (t0 @ q0) / float(t0 @ t0)
-        second = q[2:] - 2.0 * q[1:-1] + q[:-2]
-        return slope, 1.4826 * np.median(np.abs(second), axis=0) / np.sqrt(6.0)
+        if len(q) < 4:
+            return slope, np.zeros(q.shape[1])
+        third = q[3:] - 3.0 * q[2:-1] + 3.0 * q[1:-2] - q[:-3]
+        return slope, 1.4826 * np.median(np.abs(third), axis=0) / np.sqrt(20.0)
 
     def velocity(self) -> np.ndarray:
         """The slope over the window, rad/s, shape (dof,); zeros until three samples came."""
@@ -85,10 +88,17 @@ class RecentMotion:
             return np.zeros_like(self._positions[0]) if self._positions else np.zeros(0)
         return self._fit()[0]
 
+    def speed_now(self) -> np.ndarray:
+        """The low-passed speed of the newest samples, rad/s, shape (dof,) (zeros until two came):
+        no lag worth speaking of, but noisy with a noisy encoder."""
+        if self._now is None:
+            return np.zeros_like(self._positions[0]) if self._positions else np.zeros(0)
+        return self._now
+
     def at_rest(self, speed: float) -> bool:
         """Slower than `speed` (rad/s): over the window, and now, to within what the noise lets one
         tell (an exact encoder: strictly; 1 mrad of noise: the window's slope decides)."""
-        if len(self._stamps) < 3 or self._now is None:
+        if len(self._stamps) < 4 or self._now is None:
             return False
         slope, noise = self._fit()
         period = (self._stamps[-1] - self._stamps[0]) / (len(self._stamps) - 1)
@@ -186,7 +196,7 @@ class TimeInvariant(ControllerPlugin):
             self._last_motion_s, self._moved_from = sample.stamp_s, self._motion.position()
             if last > 0:
                 self._index = 1
-                command = self._set_point(self._points[0], self._points[1], q)
+                command = self._set_point(self._points[0], self._points[1], q, from_rest=True)
         self._check_gripper(sample)
         if self._speed == 0.0:                                     # paused: not stuck, nothing fed
             self._last_motion_s = sample.stamp_s
@@ -197,8 +207,9 @@ class TimeInvariant(ControllerPlugin):
             if error <= self._tolerance and self._at_rest():
                 return self._step(ControlStatus.FINISHED, None, q)
         elif command is None and self._speed > 0.0 and error <= self._threshold() and self._may_leave():  # 10-13
+            from_rest = bool(self._corner[self._index])
             self._index += 1
-            command = self._set_point(target, self._points[self._index], q)
+            command = self._set_point(target, self._points[self._index], q, from_rest)
         return self._step(ControlStatus.WORKING, command, q)
 
     def _may_leave(self) -> bool:
@@ -216,14 +227,15 @@ class TimeInvariant(ControllerPlugin):
         braking = float(np.max(self._velocity ** 2 / (2.0 * self._limits.acceleration)))
         return max(self.settings["approach_rad"], self.settings["smoothness"] * braking)
 
-    def _set_point(self, start: np.ndarray, goal: np.ndarray, actual: np.ndarray) -> SetPoint:
+    def _set_point(self, start: np.ndarray, goal: np.ndarray, actual: np.ndarray, from_rest: bool = False) -> SetPoint:
         """Speeds and accelerations per joint in proportion to its share of the step: every joint's
         motion is then the same profile scaled, and the robot stays on the straight edge (the
         joint nearest its limit sets the pace). Set-points of one edge are collinear, so the
-        shares carry over from one to the next while the robot moves. A joint's share is at least
-        what it still has to go from where it is (`actual`): a joint left a little off by its servo
-        catches up in step instead of creeping at the least speed."""
-        step = np.maximum(np.abs(goal - start), np.abs(goal - actual))
+        shares carry over from one to the next while the robot moves. Sent on from a corner
+        (`from_rest`), a joint that still moves faster than its share allows (a servo chattering
+        about the corner below the rest speed) gets the acceleration to brake within its share
+        instead of overshooting at the least one."""
+        step = np.abs(goal - start)
         slowed = max(self._speed, _MIN_SPEED_FACTOR)
         vmax, amax = self._limits.velocity * slowed, self._limits.acceleration * slowed
         moving = step > 1e-12
@@ -232,16 +244,23 @@ class TimeInvariant(ControllerPlugin):
         pace_v = float(np.min(vmax[moving] / step[moving]))
         pace_a = float(np.min(amax[moving] / step[moving]))
         speeds = np.maximum(np.minimum(step * pace_v, vmax), vmax * _MIN_SPEED_FRACTION)
-        # ... and enough to brake what speed a joint still has within its share (else it overshoots)
-        braking = self._velocity ** 2 / (2.0 * np.maximum(step, 1e-6))
-        accelerations = np.minimum(np.maximum(np.maximum(step * pace_a, braking), amax * _MIN_SPEED_FRACTION), amax)
+        accelerations = np.maximum(np.minimum(step * pace_a, amax), amax * _MIN_SPEED_FRACTION)
+        # (the larger of the newest speed and the window's slope: chattering reads near 0 in the
+        # one, its drift shows in the other)
+        speed = np.maximum(np.abs(self._velocity), np.abs(self._motion.velocity()))
+        over = (speed > speeds) & from_rest
+        if np.any(over):
+            to_go = np.maximum(np.abs(goal - actual), 1e-6)
+            accelerations[over] = np.minimum(np.maximum(accelerations[over], speed[over] ** 2 / (2.0 * to_go[over])),
+                                             amax[over])
         return SetPoint(goal.copy(), speeds, accelerations)
 
     def _estimate_velocity(self, sample: RobotSample) -> None:
         """For the braking distance: the estimator's velocity where the sample has one, else the
-        slope of the recent motion."""
+        low-passed speed of the newest samples (the window's slope lags: fed by it, the servo
+        would start to brake at every set-point while it accelerates)."""
         self._motion.add(sample.stamp_s, sample.position)
-        self._velocity = sample.velocity if sample.velocity is not None else self._motion.velocity()
+        self._velocity = sample.velocity if sample.velocity is not None else self._motion.speed_now()
 
     def _check_gripper(self, sample: RobotSample) -> None:
         check_gripper(self._passive_reference, sample.passive, self.settings["gripper_tolerance_rad"])

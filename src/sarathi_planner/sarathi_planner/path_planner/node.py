@@ -58,6 +58,10 @@ class PathPlanner(Component):
         super().__init__(**kwargs)
         self.world = PlanningWorld()
         self._lock = threading.Lock()
+        # one request plans at a time: a collision checker is not thread-safe (it keeps one state
+        # buffer and one Pinocchio data), and requests come in parallel (a user's plan, the motion
+        # controller's and the sequencer's re-checks)
+        self._planning = threading.Lock()
         self._path_pub = self.create_publisher(JointTrajectory, "/sarathi/planned_path", LATCHED)
         self.action_server(PlanPath, "/sarathi/plan_path", self._plan_path)
         self.create_service(SetScene, "/sarathi/set_scene", self._set_scene)
@@ -178,7 +182,19 @@ class PathPlanner(Component):
         time_limit = goal.allowed_planning_time or self.param("planning_time")
         result = PlanPath.Result(planner=planner_name)
         feedback = PlanPath.Feedback()
-        began = time.perf_counter()
+        cancelled = cancel_requested(goal_handle)
+        while not self._planning.acquire(timeout=0.02):       # another request plans: wait our turn
+            if cancelled():
+                raise SarathiError("planning was cancelled while another request was planned",
+                                   code=ErrorCode.CANCELLED, hint="nothing was moved; send a new request when ready")
+        try:       # the time limit and the planning time count from here
+            return self._plan_locked(goal_handle, goal, planner_name, planner, time_limit, result, feedback,
+                                     time.perf_counter())
+        finally:
+            self._planning.release()
+
+    def _plan_locked(self, goal_handle, goal, planner_name, planner, time_limit, result, feedback, began):
+        """The plan of one request, holding `_planning`."""
         with self.busy(f"planning with {planner_name}", goal_handle.goal_id.uuid.tobytes().hex()):
             with self._lock:
                 checker, start = self.world.checker(goal.start_state)
