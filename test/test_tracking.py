@@ -27,8 +27,10 @@ def config(arm: int, hand: int) -> str:
     text = sim_config(arm, hand, components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
                       "  trajectory_generator:\n  interpolator:\n  estimator:\n"
                       "  motion_controller:\n    plugin: trajectory_tracking\n"
-                      # a frozen joint that is let go catches up with a jolt that swings the fingers
-                      "    parameters: {trajectory_tracking.gripper_tolerance_rad: 0.1}\n"
+                      # a frozen joint that is let go catches up with a jolt that swings the fingers;
+                      # a robot held up for 2 s by a loaded CI machine is not a blocked joint (one took 2 s)
+                      "    parameters: {trajectory_tracking.gripper_tolerance_rad: 0.1, "
+                      "trajectory_tracking.stall_timeout_s: 5.0}\n"
                       "  sequencer:\n", name="tracking-test")
     # a frozen joint must not trip the simulator's own following-error stop before the sequencer acts
     return text.replace("max_late_cycles:=100]", "max_late_cycles:=100, -p, following_error_rad:=0.5]")
