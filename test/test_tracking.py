@@ -225,9 +225,10 @@ def test_bad_requests_end_in_specific_errors_and_the_next_request_works(system, 
 
     # a second goal while one runs is refused with BUSY; cancelling the first brings the arm to rest
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
+    tracking = client.record(Tracking, "/sarathi/tracking", 200)
     running = client.start_goal(ExecutePath, "/sarathi/execute_path", ExecutePath.Goal(path=path,
                                                                                          velocity_scaling=0.3))
-    time.sleep(1.0)
+    _moving(tracking)                             # it runs (on a loaded machine its start can take seconds)
     busy = execute(ExecutePath.Goal(path=path))
     assert busy.error_code.val == ErrorCode.BUSY and "cancel" in busy.error_code.hint
     client.cancel(running)
