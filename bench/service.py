@@ -58,7 +58,7 @@ from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 from test_estimator import errors_from_truth, rms  # noqa: E402
 from test_parameter_estimator import MASS_KG, OFFSET_M, POSES, estimate_after  # noqa: E402
-from test_robot import free_udp_port  # noqa: E402
+from sarathi_sim.ports import free_udp_ports  # noqa: E402
 
 from sarathi_core.cli.demo import BEHIND_CYLINDER, HOME  # noqa: E402
 
@@ -70,7 +70,7 @@ NOISE_RAD = 0.001
 
 def config() -> str:
     """config/sim.yaml on free ports, with encoder noise and a long payload window."""
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     text = (ROOT / "config" / "sim.yaml").read_text()
     for old, new in (("49152", str(arm)), ("49153", str(hand)), ("config/scenes/", f"{ROOT}/config/scenes/"),
                      ("  estimator:\n", f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"),

@@ -41,6 +41,7 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
 import numpy as np  # noqa: E402
 from sarathi_robot_kuka.protocol import ArmCommand, ArmState  # noqa: E402
 
+from sarathi_sim.ports import free_udp_ports  # noqa: E402
 from sarathi_sim.realtime import set_realtime_priority  # noqa: E402
 from sarathi_sim.simulator import default_urdf  # noqa: E402
 
@@ -57,17 +58,6 @@ while True:
     data, address = sock.recvfrom(65536)
     sock.sendto(data, address)
 """
-
-
-def free_udp_ports(count: int) -> list[int]:
-    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
-    try:
-        for sock in sockets:
-            sock.bind(("127.0.0.1", 0))
-        return [sock.getsockname()[1] for sock in sockets]
-    finally:
-        for sock in sockets:
-            sock.close()
 
 
 def stop(process: subprocess.Popen) -> None:

@@ -25,6 +25,7 @@ from sarathi_msgs.action import MoveTo
 from sarathi_msgs.msg import ErrorCode, KeyPoint
 from sarathi_msgs.srv import GetStatus
 from sensor_msgs.msg import JointState
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_core.client import (BusyError, CancelledError, CollisionError, InvalidRequestError, IKError,
                                  NotReadyError, PluginError, Sarathi, joint, pose)
@@ -32,7 +33,7 @@ from sarathi_system import cli
 from test_control import STREAM, arm_positions
 from test_move_to import home, moving
 from test_planning import BEHIND_CYLINDER, ROOT, tcp_in_world
-from test_robot import HOME, free_udp_port, sim_config
+from test_robot import HOME, sim_config
 
 pytestmark = pytest.mark.system
 SCENE_FILE = ROOT / "config" / "scenes" / "appendix_b.yaml"
@@ -99,7 +100,7 @@ def at(sarathi, positions, tolerance: float = 0.01) -> bool:
 
 def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps_serving(system, client,
                                                                                              tmp_path, env):
-    up = system(sim_config(free_udp_port(), free_udp_port(), components=COMPONENTS, name="bad-input-test"))
+    up = system(sim_config(*free_udp_ports(2), components=COMPONENTS, name="bad-input-test"))
     assert "10/10 components active" in up.output, up.output
     broken = tmp_path / "broken.yaml"
     broken.write_text("obstacles:\n  - id: a\n    box: [0.1, 0.1]\n")

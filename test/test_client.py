@@ -9,13 +9,14 @@ import time
 
 import numpy as np
 import pytest
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_core.client import (CancelledError, CollisionError, ErrorCode, IKError, InvalidRequestError,
                                  InvalidSceneError, LimitError, NotReadyError, ParameterError, Sarathi, box, joint,
                                  pose)
 from test_move_to import VIA, config
 from test_planning import BEHIND_CYLINDER, ROOT
-from test_robot import HOME, free_udp_port
+from test_robot import HOME
 
 pytestmark = pytest.mark.system
 NEEDED = ("robot", "path_planner", "trajectory_generator", "motion_controller", "command_processor", "free_motion")
@@ -24,7 +25,7 @@ NEEDED = ("robot", "path_planner", "trajectory_generator", "motion_controller", 
 def test_the_client_library_and_the_cli_drive_the_simulator(system):
     # test_move_to's graph and free motion; without the sequencer, whose watch of the motion is not what
     # this test is about (test_tracking covers it) and which on a loaded machine can stop a motion here
-    up = system(config(free_udp_port(), free_udp_port()).replace("  sequencer:\n", "") + "  free_motion:\n")
+    up = system(config(*free_udp_ports(2)).replace("  sequencer:\n", "") + "  free_motion:\n")
     with Sarathi(timeout_s=20.0) as sarathi:
         states = {c.name: c.lifecycle_state for c in sarathi.status().components}
         assert all(states.get(name) == "active" for name in NEEDED), states

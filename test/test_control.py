@@ -18,9 +18,10 @@ from sarathi_msgs.srv import GenerateTrajectory, InjectFault, SetScene
 from shape_msgs.msg import SolidPrimitive
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+from sarathi_sim.ports import free_udp_ports
 
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck
-from test_robot import HOME, free_udp_port, joint_goal, recent_events, sim_config
+from test_robot import HOME, joint_goal, recent_events, sim_config
 
 pytestmark = pytest.mark.system
 STREAM = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -47,7 +48,7 @@ def arm_positions(samples, since: float) -> np.ndarray:
 
 
 def test_plan_time_with_every_generator_execute_and_recheck_what_the_robot_did(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "6/6 components active" in up.output, up.output
     path = planned_path(client)
@@ -113,7 +114,7 @@ def diagnose(q: np.ndarray, waypoints: np.ndarray) -> str:
 
 
 def test_a_path_that_the_changed_scene_blocks_is_not_executed(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(config(arm, hand))
     path = planned_path(client)
     waypoints = np.array([p.positions for p in path.points])
@@ -135,7 +136,7 @@ def test_a_path_that_the_changed_scene_blocks_is_not_executed(system, client):
 
 
 def test_a_link_lost_while_moving_stops_the_robot_in_a_defined_error_state(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(config(arm, hand))
     path = planned_path(client)
     outcome = {}

@@ -15,8 +15,9 @@ from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode, JointEstimate
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+from sarathi_sim.ports import free_udp_ports
 
-from test_robot import HOME, free_udp_port, joint_goal, sim_config
+from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system
 NOISE_RAD = 0.001
@@ -63,7 +64,7 @@ def rms(errors: np.ndarray) -> float:
 
 
 def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "3/3 components active" in up.output, up.output
     raw = client.record(JointState, "/joint_states", STREAM)

@@ -13,12 +13,13 @@ import pytest
 from sarathi_msgs.action import MoveTo
 from sarathi_msgs.msg import ErrorCode
 from sensor_msgs.msg import JointState
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_system import children_of
 from test_control import STREAM
 from test_move_to import home, joint
 from test_planning import BEHIND_CYLINDER, SCENE
-from test_robot import free_udp_port, recent_events, sim_config
+from test_robot import recent_events, sim_config
 
 pytestmark = pytest.mark.system
 
@@ -32,7 +33,7 @@ def component_pid(manager_pid: int, component: str) -> int:
 
 
 def test_a_component_that_dies_mid_motion_is_reported_restarted_and_its_goal_aborted(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(sim_config(arm, hand, components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
                            "  trajectory_generator:\n  motion_controller:\n  command_processor:\n",
                            name="faults-test"))

@@ -11,10 +11,11 @@ import pytest
 from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import GenerateTrajectory, Interpolate
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
-from test_robot import HOME, free_udp_port, sim_config
+from test_robot import HOME, sim_config
 
 pytestmark = pytest.mark.system
 TARGET = [0.6, -1.1, 1.9, 0.4, 0.9, -0.5]
@@ -48,7 +49,7 @@ def columns(trajectory: JointTrajectory):
 
 
 def test_every_method_gives_set_points_every_period_within_the_limits(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(sim_config(arm, hand, components="  trajectory_generator:\n  interpolator:\n",
                            name="interpolator-test"))
     assert "4/4 components active" in up.output, up.output

@@ -14,10 +14,11 @@ from sarathi_msgs.srv import SetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory
+from sarathi_sim.ports import free_udp_ports
 
 from test_control import STREAM, arm_positions
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck, tcp_in_world
-from test_robot import HOME, free_udp_port, joint_goal, recent_events, sim_config
+from test_robot import HOME, joint_goal, recent_events, sim_config
 
 pytestmark = pytest.mark.system
 #: on the way from home to behind the cylinder, clear of everything
@@ -53,7 +54,7 @@ def home(client) -> None:
 
 
 def test_move_to_through_key_points_with_each_controller_and_plan_only(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "9/9 components active" in up.output, up.output
     home(client)
@@ -97,7 +98,7 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
 
 
 def test_busy_goals_are_refused_or_queued_and_cancel_stops_the_robot(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     home(client)
     slow = MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)], velocity_scaling=0.2)
@@ -184,7 +185,7 @@ def moving(samples, start, timeout_s: float = 60.0) -> np.ndarray:
 
 
 def test_a_new_obstacle_in_the_way_is_planned_around(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(config(arm, hand))
     home(client)
     blocks = BlockAhead()

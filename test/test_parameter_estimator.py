@@ -17,8 +17,9 @@ from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode, PayloadEstimate
 from sarathi_msgs.srv import InjectFault
 from std_srvs.srv import Trigger
+from sarathi_sim.ports import free_udp_ports
 
-from test_robot import HOME, free_udp_port, joint_goal, sim_config
+from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system
 MASS_KG = 2.0
@@ -53,7 +54,7 @@ def estimate_after(estimates: list, t_s: float, timeout: float = 5.0) -> Payload
 
 
 def test_the_payload_is_estimated_from_the_joint_torques(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "3/3 components active" in up.output, up.output
     estimates = client.record(PayloadEstimate, "/sarathi/payload_estimate")

@@ -17,8 +17,9 @@ from sarathi_msgs.srv import GetScene, GetStatus, SetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory
+from sarathi_sim.ports import free_udp_ports
 
-from test_robot import HOME, free_udp_port, joint_goal, sim_config
+from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -86,7 +87,7 @@ def plan(client, *key_points, **fields):
 
 
 def test_plans_through_the_appendix_b_scene_and_the_path_is_collision_free(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "3/3 components active" in up.output, up.output
     _, moved = client.send_goal(GotoPosition, "/sarathi/goto_position", joint_goal(HOME))
@@ -148,7 +149,7 @@ def test_plans_through_the_appendix_b_scene_and_the_path_is_collision_free(syste
 
 
 def test_bad_planning_requests_get_specific_errors_and_the_planner_stays_active(system, client, tmp_path):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     result = plan(client, joint_key(BEHIND_CYLINDER))
     assert result.error_code.val == ErrorCode.NOT_READY and "no scene" in result.error_code.message

@@ -16,9 +16,10 @@ from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import GetPosition
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_system import cli, decode_bag
-from test_robot import free_udp_port, joint_goal, sim_config
+from test_robot import joint_goal, sim_config
 
 pytestmark = pytest.mark.system
 
@@ -37,7 +38,7 @@ def tolerant_sim_config(components: str = "", name: str = "recording-test") -> s
     """test_robot's simulator system, the arm server and the robot tolerating long silences: this test
     shares the machine with others, and a lost link is not what it is about."""
     robot = ", velocity_scaling: 0.5, kuka_kr5_sdh.link_timeout_s: 0.5"
-    return sim_config(free_udp_port(), free_udp_port(), robot, components, name) \
+    return sim_config(*free_udp_ports(2), robot, components, name) \
         .replace("max_late_cycles:=100", "max_late_cycles:=500")
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import socket
 import time
 
 import numpy as np
@@ -12,6 +11,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode, KeyPoint
 from sarathi_msgs.srv import GetPosition, InjectFault, SolveFK
+from sarathi_sim.ports import free_udp_ports
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -19,12 +19,6 @@ from std_srvs.srv import Trigger
 pytestmark = pytest.mark.system
 
 HOME = [0.0, -math.pi / 2, math.pi / 2, 0.0, math.pi / 2, 0.0]
-
-
-def free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def sim_config(arm: int, hand: int, extra: str = "", components: str = "", name: str = "robot-test") -> str:
@@ -46,7 +40,7 @@ components:
 
 @pytest.fixture
 def kuka(system):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     return system(sim_config(arm, hand, ", velocity_scaling: 0.5"))
 
 

@@ -11,8 +11,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import ErrorCode, JointCommand
 from sarathi_msgs.srv import GetPosition
 from sensor_msgs.msg import JointState
+from sarathi_sim.ports import free_udp_ports
 
-from test_robot import free_udp_port, recent_events, sim_config
+from test_robot import recent_events, sim_config
 
 pytestmark = pytest.mark.system
 
@@ -65,7 +66,7 @@ def arm_position(client) -> np.ndarray:
 
 
 def test_a_streamed_trajectory_is_followed_and_a_jump_is_refused_and_stops_the_robot(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(sim_config(arm, hand, name="stream-test"))
     truth = client.record(JointState, "/sarathi_sim/ground_truth", SENSOR)
     deadline = time.monotonic() + 10.0

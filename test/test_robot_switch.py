@@ -12,9 +12,10 @@ from sarathi_msgs.msg import ErrorCode
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from rclpy.qos import DurabilityPolicy, QoSProfile
+from sarathi_sim.ports import free_udp_ports
 
 from sarathi_system import alive
-from test_robot import HOME, free_udp_port, joint_goal
+from test_robot import HOME, joint_goal
 
 pytestmark = pytest.mark.system
 
@@ -24,7 +25,7 @@ UR5 = next(pathlib.Path(sys.prefix).glob(
 
 
 def test_switching_the_robot_plugin_at_run_time_drives_a_ur5_with_nothing_restarted(system, client):
-    kuka_arm, kuka_hand, ur5_arm = free_udp_port(), free_udp_port(), free_udp_port()
+    kuka_arm, kuka_hand, ur5_arm = free_udp_ports(3)
     up = system(f"""
 name: two-robots
 processes:

@@ -17,6 +17,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sarathi_msgs.srv import InjectFault
+from sarathi_sim.ports import free_udp_ports
 from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, degrees_list_to_rad, hand_request,
                                          parse_hand_reply)
 from sensor_msgs.msg import JointState
@@ -28,17 +29,6 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 TEST_URDF = ROOT / "src" / "sarathi_sim" / "test" / "data" / "kr5_sdh_test.urdf"
 ARM_TARGET = (0.3, -0.4, 0.5, 0.2, -0.5, 0.8)
 HAND_TARGET_DEG = (20.0, -15.0, 10.0, 30.0, 5.0, 10.0, -20.0)
-
-
-def free_udp_ports(count: int) -> list[int]:
-    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(count)]
-    try:
-        for sock in sockets:
-            sock.bind(("127.0.0.1", 0))
-        return [sock.getsockname()[1] for sock in sockets]
-    finally:
-        for sock in sockets:
-            sock.close()
 
 
 def domain_id() -> int:

@@ -15,10 +15,11 @@ from sarathi_msgs.msg import ErrorCode, SceneObject, Tracking
 from sarathi_msgs.srv import GenerateTrajectory, InjectFault, SetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
+from sarathi_sim.ports import free_udp_ports
 
 from test_control import STREAM, arm_positions, planned_path
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck, tcp_in_world
-from test_robot import free_udp_port, recent_events, sim_config
+from test_robot import recent_events, sim_config
 
 pytestmark = pytest.mark.system
 
@@ -43,7 +44,7 @@ def reversed_path(path):
 
 
 def test_timed_trajectories_are_tracked_to_the_goal_without_touching_the_scene(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     assert "8/8 components active" in up.output, up.output
     path = planned_path(client)
@@ -108,7 +109,7 @@ def _inject(client, fault, target="", value=0.0):
 def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_aborts_it(system, client):
     from sarathi_msgs.srv import SetSpeed
 
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     up = system(config(arm, hand))
     path = planned_path(client)
     outcome = {}
@@ -150,7 +151,7 @@ def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_abo
 
 
 def test_a_new_obstacle_on_the_rest_of_the_motion_stops_it_before_it_gets_there(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(config(arm, hand))
     path = planned_path(client)
     waypoints = np.array([p.positions for p in path.points])
@@ -194,7 +195,7 @@ def _joint_path(*points):
 
 
 def test_bad_requests_end_in_specific_errors_and_the_next_request_works(system, client):
-    arm, hand = free_udp_port(), free_udp_port()
+    arm, hand = free_udp_ports(2)
     system(config(arm, hand))
     path = planned_path(client)                       # the robot is at its start now
     start = list(path.points[0].positions)

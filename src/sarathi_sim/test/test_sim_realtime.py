@@ -10,6 +10,7 @@ import pytest
 from sim_testing import TEST_URDF
 
 from sarathi_sim import realtime
+from sarathi_sim.ports import free_udp_ports
 from sarathi_sim.realtime import RealtimeLoop
 
 
@@ -56,10 +57,11 @@ def test_node_in_process_declares_parameters_and_serves_faults_and_timing():
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(os.environ.get("ROS_DOMAIN_ID") or 0))
     node = None
+    arm_port, hand_port = free_udp_ports(2)
     try:
         node = SimulatorNode(context=context, parameter_overrides=[
-            Parameter("urdf", value=str(TEST_URDF)), Parameter("arm_port", value=_free_port()),
-            Parameter("hand_port", value=_free_port()), Parameter("realtime", value=False)])
+            Parameter("urdf", value=str(TEST_URDF)), Parameter("arm_port", value=arm_port),
+            Parameter("hand_port", value=hand_port), Parameter("realtime", value=False)])
         assert node.get_fully_qualified_name() == "/sarathi_sim/simulator"
         descriptor = node.describe_parameter("cycle_s")
         assert descriptor.read_only and descriptor.floating_point_range[0].to_value == 0.012
@@ -81,10 +83,3 @@ def test_node_in_process_declares_parameters_and_serves_faults_and_timing():
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
-
-
-def _free_port() -> int:
-    import socket
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]

@@ -22,6 +22,12 @@ from sarathi_planner.scene.updates import apply_update
 #: a held (passive) joint must move more than this for the checker to be rebuilt: encoder
 #: noise must not cost a rebuild (~0.5 s) per request; 2 mrad is 0.2 mm at an SDH fingertip
 HELD_TOLERANCE_RAD = 2e-3
+#: held joints are taken from a running mean of their samples (weight of the newest), which
+#: brings 1 mrad of encoder noise down to ~0.2 mrad; two noisy samples differed by more than
+#: HELD_TOLERANCE_RAD in one of 7 hand joints for most requests, and each rebuilt the checker
+HELD_SMOOTHING = 0.1
+#: a held joint this far from its mean has moved (a grasp): the mean restarts at the sample
+HELD_JUMP_RAD = 5e-3
 
 
 class PlanningWorld:
@@ -38,6 +44,7 @@ class PlanningWorld:
         self._scene_set = False
         self._names: tuple[str, ...] = ()
         self._positions = np.zeros(0)
+        self._held_mean = np.zeros(0)     # running mean of every joint's samples; used for held joints
         self._checker = None
         self._checker_key: tuple | None = None
 
@@ -66,17 +73,29 @@ class PlanningWorld:
                                 hint="start the robot component; it publishes /robot_description")
 
     def set_joint_state(self, names: list[str], positions: np.ndarray) -> None:
+        """The latest joint state; shape (len(names),), rad. Also updates the held joints' running mean."""
+        positions = np.asarray(positions, dtype=float)
         with self._lock:
-            self._names, self._positions = tuple(names), positions
+            names = tuple(names)
+            mean = self._held_mean
+            if names != self._names or mean.shape != positions.shape or not np.isfinite(mean).all():
+                mean = positions.copy()
+            else:
+                mean = np.where(np.abs(positions - mean) > HELD_JUMP_RAD, positions,
+                                mean + HELD_SMOOTHING * (positions - mean))
+            self._names, self._positions, self._held_mean = names, positions, mean
 
     def joint_state(self) -> tuple[tuple[str, ...], np.ndarray]:
         with self._lock:
             return self._names, self._positions.copy()
 
     def current(self) -> np.ndarray:
-        """Every joint of the model (its order), from the latest /joint_states."""
+        """Every joint of the model (its order): active joints from the latest /joint_states, held
+        joints from their running mean (see HELD_SMOOTHING)."""
         self.require_robot()
-        names, positions = self.joint_state()
+        with self._lock:
+            names = self._names
+            positions = np.where(self._held_mask(names), self._held_mean, self._positions)
         if not names:
             raise NotReadyError("no robot state yet (nothing on /joint_states)",
                                 hint="is the robot component active? './sarathi status robot'")
@@ -128,6 +147,10 @@ class PlanningWorld:
                                                  self.active_joints)
                 self._checker_key = key + (held,)
         return self._checker, q[self.kinematics.active_indices].copy()
+
+    def _held_mask(self, names: tuple[str, ...]) -> np.ndarray:
+        """True for the held (not active) joints among `names`."""
+        return np.array([n not in self.active_joints for n in names], dtype=bool)
 
     def _passive_indices(self) -> list[int]:
         return [i for i, n in enumerate(self.kinematics.joint_names) if n not in self.active_joints]
