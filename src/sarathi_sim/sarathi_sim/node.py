@@ -141,6 +141,8 @@ class SimulatorNode(Node):
     def _publish_ground_truth(self) -> None:
         if self.loop.error is not None:
             self.get_logger().error(f"the simulation stopped: {self.loop.error!r}", throttle_duration_sec=5.0)
+        if self._ground_truth.get_subscription_count() == 0:
+            return                  # for tests and benchmarks only: nobody listens, nothing is built
         truth = self.simulator.ground_truth
         message = JointState()
         message.header.stamp = self.get_clock().now().to_msg()

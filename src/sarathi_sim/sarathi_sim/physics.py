@@ -273,7 +273,7 @@ class Physics:
             ctrl = target + (self.kv / self.kp) * velocity
             if self.options.gravity_compensation:
                 force = d.qfrc_bias.copy()
-                if np.any(acceleration):
+                if acceleration.any():            # the method: np.any costs ~10x as much per call
                     self._acceleration_nv[self._dof] = acceleration
                     for dof, source, multiplier in self._mimic:
                         self._acceleration_nv[dof] = multiplier * acceleration[source]

@@ -182,9 +182,9 @@ class PtpProfile:
     @property
     def moving(self) -> bool:
         """True while a plan runs, a streamed target is not reached, or the last step moved the set-point."""
-        if self._stream_target is not None and np.any(self._stream_target != self._setpoint):
+        if self._stream_target is not None and (self._stream_target != self._setpoint).any():
             return True
-        return self._time < self._duration or bool(np.any(self._velocity != 0.0))
+        return self._time < self._duration or bool(self._velocity.any())
 
     # --------------------------------------------------------------- commands
     def set_target(self, target: Sequence[float], vmax: Sequence[float] | float,
@@ -297,7 +297,7 @@ class PtpProfile:
         self._time += dt
         plan_position, plan_velocity = self._evaluate(self._time)
         plan_delta = plan_position + self._offset - previous
-        if np.any(self._correction):
+        if self._correction.any():
             limit = self.joint_vmax * dt
             applied = np.clip(plan_delta + self._correction, -limit, limit) - plan_delta
             applied = np.where(np.abs(plan_delta) > limit, 0.0, applied)   # plan alone at the limit
@@ -311,7 +311,7 @@ class PtpProfile:
 
     # -------------------------------------------------------------- internals
     def _stream_step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        if np.any(self._correction):                  # RSI on top of a stream shifts its target
+        if self._correction.any():                    # RSI on top of a stream shifts its target
             self._stream_target = np.clip(self._stream_target + self._correction, self.lower, self.upper)
             self._correction = np.zeros(self.dof)
         previous, v0 = self._setpoint, self._velocity

@@ -29,7 +29,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from sarathi_core.framework.realtime import set_realtime_priority  # noqa: F401 (used here and re-exported)
+from sarathi_core.framework.realtime import set_realtime_priority, spin_time_s  # noqa: F401 (re-exported)
 
 logger = logging.getLogger(__name__)
 
@@ -66,14 +66,15 @@ class RealtimeLoop:
         cycle: the work of one cycle.
         wait: sleeps for its argument (s); default `time.sleep`.
         poll: quick non-blocking work done while spinning (e.g. reading sockets).
-        spin_s: how long before the deadline the sleep ends and spinning begins, s.
+        spin_s: how long before the deadline the sleep ends and spinning begins, s; None: as the
+            loop thread's scheduling suits (`spin_time_s`: shorter under SCHED_FIFO).
         priority: SCHED_FIFO priority to ask for; 0: do not ask.
         paced: False runs cycles back to back (still sleeping briefly every cycle).
         history: how many cycles the statistics cover.
     """
 
     def __init__(self, period_s: float, cycle: Callable[[], None], wait: Callable[[float], None] | None = None,
-                 poll: Callable[[], None] | None = None, spin_s: float = 0.0004, priority: int = 50,
+                 poll: Callable[[], None] | None = None, spin_s: float | None = None, priority: int = 50,
                  paced: bool = True, history: int = 100_000) -> None:
         self.period_s = period_s
         self._cycle = cycle
@@ -120,6 +121,8 @@ class RealtimeLoop:
             self.realtime, self.scheduling = set_realtime_priority(self.priority)
         else:
             self.scheduling = "normal scheduling" if self.paced else "not paced (as fast as possible)"
+        if self.spin_s is None:
+            self.spin_s = spin_time_s()
         self._started.set()
         clock = time.perf_counter
         deadline = clock() + self.period_s

@@ -295,7 +295,7 @@ class ArmServer:
         """Take the measurement of this cycle (true position rad, torque N m); check the following error."""
         self._truth = position.copy()
         error = np.abs(position - self._setpoint)
-        if self.mode != "error" and np.any(error > self.options.following_error_rad):
+        if self.mode != "error" and (error > self.options.following_error_rad).any():
             worst = int(np.argmax(error))
             self._fail("joint_frozen" if worst in self.frozen else "following_error")
         measured = position

@@ -25,7 +25,7 @@ import numpy as np
 from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
                                                          ControlStep, RobotSample, SetPoint, TimedSetPoints)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_core.framework.realtime import Pacer, normal_priority, set_realtime_priority
+from sarathi_core.framework.realtime import Pacer, normal_priority, set_realtime_priority, spin_time_s
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,6 +110,7 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
         gc.freeze()        # what exists now is never scanned again: no full collection stalls the loop
         granted, outcome.scheduling = set_realtime_priority(job.realtime_priority) if job.realtime_priority > 0 \
             else (False, "normal scheduling (realtime_priority 0)")
+        pacer.spin_s = spin_time_s()           # shorter once SCHED_FIFO is granted
         deadline = time.monotonic() + 3.0        # a new loop process: its input may still be matching
         while io.sample()[0] is None and time.monotonic() < deadline:
             time.sleep(0.01)

@@ -4,8 +4,8 @@
 motion over a pipe, forwards control messages (speed, abort, stop, parameter
 changes) and receives feedback and the `Outcome`. The process (`main`) has its own
 rclpy context with one plain node, ``/sarathi/motion_controller/loop``: it reads
-``/joint_states``, ``/sarathi/joint_estimate`` and the robot's status on a
-single-threaded executor thread, and publishes the set-points on
+``/joint_states``, ``/sarathi/joint_estimate`` and the robot's status on an
+input thread (`FastInput`), and publishes the set-points on
 ``/sarathi/robot/command`` and ``/sarathi/tracking`` from the loop's thread. It dies
 with the component's process.
 """
@@ -24,8 +24,9 @@ import sys
 from sarathi_control.motion_controller.control_loop import Job, Outcome, active_sample, run
 from sarathi_control.motion_controller.interface import ControlStep, RobotSample, SetPoint
 from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.ros.fast_input import FastInput
 
-#: the executor thread runs just below the loop, so that it too is not preempted while it holds the GIL
+#: the input thread runs just below the loop, so that it too is not preempted while it holds the GIL
 _INPUT_PRIORITY_BELOW_LOOP = 1
 
 
@@ -84,11 +85,10 @@ class LoopProcess:
 
 
 class _RosIO:
-    """The loop's rclpy side: inputs kept by the executor thread, outputs published from the loop."""
+    """The loop's rclpy side: inputs kept by the input thread, outputs published from the loop."""
 
     def __init__(self, conn: Any, state_source: str) -> None:
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from sarathi_msgs.msg import ComponentStatus, JointCommand, JointEstimate, Tracking
         from sensor_msgs.msg import JointState
@@ -97,34 +97,23 @@ class _RosIO:
         self._JointCommand, self._Tracking = JointCommand, Tracking
         self.context = rclpy.Context()
         rclpy.init(context=self.context, args=[])
-        self.node = rclpy.create_node("loop", namespace="/sarathi/motion_controller", context=self.context,
-                                      start_parameter_services=False)
         self._lock = threading.Lock()
         self._state = self._estimate = None
         self._robot_error = ""
         self._control: list[tuple] = []
-        self.node.create_subscription(JointState, "/joint_states", self._on_state, 50)
-        self.node.create_subscription(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50)
-        self.node.create_subscription(ComponentStatus, "/sarathi/component_status", self._on_status,
-                                      QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        self._input = FastInput(self.context, "/sarathi/motion_controller", "loop",
+                                rclpy.logging.get_logger("sarathi.motion_controller.loop"))
+        self.node = self._input.node
+        self._input.subscribe(JointState, "/joint_states", self._on_state, 50)
+        self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50)
+        self._input.subscribe(ComponentStatus, "/sarathi/component_status", self._on_status,
+                              QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
         self._command_pub = self.node.create_publisher(JointCommand, "/sarathi/robot/command", 10)
         self._tracking_pub = self.node.create_publisher(Tracking, "/sarathi/tracking", 50)
-        self._executor = SingleThreadedExecutor(context=self.context)
-        self._executor.add_node(self.node)
-        self._spinner = threading.Thread(target=self._spin, name="control-loop-input", daemon=True)
-        self._spinner.start()
+        self.input_thread = self._input.thread
         self.job: Job | None = None
 
-    def _spin(self) -> None:
-        from rclpy.executors import ExternalShutdownException
-
-        try:
-            while self.context.ok():
-                self._executor.spin_once(timeout_sec=0.1)
-        except ExternalShutdownException:
-            pass
-
-    # inputs (executor thread)
+    # inputs (input thread)
     def _on_state(self, msg) -> None:
         with self._lock:
             self._state = (list(msg.name), np.asarray(msg.position, float), time.monotonic())
@@ -185,8 +174,7 @@ class _RosIO:
     def close(self) -> None:
         import rclpy
 
-        self._executor.shutdown(timeout_sec=1.0)
-        self.node.destroy_node()
+        self._input.close()
         rclpy.try_shutdown(context=self.context)
 
 
@@ -228,9 +216,9 @@ def main(conn: Any, state_source: str) -> None:
                 io._state_source = message[1]
             elif message[0] == "run":
                 job = io.job = message[1]
-                _thread_priority(io._spinner.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
+                _thread_priority(io.input_thread.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
                 outcome = run(job, io)
-                _thread_priority(io._spinner.native_id, 0)
+                _thread_priority(io.input_thread.native_id, 0)
                 conn.send(("done", outcome))
             # a stray control message (the motion already ended) is dropped
     finally:

@@ -2,12 +2,13 @@
 
 Every joint is a constant-acceleration model — state position, velocity and
 acceleration — driven by white jerk of spectral density `jerk_spectral_density`
-(filterpy's ``Q_continuous_white_noise``) and measured in position with noise of
+(filterpy's ``Q_continuous_white_noise``, in closed form) and measured in position with noise of
 standard deviation `measurement_noise_rad`. The joints are independent, so the n
-joints are one filterpy ``KalmanFilter`` whose state is ordered by derivative,
-``[q_1..q_n, dq_1..dq_n, ddq_1..ddq_n]``: F = F3 (x) I_n, Q = Q3 (x) I_n,
-H = [I_n 0 0], R = sigma^2 I_n. For 13 joints one update costs about 0.1 ms; 13
-one-joint filterpy filters cost about three times as much.
+filters are n 3x3 filters run side by side in numpy (state x (n, 3), covariance
+P (n, 3, 3)), with filterpy's equations: predict x = F x, P = F P F' + Q; update
+with H = [1 0 0] (filterpy's Joseph form, which reduces to P - h h' / S). A test checks
+them against filterpy's ``KalmanFilter`` and ``Q_continuous_white_noise``. For 13 joints one update costs
+about 40 us; one 39-state filterpy ``KalmanFilter`` took 0.4 ms (10 % of a core at 250 Hz).
 
 Transition and process noise are built for the actual interval between sample
 stamps, so jitter is accounted for, and a gap (lost samples) is bridged by
@@ -41,8 +42,6 @@ import math
 import time
 
 import numpy as np
-from filterpy.common import Q_continuous_white_noise
-from filterpy.kalman import KalmanFilter
 
 from sarathi_core.estimator.interface import (SAMPLES_DROPPED_MAX, EstimatorPlugin, JointSample, JointStateEstimate,
                                               RejectedSample)
@@ -113,9 +112,14 @@ class FilterStep:
     reason: str = ""
 
 
-def _by_derivative(block: np.ndarray, n: int) -> np.ndarray:
-    """block (x) I_n: a 3x3 per-joint matrix for n joints, state ordered by derivative, (3n, 3n)."""
-    return (block[:, None, :, None] * np.eye(n)[None, :, None, :]).reshape(3 * n, 3 * n)
+def _white_jerk(dt: float, spectral_density: float) -> np.ndarray:
+    """Process noise of one joint over dt seconds, (3, 3): filterpy's ``Q_continuous_white_noise(3, dt,
+    spectral_density)`` in closed form (filterpy's builds it through scipy's block_diag: 0.2 ms a call)."""
+    d2 = dt * dt
+    d3 = d2 * dt
+    return spectral_density * np.array([[d3 * d2 / 20.0, d2 * d2 / 8.0, d3 / 6.0],
+                                        [d2 * d2 / 8.0, d3 / 3.0, d2 / 2.0],
+                                        [d3 / 6.0, d2 / 2.0, dt]])
 
 
 def _transition(dt: float) -> np.ndarray:
@@ -133,7 +137,8 @@ class JointKalmanFilter:
     def __init__(self, options: KalmanOptions | None = None) -> None:
         self.options = options or KalmanOptions()
         self._names: tuple[str, ...] = ()
-        self._kf: KalmanFilter | None = None
+        self._x: np.ndarray | None = None      # per joint [q, dq, ddq], (n, 3)
+        self._P: np.ndarray | None = None      # per joint covariance, (n, 3, 3)
         self._last_stamp_s: float | None = None
         self._restart_reason = "first sample"
         self._dropped = 0
@@ -159,7 +164,7 @@ class JointKalmanFilter:
 
     def reset(self, reason: str = "reset") -> None:
         """Forget the state; the next accepted sample restarts the filter."""
-        self._kf = None
+        self._x = self._P = None
         self._restart_reason = reason
 
     # ------------------------------------------------------------------ step
@@ -176,7 +181,7 @@ class JointKalmanFilter:
         if names != self._names:
             self._names = names
             self._forget_period()
-            if self._kf is not None:
+            if self._x is not None:
                 self.reset(f"the joint names changed to {', '.join(names)}")
         elif self._last_stamp_s is not None:
             dt = stamp - self._last_stamp_s
@@ -186,7 +191,7 @@ class JointKalmanFilter:
             if dt < 0.0:
                 self._forget_period()
                 self.reset(f"the stamps went back by {-dt:.3f} s (a restarted source?)")
-            elif self._kf is not None:
+            elif self._x is not None:
                 missed = self._count_missed(dt)
                 if dt > options.max_gap_s:
                     self._dropped = min(SAMPLES_DROPPED_MAX, self._dropped + missed)
@@ -195,17 +200,30 @@ class JointKalmanFilter:
                     self._learn_interval(dt)
                     self._dropped = min(SAMPLES_DROPPED_MAX, self._dropped + missed)
                     outcome = SampleOutcome.BRIDGED if missed else SampleOutcome.FILTERED
-                    self._kf.predict(F=_by_derivative(_transition(dt), len(names)),
-                                     Q=Q_continuous_white_noise(3, dt, options.jerk_spectral_density,
-                                                                block_size=len(names), order_by_dim=False))
+                    self._predict(_transition(dt), _white_jerk(dt, options.jerk_spectral_density))
         self._last_stamp_s = stamp
         reason = ""
-        if self._kf is None:
+        if self._x is None:
             self._start(z, options)
             outcome, reason = SampleOutcome.RESTARTED, self._restart_reason
         else:
-            self._kf.update(z, R=options.measurement_noise_rad ** 2)
+            self._update(z, options.measurement_noise_rad ** 2)
         return FilterStep(outcome, self._estimate(stamp), reason)
+
+    def _predict(self, F: np.ndarray, Q: np.ndarray) -> None:
+        """Every joint over one interval: F, Q (3, 3) shared by all joints."""
+        self._x = self._x @ F.T
+        self._P = F @ self._P @ F.T + Q
+
+    def _update(self, z: np.ndarray, r: float) -> None:
+        """Fold in measured positions z (n,) of variance r. With H = [1 0 0] filterpy's Joseph form
+        (I - K H) P (I - K H)' + K R K' equals P - h h' / S, h = P H' (P's first column), S = h_0 + r:
+        symmetric by construction."""
+        h = self._P[:, :, 0]                                 # (n, 3)
+        S = h[:, 0] + r                                      # innovation variance, (n,)
+        K = h / S[:, None]                                   # gain, (n, 3)
+        self._x = self._x + K * (z - self._x[:, 0])[:, None]
+        self._P = self._P - K[:, :, None] * h[:, None, :]
 
     # -------------------------------------------------------------- helpers
     @staticmethod
@@ -229,21 +247,19 @@ class JointKalmanFilter:
 
     def _start(self, z: np.ndarray, options: KalmanOptions) -> None:
         n = len(z)
-        kf = KalmanFilter(dim_x=3 * n, dim_z=n)
-        kf.x = np.concatenate([z, np.zeros(2 * n)])
-        kf.P = np.diag(np.repeat([options.measurement_noise_rad ** 2, INITIAL_VELOCITY_STD_RAD_S ** 2,
-                                  INITIAL_ACCELERATION_STD_RAD_S2 ** 2], n))
-        kf.H = np.hstack([np.eye(n), np.zeros((n, 2 * n))])
-        self._kf = kf
+        self._x = np.zeros((n, 3))
+        self._x[:, 0] = z
+        self._P = np.broadcast_to(np.diag([options.measurement_noise_rad ** 2, INITIAL_VELOCITY_STD_RAD_S ** 2,
+                                           INITIAL_ACCELERATION_STD_RAD_S2 ** 2]), (n, 3, 3)).copy()
 
     def _estimate(self, stamp: float) -> JointStateEstimate:
-        n, x, variance = len(self._names), self._kf.x, np.diag(self._kf.P)
+        x, variance = self._x, np.diagonal(self._P, axis1=1, axis2=2)      # (n, 3) each
         dropped, self._dropped = self._dropped, 0
         return JointStateEstimate(
             stamp_s=stamp, names=self._names,
-            position=x[:n].copy(), velocity=x[n:2 * n].copy(), acceleration=x[2 * n:].copy(),
-            position_variance=variance[:n].copy(), velocity_variance=variance[n:2 * n].copy(),
-            acceleration_variance=variance[2 * n:].copy(), samples_dropped=dropped)
+            position=x[:, 0].copy(), velocity=x[:, 1].copy(), acceleration=x[:, 2].copy(),
+            position_variance=variance[:, 0].copy(), velocity_variance=variance[:, 1].copy(),
+            acceleration_variance=variance[:, 2].copy(), samples_dropped=dropped)
 
     def _count_missed(self, dt: float) -> int:
         if self._period_s is None:

@@ -2,7 +2,7 @@
 
 As shared/reference/control-timing.md measured: a Python loop holds a 4 ms period
 under load only with SCHED_FIFO, and must sleep every cycle. `Pacer` sleeps to just
-before each deadline, then spins the rest, and keeps the period errors.
+before each deadline (`spin_time_s`), then spins the rest, and keeps the period errors.
 """
 
 from __future__ import annotations
@@ -25,6 +25,22 @@ def set_realtime_priority(priority: int) -> tuple[bool, str]:
     return True, f"SCHED_FIFO {priority}"
 
 
+#: how long before a deadline a loop stops sleeping and spins, s: under SCHED_FIFO a 3.5 ms sleep
+#: overshot by 52 us (p50), 112 us (p99) here with a whole Sarathi graph running; with normal
+#: scheduling the overshoot is milliseconds under load, and spinning longer helps at light load only
+SPIN_REALTIME_S = 150e-6
+SPIN_NORMAL_S = 400e-6
+
+
+def spin_time_s() -> float:
+    """The spin before a deadline that suits the calling thread's scheduling, s."""
+    try:
+        realtime = os.sched_getscheduler(0) in (os.SCHED_FIFO, os.SCHED_RR)
+    except (OSError, AttributeError):
+        realtime = False
+    return SPIN_REALTIME_S if realtime else SPIN_NORMAL_S
+
+
 def normal_priority() -> None:
     """Back to SCHED_OTHER for the calling thread (e.g. an executor thread lent to a loop)."""
     try:
@@ -39,8 +55,9 @@ class Pacer:
     Late cycles re-anchor the schedule (no burst to catch up); it always sleeps a little.
     """
 
-    def __init__(self, period_s: float, spin_s: float = 0.0004) -> None:
-        self.period_s, self.spin_s = period_s, spin_s
+    def __init__(self, period_s: float, spin_s: float | None = None) -> None:
+        """`spin_s`: the spin before each deadline, s; None: `spin_time_s()` of the creating thread."""
+        self.period_s, self.spin_s = period_s, spin_time_s() if spin_s is None else spin_s
         self._next = time.perf_counter() + period_s
         self._starts: list[float] = []
 

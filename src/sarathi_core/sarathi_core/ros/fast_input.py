@@ -1,24 +1,39 @@
-"""High-rate subscriptions on a node and executor of their own.
+"""High-rate subscriptions on a node of their own, taken by a lean wait-set loop.
 
 Under rclpy (Jazzy)'s MultiThreadedExecutor, which the component runner uses so
 that long goals and the services they call can run at once, one 250 Hz
 subscription costs about a quarter to a whole core and can still fall behind
-(ros2/rclpy#1223). A plain node spun by a SingleThreadedExecutor on a thread of its
-own takes the same stream at about a tenth of a core. `FastInput` is that: a side
-node `<namespace>/<name>` whose callbacks run one at a time on its thread (keep
-them short; they must not block), and whose failures are logged, never fatal. With
-a `priority` its thread runs SCHED_FIFO where allowed: under load a normal thread
-took a robot's 250 Hz commands 100-150 ms late, and the robot lagged its trajectory.
+(ros2/rclpy#1223). Even a SingleThreadedExecutor costs ~0.5 ms of Python per
+message (it rebuilds its wait set and wraps each callback in a Task): 12 % of a core
+for one 250 Hz JointState topic on this machine. `FastInput` takes its node's
+subscriptions with one wait set and rcl's take, nothing else: ~4 % for the same
+topic. Its callbacks run one at a time on its thread (keep them short; they must
+not block), and their failures are logged, never fatal. With a `priority` its
+thread runs SCHED_FIFO where allowed: under load a normal thread took a robot's
+250 Hz commands 100-150 ms late, and the robot lagged its trajectory.
+
+The side node `<namespace>/<name>` serves nothing (no timers, services or
+parameters are run on it): subscriptions only, made with `subscribe` or with
+``node.create_subscription`` (raw, or with message info, as rclpy allows).
 """
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import traceback
 from typing import Any, Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.exceptions import InvalidHandle
+from rclpy.guard_condition import GuardCondition
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+
+#: longest wait before the loop looks at its stop flag and its node's subscriptions again, ns
+_WAIT_NS = 100_000_000
+#: most messages taken from one subscription before the others get their turn
+_TAKE_AT_ONCE = 64
 
 
 class FastInput:
@@ -27,16 +42,17 @@ class FastInput:
     def __init__(self, context: Any, namespace: str, name: str, logger: Any, priority: int = 0) -> None:
         self._logger, self._priority = logger, priority
         self.node = rclpy.create_node(name, namespace=namespace, context=context, start_parameter_services=False)
-        self._executor = SingleThreadedExecutor(context=context)
-        self._executor.add_node(self.node)
         self._context = context
+        self._wake = GuardCondition(None, None, context=context)
         self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, name=f"{name}-input", daemon=True)
-        self._thread.start()
+        self.thread = threading.Thread(target=self._spin, name=f"{name}-input", daemon=True)
+        self.thread.start()
 
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: Any = 50) -> Any:
         """Subscribe on the side node (default depth 50: a 0.2 s stall at 250 Hz loses nothing)."""
-        return self.node.create_subscription(msg_type, topic, callback, qos)
+        subscription = self.node.create_subscription(msg_type, topic, callback, qos)
+        self._wake.trigger()                 # taken from the next wait on, not after the current one
+        return subscription
 
     def _spin(self) -> None:
         if self._priority > 0:
@@ -45,11 +61,55 @@ class FastInput:
             granted, what = set_realtime_priority(self._priority)
             if not granted:
                 self._logger.warning(f"input thread: {what}")
+        wait_set, sized_for = None, -1
         while not self._stop.is_set() and self._context.ok():
+            subscriptions = list(self.node.subscriptions)
             try:
-                self._executor.spin_once(timeout_sec=0.1)
-            except ExternalShutdownException:
+                with contextlib.ExitStack() as held:
+                    taken = []
+                    for subscription in subscriptions:
+                        try:
+                            held.enter_context(subscription.handle)
+                            taken.append(subscription)
+                        except InvalidHandle:          # destroyed meanwhile
+                            pass
+                    held.enter_context(self._wake.handle)
+                    held.enter_context(self._context.handle)
+                    if wait_set is None or sized_for != len(taken):
+                        wait_set = _rclpy.WaitSet(len(taken), 1, 0, 0, 0, 0, self._context.handle)
+                        sized_for = len(taken)
+                    wait_set.clear_entities()
+                    for subscription in taken:
+                        wait_set.add_subscription(subscription.handle)
+                    wait_set.add_guard_condition(self._wake.handle)
+                    wait_set.wait(_WAIT_NS)
+                    ready = wait_set.get_ready_entities("subscription")
+                    if ready:
+                        current = list(self.node.subscriptions)     # not those destroyed during the wait
+                        for subscription in taken:
+                            if subscription.handle.pointer in ready and subscription in current:
+                                self._take(subscription)
+            except (InvalidHandle, rclpy.exceptions.ROSInterruptException):
+                return                                 # the context is shutting down
+            except Exception as exc:
+                if not self._context.ok() or self._stop.is_set():
+                    return
+                if isinstance(exc, _rclpy.RCLError) and "context" in str(exc).lower():
+                    return
+                self._logger.error(f"input loop: {exc!r}", throttle_duration_sec=10.0)
+
+    def _take(self, subscription: Any) -> None:
+        """Take and hand over what is queued for `subscription` (at most _TAKE_AT_ONCE messages)."""
+        message_only = getattr(subscription, "_callback_type", None) is Subscription.CallbackType.MessageOnly
+        for _ in range(_TAKE_AT_ONCE):
+            taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+            if taken is None:
                 return
+            try:
+                if message_only:
+                    subscription.callback(taken[0])
+                else:
+                    subscription.callback(*taken)
             except Exception:          # whatever a callback raised, the input keeps going
                 self._logger.error(f"input callback raised:\n{traceback.format_exc()}", throttle_duration_sec=10.0)
 
@@ -57,6 +117,11 @@ class FastInput:
         if self._stop.is_set():
             return
         self._stop.set()
-        self._executor.shutdown(timeout_sec=1.0)
-        self._thread.join(timeout=2.0)
+        try:
+            self._wake.trigger()
+        except Exception:                # a context already shut down: the loop has ended
+            pass
+        self.thread.join(timeout=2.0)
         self.node.destroy_node()
+        with contextlib.suppress(Exception):
+            self._wake.destroy()

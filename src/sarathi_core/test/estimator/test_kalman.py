@@ -227,3 +227,47 @@ def test_one_update_of_13_joints_costs_well_below_a_millisecond():
     median = float(np.median(costs[500:]))
     print(f"kalman update, 13 joints: median {median * 1e6:.0f} us, p99 {np.percentile(costs[500:], 99) * 1e6:.0f} us")
     assert median < 0.3e-3
+
+
+def test_the_batched_filter_computes_what_filterpy_computes_for_each_joint():
+    """Jittered intervals, a gap that is bridged: state and variances as one filterpy KalmanFilter per joint."""
+    from filterpy.common import Q_continuous_white_noise
+    from filterpy.kalman import KalmanFilter
+
+    from sarathi_core.estimator.kalman import INITIAL_ACCELERATION_STD_RAD_S2, INITIAL_VELOCITY_STD_RAD_S
+
+    options = KalmanOptions(measurement_noise_rad=NOISE_RAD, jerk_spectral_density=250.0)
+    ours, signal, rng = JointKalmanFilter(options), Sinusoids(seed=11), np.random.default_rng(5)
+    reference = []
+    for _ in NAMES:
+        kf = KalmanFilter(dim_x=3, dim_z=1)
+        kf.H = np.array([[1.0, 0.0, 0.0]])
+        kf.R *= NOISE_RAD ** 2
+        kf.P = np.diag([NOISE_RAD ** 2, INITIAL_VELOCITY_STD_RAD_S ** 2, INITIAL_ACCELERATION_STD_RAD_S2 ** 2])
+        reference.append(kf)
+    t, previous = 0.5, None
+    for k in range(400):
+        sample = signal.sample(t)
+        step = ours.update(sample)
+        for j, kf in enumerate(reference):
+            if previous is None:
+                kf.x = np.array([sample.positions[j], 0.0, 0.0])
+            else:
+                dt = t - previous
+                kf.predict(F=np.array([[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt], [0.0, 0.0, 1.0]]),
+                           Q=Q_continuous_white_noise(3, dt, options.jerk_spectral_density))
+                kf.update(sample.positions[j])
+        estimate = step.estimate
+        for name, got, want in (("position", estimate.position, [kf.x[0] for kf in reference]),
+                                ("velocity", estimate.velocity, [kf.x[1] for kf in reference]),
+                                ("acceleration", estimate.acceleration, [kf.x[2] for kf in reference]),
+                                ("position variance", estimate.position_variance, [kf.P[0, 0] for kf in reference]),
+                                ("velocity variance", estimate.velocity_variance, [kf.P[1, 1] for kf in reference]),
+                                ("acceleration variance", estimate.acceleration_variance,
+                                 [kf.P[2, 2] for kf in reference])):
+            # rounding differs (the covariance starts over 10 decades): states to 1e-8 of a unit, variances to 1e-6
+            tolerance = dict(rtol=1e-6, atol=0.0) if "variance" in name else dict(rtol=1e-6, atol=1e-8)
+            np.testing.assert_allclose(got, np.ravel(want), **tolerance, err_msg=f"{name} at sample {k}")
+        previous = t
+        t += PERIOD_S * (3.0 if k == 200 else rng.uniform(0.8, 1.2))       # jitter, and two samples missed
+    assert step.outcome is SampleOutcome.FILTERED
