@@ -55,14 +55,6 @@ def plugins(site, tmp_path, monkeypatch):
     return site
 
 
-@pytest.fixture
-def context():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
-
-
 def make(context, cls=Estimator, **parameters):
     overrides = [Parameter(k, value=v) for k, v in parameters.items()]
     return cls(context=context, parameter_overrides=overrides)

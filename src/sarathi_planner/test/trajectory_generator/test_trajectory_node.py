@@ -21,14 +21,6 @@ URDF = urdf_path().read_text()
 
 
 @pytest.fixture
-def context():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    yield context
-    rclpy.try_shutdown(context=context)
-
-
-@pytest.fixture
 def node(context):
     node = TrajectoryGenerator(context=context)
     node.trigger_configure()
