@@ -92,7 +92,7 @@ def test_the_payload_is_estimated_from_the_joint_torques(system, client):
           f"loaded: mass error {final.mass - MASS_KG:+.2e} ± {final.mass_std:.1e} kg, centre of mass error "
           f"{com_error_mm} ± {com_std_mm} mm, residual {final.residual_rms:.2g} N m; {answer.message}")
 
-    assert final.poses >= 1 + len(POSES) and final.samples > 100 * (1 + len(POSES)), final
+    assert final.poses >= 1 + len(POSES) and final.samples > 20 * (1 + len(POSES)), final    # 50 Hz samples
     assert abs(final.mass - MASS_KG) < 0.05 * MASS_KG and final.mass_std < 0.05, final
     assert all(final.com_observable), final
     assert np.max(np.abs(np.array(final.com) - OFFSET_M)) < 0.005, final

@@ -4,8 +4,8 @@
 motion over a pipe, forwards control messages (speed, abort, stop, parameter
 changes) and receives feedback and the `Outcome`. The process (`main`) has its own
 rclpy context with one plain node, ``/sarathi/motion_controller/loop``: it reads
-``/joint_states``, ``/sarathi/joint_estimate`` and the robot's status on an
-input thread (`FastInput`), and publishes the set-points on
+``/joint_states``, ``/sarathi/joint_estimate`` (only while a motion runs) and the
+robot's status on an input thread (`FastInput`), and publishes the set-points on
 ``/sarathi/robot/command`` and ``/sarathi/tracking`` from the loop's thread. It dies
 with the component's process.
 """
@@ -104,14 +104,25 @@ class _RosIO:
         self._input = FastInput(self.context, "/sarathi/motion_controller", "loop",
                                 rclpy.logging.get_logger("sarathi.motion_controller.loop"))
         self.node = self._input.node
-        self._input.subscribe(JointState, "/joint_states", self._on_state, 50)
-        self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50)
+        # the two 250 Hz streams are taken only while a motion runs (idle, they cost ~10 % of a core)
+        self._streams = (self._input.subscribe(JointState, "/joint_states", self._on_state, 50),
+                         self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50))
+        self._input.pause(*self._streams)
         self._input.subscribe(ComponentStatus, "/sarathi/component_status", self._on_status,
                               QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
         self._command_pub = self.node.create_publisher(JointCommand, "/sarathi/robot/command", 10)
         self._tracking_pub = self.node.create_publisher(Tracking, "/sarathi/tracking", 50)
         self.input_thread = self._input.thread
         self.job: Job | None = None
+
+    def follow(self, on: bool) -> None:
+        """Take the robot's state streams (a motion starts: forget the last motion's state) or stop taking them."""
+        if on:
+            with self._lock:
+                self._state = self._estimate = None
+            self._input.resume(*self._streams)
+        else:
+            self._input.pause(*self._streams)
 
     # inputs (input thread)
     def _on_state(self, msg) -> None:
@@ -217,8 +228,12 @@ def main(conn: Any, state_source: str) -> None:
             elif message[0] == "run":
                 job = io.job = message[1]
                 _thread_priority(io.input_thread.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
-                outcome = run(job, io)
-                _thread_priority(io.input_thread.native_id, 0)
+                io.follow(True)
+                try:
+                    outcome = run(job, io)
+                finally:
+                    io.follow(False)
+                    _thread_priority(io.input_thread.native_id, 0)
                 conn.send(("done", outcome))
             # a stray control message (the motion already ended) is dropped
     finally:

@@ -1,7 +1,7 @@
 """Parameter estimator node: the payload on a link from the joint torques (thesis 5.1.1).
 
-Takes ``/joint_states`` (positions and the measured motor torques in ``effort``) on the
-component's side node (`Component.fast_subscription`: 250 Hz) into a bounded window of
+Takes ``/sarathi/joint_states_slow`` (``/joint_states`` at 50 Hz: positions and the measured
+motor torques in ``effort``) on the component's side node into a bounded window of
 ``window_s``, and the robot from ``/robot_description``. At ``publish_rate_hz`` it
 estimates the payload from the window's samples at rest (see
 `sarathi_core.parameter_estimator.payload`) and publishes it with its confidence as
@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from sarathi_core.component import Component
+from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component
 from sarathi_core.framework.errors import NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.parameter_estimator.payload import (PayloadEstimate as Estimate, PayloadModel, PayloadWindow,
@@ -43,7 +43,8 @@ class ParameterEstimator(Component):
         ParameterSpec("payload_link", "", "Link that carries the payload; the centre of mass is given in its "
                       "frame. Empty: 'flange' or 'tool0' if the robot has one, else the child link of its "
                       "last joint (the simulator's attach_payload link)."),
-        ParameterSpec("min_samples", 100, "Fewest samples at rest in the window for an estimate.",
+        ParameterSpec("min_samples", 25, "Fewest samples at rest in the window for an estimate (they come at "
+                      "50 Hz: 25 are half a second).",
                       min_value=1, max_value=60000),
         ParameterSpec("rest_speed_rad_s", 0.01, "A sample is at rest when no joint moves more than this "
                       "speed times rest_time_s within rest_time_s before and after it, rad/s.",
@@ -66,7 +67,8 @@ class ParameterEstimator(Component):
         self.create_service(Trigger, "~/estimate_payload", self._estimate_payload)
         self.create_service(Trigger, "~/reset", self._reset)
         self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
-        self.fast_subscription(JointState, "/joint_states", self._on_joint_state, 50)
+        # 50 Hz is plenty for poses held still, and a fifth of the CPU of /joint_states at 250 Hz
+        self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state, 50)
         self.state.values.update(payload="no estimate yet")
 
     # -------------------------------------------------------------- lifecycle

@@ -478,9 +478,10 @@ class PayloadWindow:
         q, tau, counts = self.poses()
         if counts.sum() < self.min_samples:
             span = self._samples[-1].t_s - self._samples[0].t_s
+            period = span / (len(self._samples) - 1) if len(self._samples) > 1 else 0.02
             raise NotReadyError(
                 f"the robot moves: {int(counts.sum())} of {len(self._samples)} samples of the last {span:.1f} s "
                 f"are at rest, {self.min_samples} are needed",
-                hint=f"hold the robot still for about {2 * self.rest_time_s + self.min_samples * 0.004:.1f} s "
-                     "(at 250 Hz), or lower min_samples / raise rest_speed_rad_s")
+                hint=f"hold the robot still for about {2 * self.rest_time_s + self.min_samples * period:.1f} s "
+                     f"(samples every {period * 1e3:.0f} ms), or lower min_samples / raise rest_speed_rad_s")
         return estimate_payload(self.model, q, tau, counts, self.options)

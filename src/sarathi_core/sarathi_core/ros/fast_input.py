@@ -12,7 +12,8 @@ not block), and their failures are logged, never fatal. With a `priority` its
 thread runs SCHED_FIFO where allowed: under load a normal thread took a robot's
 250 Hz commands 100-150 ms late, and the robot lagged its trajectory.
 
-The side node `<namespace>/<name>` serves nothing (no timers, services or
+A subscription can be paused (`pause`, `resume`): a stream needed only now and then costs
+nothing in between. The side node `<namespace>/<name>` serves nothing (no timers, services or
 parameters are run on it): subscriptions only, made with `subscribe` or with
 ``node.create_subscription`` (raw, or with message info, as rclpy allows).
 """
@@ -45,6 +46,9 @@ class FastInput:
         self._context = context
         self._wake = GuardCondition(None, None, context=context)
         self._stop = threading.Event()
+        self._pause_lock = threading.Lock()
+        self._paused: set[int] = set()         # ids of subscriptions not taken
+        self._stale: set[int] = set()          # ids of resumed subscriptions whose queue is dropped
         self.thread = threading.Thread(target=self._spin, name=f"{name}-input", daemon=True)
         self.thread.start()
 
@@ -53,6 +57,22 @@ class FastInput:
         subscription = self.node.create_subscription(msg_type, topic, callback, qos)
         self._wake.trigger()                 # taken from the next wait on, not after the current one
         return subscription
+
+    def pause(self, *subscriptions: Any) -> None:
+        """Take nothing from `subscriptions` until `resume`: DDS keeps only their newest `depth`
+        messages meanwhile, and no Python runs for them (a stream needed only while moving)."""
+        with self._pause_lock:
+            self._paused.update(id(s) for s in subscriptions)
+        self._wake.trigger()
+
+    def resume(self, *subscriptions: Any) -> None:
+        """Take from `subscriptions` again; what queued while they were paused is dropped unseen (it
+        is old), so the first callback is a message sent after this call (or within the wait it ends)."""
+        with self._pause_lock:
+            ids = {id(s) for s in subscriptions} & self._paused
+            self._paused -= ids
+            self._stale |= ids
+        self._wake.trigger()
 
     def _spin(self) -> None:
         if self._priority > 0:
@@ -63,7 +83,12 @@ class FastInput:
                 self._logger.warning(f"input thread: {what}")
         wait_set, sized_for = None, -1
         while not self._stop.is_set() and self._context.ok():
-            subscriptions = list(self.node.subscriptions)
+            with self._pause_lock:
+                subscriptions = [s for s in self.node.subscriptions if id(s) not in self._paused]
+                stale = [s for s in subscriptions if id(s) in self._stale]
+                self._stale.clear()
+            for subscription in stale:
+                self._drop_queued(subscription)
             try:
                 with contextlib.ExitStack() as held:
                     taken = []
@@ -97,6 +122,14 @@ class FastInput:
                 if isinstance(exc, _rclpy.RCLError) and "context" in str(exc).lower():
                     return
                 self._logger.error(f"input loop: {exc!r}", throttle_duration_sec=10.0)
+
+    def _drop_queued(self, subscription: Any) -> None:
+        try:
+            with subscription.handle:
+                while subscription.handle.take_message(subscription.msg_type, True) is not None:
+                    pass
+        except InvalidHandle:
+            pass
 
     def _take(self, subscription: Any) -> None:
         """Take and hand over what is queued for `subscription` (at most _TAKE_AT_ONCE messages)."""

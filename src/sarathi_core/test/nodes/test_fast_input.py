@@ -130,3 +130,28 @@ def test_close_ends_the_loop_at_once_and_a_shut_down_context_ends_it_too(context
     orphan.thread.join(timeout=2.0)
     assert not orphan.thread.is_alive()
     orphan.close()
+
+
+def test_a_paused_subscription_takes_nothing_and_resumes_with_what_is_sent_after(context):
+    source = rclpy.create_node("fast_input_source", context=context)
+    publisher = source.create_publisher(Int32, "/fast_input_pause", RELIABLE)
+    fast = FastInput(context, "/fast_input_pause", "input", Logger())
+    try:
+        got = []
+        subscription = fast.subscribe(Int32, "/fast_input_pause", lambda msg: got.append(msg.data), RELIABLE)
+        wait_matched(publisher)
+        publisher.publish(Int32(data=1))
+        assert until(lambda: got == [1])
+        fast.pause(subscription)
+        time.sleep(0.3)                        # the loop has seen the pause
+        for k in range(2, 6):
+            publisher.publish(Int32(data=k))
+        time.sleep(0.3)
+        assert got == [1]                      # nothing taken while paused
+        fast.resume(subscription)
+        time.sleep(0.3)                        # what queued meanwhile is dropped
+        publisher.publish(Int32(data=9))
+        assert until(lambda: got == [1, 9]), got
+    finally:
+        fast.close()
+        source.destroy_node()

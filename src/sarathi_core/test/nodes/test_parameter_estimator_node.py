@@ -21,6 +21,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from sarathi_core.component import SLOW_JOINT_STATES_TOPIC
 from sarathi_core.parameter_estimator.node import ParameterEstimator
 from sarathi_robot_kuka.description import JOINT_NAMES, urdf_path
 
@@ -44,7 +45,7 @@ def graph(tmp_path, monkeypatch):
     peer = rclpy.create_node("parameter_estimator_test", context=context)
     received: list[PayloadEstimate] = []
     peer.create_subscription(PayloadEstimate, "/sarathi/payload_estimate", received.append, 10)
-    states = peer.create_publisher(JointState, "/joint_states", 100)
+    states = peer.create_publisher(JointState, SLOW_JOINT_STATES_TOPIC, 100)
     description = peer.create_publisher(String, "/robot_description", LATCHED)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
