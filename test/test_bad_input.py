@@ -193,7 +193,9 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
         finished(cli_execute, 1, "the path must name the active joints", "not x1, x2")
         sarathi.set_parameter("trajectory_generator", "toppra.grid_points", 5000)     # timing takes seconds
         seen.clear()
-        timing = sarathi.move_to(joint(BEHIND_CYLINDER), on_feedback=watch("timing"), wait=False)
+        # a trajectory controller waits for the timing (a path controller starts at once and times alongside)
+        timing = sarathi.move_to(joint(BEHIND_CYLINDER), controller="trajectory_tracking", on_feedback=watch("timing"),
+                                 wait=False)
         assert seen.wait(20.0)
         assert timing.cancel(timeout=30.0)
         with pytest.raises(CancelledError, match="before the motion started"):

@@ -68,7 +68,9 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
     assert [s for k, s in enumerate(stages) if k == 0 or stages[k - 1] != s] == ["planning", "timing", "executing"]
     assert result.planner == "rrt_connect" and result.trajectory_generator == "toppra"
+    # time_invariant follows the path: it started at once, and the path was timed alongside for the result
     assert result.controller == "time_invariant" and result.planning_time > 0 and result.trajectory_duration > 0
+    assert len(result.trajectory.points) > 2 and result.timing_time > 0
     assert result.final_position_error <= 0.005
     executed = arm_positions(samples, began)
     assert np.min(np.max(np.abs(executed - VIA), axis=1)) < 0.01     # it passed through the key point

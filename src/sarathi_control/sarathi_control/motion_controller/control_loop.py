@@ -79,6 +79,10 @@ class LoopIO(Protocol):
         ("stop",), ("param", name, value)."""
 
 
+#: controller classes by plugin name, as loaded in this process
+_CLASSES: dict[str, type] = {}
+
+
 def make_plugin(job: Job) -> ControllerPlugin:
     """The job's plugin, configured with its parameters and given the path or trajectory."""
     import logging
@@ -86,7 +90,9 @@ def make_plugin(job: Job) -> ControllerPlugin:
 
     from sarathi_core.framework.plugins import PluginContext, load_plugin_class
 
-    cls, _info = load_plugin_class(ControllerPlugin.GROUP, job.plugin, ControllerPlugin)
+    cls = _CLASSES.get(job.plugin)
+    if cls is None:            # finding entry points takes 10-50 ms: once per plugin and process
+        cls = _CLASSES[job.plugin] = load_plugin_class(ControllerPlugin.GROUP, job.plugin, ControllerPlugin)[0]
     plugin = cls()
     plugin.configure(PluginContext("motion_controller", dict(job.parameters), pathlib.Path("."),
                                    logging.getLogger(f"sarathi.motion_controller.{job.plugin}")))

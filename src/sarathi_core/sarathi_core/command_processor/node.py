@@ -10,7 +10,11 @@ The goal is taken at once (thesis 4.1.2-3: non-blocking) and then
 3. TIMING: ``/sarathi/generate_trajectory`` with the goal's scaling;
 4. EXECUTING (unless ``plan_only``): ``/sarathi/execute_path`` with the planned path
    and its trajectory (a path controller follows the path's certified edges, a
-   trajectory controller the trajectory). If the sequencer stops the motion because
+   trajectory controller the trajectory). A path controller (its plugin class says
+   ``INPUT = "path"``, e.g. time_invariant) does not wait for the timing: the motion
+   starts right after planning and the path is timed alongside, for the result (the
+   trajectory's ~0.2 s on a loaded machine is not spent before the robot moves). If
+   the sequencer stops the motion because
    the scene changed (SCENE_CHANGED), the processor plans again from where the robot
    stopped through the key points still ahead, up to ``max_replans`` times.
 
@@ -32,16 +36,21 @@ from sarathi_msgs.action import ExecutePath, MoveTo, PlanPath
 from sarathi_msgs.msg import ComponentStatus, Event
 from sarathi_msgs.srv import GenerateTrajectory, GetPosition
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_core.command_processor.pipeline import GoalQueue, remaining_key_points
 from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_TOPIC, Component
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.plugins import registered_class
 from sarathi_core.ros.actions import ActionClient, answer_of
 from sarathi_core.ros.messages import error_msg
 
 #: every component's latest status (latched), room for a burst from all of them
 STATUSES = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: the motion controller's plugin group (its plugins say what they follow: INPUT "path" or "trajectory")
+CONTROLLERS_GROUP = "sarathi.controllers"
+GENERATORS_GROUP = "sarathi.trajectory_generators"
 STAGES = {MoveTo.Feedback.STAGE_QUEUED: "queued", MoveTo.Feedback.STAGE_PLANNING: "planning",
           MoveTo.Feedback.STAGE_TIMING: "timing", MoveTo.Feedback.STAGE_EXECUTING: "executing"}
 
@@ -74,11 +83,15 @@ class CommandProcessor(Component):
         self.action_server(MoveTo, "/sarathi/move_to", self._move_to)
         self._fault = ""                        # the event processor's latched fault, "" if none
         self._crashed: dict[str, tuple[str, int]] = {}   # component -> (why, when, ns), until it answers again
+        self._controller = ""                   # the motion controller's plugin, from its status
+        self._controller_inputs: dict[str, str] = {}    # controller plugin -> its INPUT ("path", "trajectory")
         self.create_subscription(ComponentStatus, STATUS_TOPIC, self._on_status, STATUSES)
         self.create_subscription(Event, EVENTS_TOPIC, self._on_event, EVENTS_QOS)
         self.state.values.update(queued="0", last_goal="none")
 
     def _on_status(self, msg: ComponentStatus) -> None:
+        if msg.name == "motion_controller":
+            self._controller = msg.plugin
         if msg.name == "event_processor":
             self._fault = next((kv.value for kv in msg.values if kv.key == "fault"), "")
         crashed = self._crashed.get(msg.name)
@@ -134,21 +147,32 @@ class CommandProcessor(Component):
             result.planning_time += plan.planning_time
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 0.0)
-            began = time.monotonic()
-            timed = self._time(plan.path, goal.trajectory_generator, scaling, acceleration)
-            result.timing_time += time.monotonic() - began
-            if timed.error_code.val != ErrorCode.SUCCESS:
-                return self._failed(result, "timing", timed, goal_handle)
-            result.trajectory, result.trajectory_generator = timed.trajectory, timed.generator
-            result.trajectory_duration = timed.duration
-            if goal.plan_only:
-                self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 1.0)
-                return result
+            timing = _Timing(lambda: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
+            follows_path = not goal.plan_only and self._takes_path(goal.controller)
+            if follows_path and goal.trajectory_generator:
+                unknown = _unknown_generator(goal.trajectory_generator)    # asked for by name: must exist
+                if unknown is not None:
+                    return self._failed(result, "timing", unknown, goal_handle)
+            if not follows_path:
+                timed = timing.run()
+                result.timing_time += timing.seconds
+                if timed.error_code.val != ErrorCode.SUCCESS:
+                    return self._failed(result, "timing", timed, goal_handle)
+                result.trajectory, result.trajectory_generator = timed.trajectory, timed.generator
+                result.trajectory_duration = timed.duration
+                if goal.plan_only:
+                    self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 1.0)
+                    return result
             if goal_handle.is_cancel_requested:
                 return self._cancelled(result, goal_handle, "before the motion started")
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, 0.0)
-            executed = self._execute(goal_handle, feedback, plan.path, timed.trajectory, goal, scaling)
+            if follows_path:               # the motion starts now; the trajectory is for the result
+                timing.start()
+                executed = self._execute(goal_handle, feedback, plan.path, None, goal, scaling)
+                self._timed_alongside(result, timing)
+            else:
+                executed = self._execute(goal_handle, feedback, plan.path, timed.trajectory, goal, scaling)
             if executed is not None:
                 result.execution_time += executed.execution_time
                 result.final_state, result.final_position_error = executed.final_state, executed.final_position_error
@@ -192,8 +216,35 @@ class CommandProcessor(Component):
                                hint="is it stuck? './sarathi status trajectory_generator'")
         return answer
 
+    def _takes_path(self, controller: str) -> bool:
+        """Whether the controller that will run (`controller`, or the motion controller's own plugin)
+        follows the path itself, needing no trajectory: its plugin class says INPUT = "path"."""
+        name = controller or self._controller
+        if not name:
+            return False                     # not known yet: time first, as for a trajectory controller
+        if name not in self._controller_inputs:
+            cls = registered_class(CONTROLLERS_GROUP, name)
+            if cls is None:
+                return False                 # the motion controller names the problem when it gets the goal
+            self._controller_inputs[name] = getattr(cls, "INPUT", "trajectory")
+        return self._controller_inputs[name] == "path"
+
+    def _timed_alongside(self, result: MoveTo.Result, timing: "_Timing") -> None:
+        """The trajectory of a path timed while the robot followed the path: into the result, or an event."""
+        timed = timing.join(60.0)
+        result.timing_time += timing.seconds
+        if timed is not None and timed.error_code.val == ErrorCode.SUCCESS:
+            result.trajectory, result.trajectory_generator = timed.trajectory, timed.generator
+            result.trajectory_duration = timed.duration
+            return
+        why = (timing.error.message if isinstance(timing.error, SarathiError) else repr(timing.error)) \
+            if timed is None else timed.error_code.message
+        self.emit(Event.WARN, "trajectory_not_timed", ErrorCode.TRAJECTORY_GENERATION_FAILED if timed is None
+                  else timed.error_code.val, f"the path was followed, but timing it for the result failed: {why}",
+                  "the result carries no trajectory; './sarathi status trajectory_generator'")
+
     def _execute(self, goal_handle, feedback, path, trajectory, goal, scaling):
-        request = ExecutePath.Goal(path=path, trajectory=trajectory, controller=goal.controller,
+        request = ExecutePath.Goal(path=path, trajectory=trajectory or JointTrajectory(), controller=goal.controller,
                                    velocity_scaling=scaling)
 
         def relay(message) -> None:
@@ -273,6 +324,50 @@ class CommandProcessor(Component):
         result.error_code = error_msg(ErrorCode.CANCELLED, f"move_to cancelled {when}; the robot was stopped",
                                       "send a new goal when ready")
         return result
+
+
+def _unknown_generator(name: str):
+    """An answer with UNKNOWN_PLUGIN if no trajectory generator `name` is installed, else None."""
+    from sarathi_core.framework.plugins import discover
+
+    installed = discover(GENERATORS_GROUP)
+    if name in installed:
+        return None
+    listed = ", ".join(installed) or "none"
+    return GenerateTrajectory.Response(error_code=error_msg(
+        ErrorCode.UNKNOWN_PLUGIN, f"no plugin '{name}' is installed in group '{GENERATORS_GROUP}'; "
+        f"available: {listed}", f"installed: {listed}"))
+
+
+class _Timing:
+    """The trajectory generator's answer for a path, asked on this thread (`run`) or on one of its own
+    (`start`, then `join`); `seconds` it took, `error` what it raised."""
+
+    def __init__(self, ask) -> None:
+        self._ask, self._thread = ask, None
+        self.answer, self.error, self.seconds = None, None, 0.0
+
+    def run(self):
+        began = time.monotonic()
+        try:
+            self.answer = self._ask()
+        finally:
+            self.seconds = time.monotonic() - began
+        return self.answer
+
+    def start(self) -> None:
+        def ask() -> None:
+            try:
+                self.run()
+            except Exception as exc:          # reported with the result, never lost
+                self.error = exc
+        self._thread = threading.Thread(target=ask, name="command_processor-timing", daemon=True)
+        self._thread.start()
+
+    def join(self, timeout_s: float):
+        if self._thread is not None:
+            self._thread.join(timeout_s)
+        return self.answer
 
 
 def _ns(stamp) -> int:

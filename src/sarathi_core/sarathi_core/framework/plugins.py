@@ -166,6 +166,19 @@ def load_plugin_class(group: str, name: str, interface: type[Plugin]) -> tuple[t
     return cls, info
 
 
+def registered_class(group: str, name: str) -> type | None:
+    """The class registered as `name` in `group`, imported but not checked against an interface
+    (to read what a plugin declares, e.g. a controller's INPUT); None if none is or it does not import."""
+    info = discover(group).get(name)
+    if info is None:
+        return None
+    try:
+        cls = _import_target(info.target)
+    except Exception:          # load_plugin_class reports why, where the plugin is used
+        return None
+    return cls if isinstance(cls, type) else None
+
+
 def check_group(group: str, interface: type[Plugin]) -> tuple[list[str], dict[str, str]]:
     """Names of the plugins of `group` that load, and the reason each other one does not."""
     working: list[str] = []
