@@ -26,6 +26,7 @@ set(_interfaces
   "msg/SceneUpdate.msg"
   "msg/Tracking.msg"
   "srv/Abort.srv"
+  "srv/CheckPath.srv"
   "srv/GenerateTrajectory.srv"
   "srv/GetPosition.srv"
   "srv/GetScene.srv"

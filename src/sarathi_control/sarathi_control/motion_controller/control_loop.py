@@ -64,6 +64,8 @@ class Outcome:
     execution_time: float = 0.0
     period_errors_ms: list[float] = dataclasses.field(default_factory=list)
     scheduling: str = ""
+    #: from the job's start in the loop's process to its first command, s (-1: none was sent)
+    first_command_s: float = -1.0
 
 
 class LoopIO(Protocol):
@@ -83,17 +85,24 @@ class LoopIO(Protocol):
 _CLASSES: dict[str, type] = {}
 
 
+def plugin_class(name: str) -> type:
+    """The controller class of plugin `name`, found once per process (entry points take 10-50 ms)."""
+    from sarathi_core.framework.plugins import load_plugin_class
+
+    cls = _CLASSES.get(name)
+    if cls is None:
+        cls = _CLASSES[name] = load_plugin_class(ControllerPlugin.GROUP, name, ControllerPlugin)[0]
+    return cls
+
+
 def make_plugin(job: Job) -> ControllerPlugin:
     """The job's plugin, configured with its parameters and given the path or trajectory."""
     import logging
     import pathlib
 
-    from sarathi_core.framework.plugins import PluginContext, load_plugin_class
+    from sarathi_core.framework.plugins import PluginContext
 
-    cls = _CLASSES.get(job.plugin)
-    if cls is None:            # finding entry points takes 10-50 ms: once per plugin and process
-        cls = _CLASSES[job.plugin] = load_plugin_class(ControllerPlugin.GROUP, job.plugin, ControllerPlugin)[0]
-    plugin = cls()
+    plugin = plugin_class(job.plugin)()
     plugin.configure(PluginContext("motion_controller", dict(job.parameters), pathlib.Path("."),
                                    logging.getLogger(f"sarathi.motion_controller.{job.plugin}")))
     if job.set_points is not None:
@@ -112,14 +121,14 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
     try:
         plugin = plugin or make_plugin(job)
         stream = plugin.COMMAND_MODE == "stream"
-        gc.collect()
         gc.freeze()        # what exists now is never scanned again: no full collection stalls the loop
+        # (no gc.collect() first: 35-50 ms before the first command; the loop's process collects after)
         granted, outcome.scheduling = set_realtime_priority(job.realtime_priority) if job.realtime_priority > 0 \
             else (False, "normal scheduling (realtime_priority 0)")
         pacer.spin_s = spin_time_s()           # shorter once SCHED_FIFO is granted
         deadline = time.monotonic() + 3.0        # a new loop process: its input may still be matching
         while io.sample()[0] is None and time.monotonic() < deadline:
-            time.sleep(0.01)
+            time.sleep(0.001)
         sequence = cycle = 0
         next_feedback = began
         while True:
@@ -146,6 +155,8 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
             if step.command is not None:
                 sequence += 1
                 io.command(step.command, stream, sequence)
+                if sequence == 1:
+                    outcome.first_command_s = time.monotonic() - began
             cycle += 1
             if cycle % job.tracking_every == 0 or step.status is ControlStatus.FINISHED:
                 io.tracking(job, step, sample)

@@ -12,6 +12,7 @@ with the component's process.
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import threading
 import time
@@ -21,7 +22,7 @@ import numpy as np
 
 import sys
 
-from sarathi_control.motion_controller.control_loop import Job, Outcome, active_sample, run
+from sarathi_control.motion_controller.control_loop import Job, Outcome, active_sample, plugin_class, run
 from sarathi_control.motion_controller.interface import ControlStep, RobotSample, SetPoint
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.ros.fast_input import FastInput
@@ -225,6 +226,11 @@ def main(conn: Any, state_source: str) -> None:
                 return
             if message[0] == "state_source":
                 io._state_source = message[1]
+            elif message[0] == "warm":
+                try:
+                    plugin_class(message[1])
+                except SarathiError:
+                    pass                    # the motion that asks for it reports why it does not load
             elif message[0] == "run":
                 job = io.job = message[1]
                 _thread_priority(io.input_thread.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
@@ -235,6 +241,7 @@ def main(conn: Any, state_source: str) -> None:
                     io.follow(False)
                     _thread_priority(io.input_thread.native_id, 0)
                 conn.send(("done", outcome))
+                gc.collect()         # the motion's garbage, now that nothing waits (not before a motion: 35-50 ms)
             # a stray control message (the motion already ended) is dropped
     finally:
         io.close()

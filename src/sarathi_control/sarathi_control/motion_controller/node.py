@@ -19,7 +19,8 @@ A path controller (time_invariant) gets the path's points. A trajectory controll
 (trajectory_tracking) gets dense set-points: the goal's trajectory if it is timed,
 else the trajectory generator times the path (``/sarathi/generate_trajectory``), and
 the interpolator samples it every control period (``/sarathi/interpolate``); before
-the motion starts the set-points' polyline is certified against the scene.
+the motion starts the path (a trajectory: the set-points' polyline) is certified against
+the scene as it is now (the path planner's ``/sarathi/check_path``).
 
 If the robot's state stops arriving while it moves, or the robot reports a lost
 link, the controller stops the robot (``/sarathi/stop``) and aborts with
@@ -34,9 +35,9 @@ import time
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.action import ExecutePath, PlanPath
-from sarathi_msgs.msg import ComponentStatus, JointEstimate, KeyPoint
-from sarathi_msgs.srv import Abort, GenerateTrajectory, Interpolate, SetPath, SetSpeed
+from sarathi_msgs.action import ExecutePath
+from sarathi_msgs.msg import ComponentStatus, JointEstimate
+from sarathi_msgs.srv import Abort, CheckPath, GenerateTrajectory, Interpolate, SetPath, SetSpeed
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -48,27 +49,25 @@ from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.actions import ActionClient, answer_of, result_of
+from sarathi_core.ros.actions import answer_of
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: the path planner's answers to a re-check that mean the path collides (the others: it could not check)
-COLLIDES = (ErrorCode.SUCCESS, ErrorCode.TIMEOUT, ErrorCode.PLANNING_FAILED, ErrorCode.START_STATE_IN_COLLISION,
-            ErrorCode.GOAL_IN_COLLISION, ErrorCode.PATH_IN_COLLISION)
+#: what a re-check answers for a path the scene blocks
+COLLIDES = (ErrorCode.START_STATE_IN_COLLISION, ErrorCode.GOAL_IN_COLLISION, ErrorCode.PATH_IN_COLLISION)
 
 
-def recheck_refusal(answer, complete: bool) -> SarathiError | None:
-    """Why a path is not executed after the path planner's re-check gave `answer` (an ErrorCode message;
-    `complete`: it returned the path's every point), None if the path is free. A path the planner could
-    not check — no scene set, values it refuses — keeps the planner's code: it is not a collision."""
-    if answer.val == ErrorCode.SUCCESS and complete:
+def recheck_refusal(answer) -> SarathiError | None:
+    """Why a path is not executed after the path planner's re-check (/sarathi/check_path) gave `answer`
+    (an ErrorCode message), None if the path is free. A path the planner could not check — no scene
+    set, values it refuses — keeps the planner's code: it is not a collision."""
+    if answer.val == ErrorCode.SUCCESS:
         return None
     if answer.val not in COLLIDES:
         return SarathiError(f"cannot re-check the path against the scene: {answer.message}", code=answer.val,
                             hint=answer.hint or "set the motion controller's recheck_path false to execute unchecked")
-    why = answer.message if answer.val not in (ErrorCode.SUCCESS, ErrorCode.TIMEOUT, ErrorCode.PLANNING_FAILED) \
-        else "a segment is no longer free"
-    return SarathiError(f"the path collides with the scene as it is now ({why})", code=ErrorCode.PATH_IN_COLLISION,
-                        hint="the scene changed since the path was planned: plan again")
+    return SarathiError(f"the path collides with the scene as it is now ({answer.message})",
+                        code=ErrorCode.PATH_IN_COLLISION, hint="the scene changed since the path was planned: plan again")
 
 
 class MotionController(Component):
@@ -119,7 +118,7 @@ class MotionController(Component):
         self._active_pub = self.create_publisher(JointTrajectory, "/sarathi/active_trajectory", LATCHED)
         self._stop_client = self.create_client(Trigger, "/sarathi/stop")
         calls = ReentrantCallbackGroup()
-        self._plan_client = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=calls)
+        self._check_client = self.create_client(CheckPath, "/sarathi/check_path", callback_group=calls)
         self._generate_client = self.create_client(GenerateTrajectory, "/sarathi/generate_trajectory",
                                                    callback_group=calls)
         self._interpolate_client = self.create_client(Interpolate, "/sarathi/interpolate", callback_group=calls)
@@ -275,26 +274,19 @@ class MotionController(Component):
 
     def _recheck(self, path: np.ndarray) -> None:
         """Certify every edge of `path` against the scene as it is now (it may have changed since the
-        path was planned): a plan_path request through the path's points that allows no search."""
+        path was planned): the path planner's /sarathi/check_path."""
         kinematics = self._require_robot()
         active = [kinematics.joint_names[i] for i in kinematics.active_indices]
-        if not self._plan_client.wait_for_server(timeout_sec=2.0):
+        if not self._check_client.wait_for_service(timeout_sec=2.0):
             raise NotReadyError("cannot re-check the path: the path planner does not answer",
                                 hint="start the path planner, or set recheck_path false to execute unchecked")
-        goal = PlanPath.Goal(key_points=[KeyPoint(type=KeyPoint.JOINT, joint_names=active, positions=list(q))
-                                         for q in path[1:]],
-                             start_state=JointState(name=active, position=list(path[0])),
-                             allowed_planning_time=1e-6, skip_simplification=True)
-        checked = None
-        for _attempt in range(3):      # plan_path has no side effects: a lost answer is asked again
-            checked = result_of(self._plan_client, goal, 10.0)
-            if checked is not None:
-                break
-            self.get_logger().warning("the path re-check gave no answer within 10 s; asking again")
+        request = CheckPath.Request(path=JointTrajectory(
+            joint_names=active, points=[JointTrajectoryPoint(positions=q.tolist()) for q in path]))
+        checked = answer_of(self._check_client, request, 10.0, attempts=3)     # no side effects: asked again
         if checked is None:
             raise SarathiError("the path re-check gave no answer (3 x 10 s)", code=ErrorCode.TIMEOUT,
                                hint="is the path planner stuck? './sarathi status path_planner'")
-        refused = recheck_refusal(checked.error_code, len(checked.path.points) == len(path))
+        refused = recheck_refusal(checked.error_code)
         if refused is not None:
             raise refused
 
@@ -393,6 +385,7 @@ class MotionController(Component):
             self._executing.release()
 
     def _execute_one(self, goal_handle) -> ExecutePath.Result:
+        received = time.monotonic()
         goal = goal_handle.request
         name, controller = self.plugin_for_request(goal.controller)
         path = self._path_from(goal.path) if goal.path.points else self._path
@@ -450,6 +443,7 @@ class MotionController(Component):
             goal_handle.publish_feedback(feedback)
 
         self._stop_requested.clear()
+        handed_over = time.monotonic()
         with self.busy(f"executing a path with {name}", job.goal_id):
             self.state.values["control_status"] = "executing"
             try:
@@ -467,6 +461,9 @@ class MotionController(Component):
                     period_error_p99_ms=f"{np.percentile(errors, 99):.3f}",
                     period_error_max_ms=f"{errors.max():.3f}", control_cycles=len(errors) + 1,
                     scheduling=outcome.scheduling)
+            self.state.values.update(   # where a goal's start goes: checks and re-check here, then the loop
+                goal_to_loop_ms=f"{(handed_over - received) * 1e3:.1f}",
+                loop_to_first_command_ms=f"{outcome.first_command_s * 1e3:.1f}")
         if outcome.code != ErrorCode.SUCCESS:
             self._stop_robot()
             if outcome.code == ErrorCode.CANCELLED:
@@ -501,6 +498,8 @@ class MotionController(Component):
                 self.emit(2, "control_loop_restarted", ErrorCode.CONTROL_FAILED,
                           "the control loop's process had died; a new one was started")
             self._loop = LoopProcess(self.param("state_source"))
+            if self.state.plugin:
+                self._loop.send(("warm", self.state.plugin))    # its first motion does not import the plugin
         return self._loop
 
     def on_parameters_changed(self, changed: dict) -> None:

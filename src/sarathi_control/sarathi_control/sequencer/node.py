@@ -7,7 +7,7 @@ time-invariant controller checks itself: stuck robot, moved gripper) and its
 beyond ``path_tolerance`` it slows, pauses or aborts the motion (``violation_action``,
 through the controller's ``~/set_speed`` and ``~/abort``). When the path planner's scene
 changes (a new ``scene_revision`` in its status) during a motion, it re-certifies the
-rest of the motion against the new scene (``/sarathi/plan_path`` with no search) and,
+rest of the motion against the new scene (``/sarathi/check_path``) and,
 if that is no longer free, stops the motion before it gets there: with SCENE_CHANGED
 (``scene_change_action: replan``, the command processor plans again from where the
 robot stopped) or PATH_IN_COLLISION (``stop``).
@@ -21,18 +21,16 @@ import time
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.action import PlanPath
-from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg, Event, KeyPoint, Tracking
-from sarathi_msgs.srv import Abort, SetSpeed
-from sensor_msgs.msg import JointState
-from trajectory_msgs.msg import JointTrajectory
+from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg, Event, Tracking
+from sarathi_msgs.srv import Abort, CheckPath, SetSpeed
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_control.sequencer.monitor import (Action, Decision, MonitorSettings, TrackingMonitor, remaining_path,
                                                still_running)
 from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.actions import ActionClient, result_of
+from sarathi_core.ros.actions import answer_of
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CONTROLLER = "/sarathi/motion_controller"
@@ -78,7 +76,7 @@ class Sequencer(Component):
         calls = ReentrantCallbackGroup()
         self._speed_client = self.create_client(SetSpeed, f"{CONTROLLER}/set_speed", callback_group=calls)
         self._abort_client = self.create_client(Abort, f"{CONTROLLER}/abort", callback_group=calls)
-        self._plan_client = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=calls)
+        self._check_client = self.create_client(CheckPath, "/sarathi/check_path", callback_group=calls)
         self.create_subscription(Tracking, "/sarathi/tracking", self._on_tracking, 50)
         self.create_subscription(JointTrajectory, "/sarathi/active_trajectory", self._on_active, LATCHED)
         self.create_subscription(ComponentStatus, "/sarathi/component_status", self._on_status, 50)
@@ -200,16 +198,15 @@ class Sequencer(Component):
             timed = len(times) > 1 and times[-1] > 0.0
             rest = remaining_path(points, times if timed else None, np.asarray(tracking.actual),
                                   tracking.trajectory_time)
-            goal = PlanPath.Goal(key_points=[KeyPoint(type=KeyPoint.JOINT, joint_names=names, positions=list(q))
-                                             for q in rest[1:]],
-                                 start_state=JointState(name=names, position=list(rest[0])),
-                                 allowed_planning_time=1e-6, skip_simplification=True)
-            checked = result_of(self._plan_client, goal, 10.0) if self._plan_client.wait_for_server(1.0) else None
+            request = CheckPath.Request(path=JointTrajectory(
+                joint_names=names, points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in rest]))
+            checked = answer_of(self._check_client, request, 10.0, attempts=2) \
+                if self._check_client.wait_for_service(timeout_sec=1.0) else None
             if checked is None:
                 self._abort(ErrorCode.SCENE_CHANGED, f"the scene changed (revision {revision}) and the rest of "
                             "the motion could not be re-checked", "is the path planner running?")
                 return
-            if checked.error_code.val == ErrorCode.SUCCESS and len(checked.path.points) == len(rest):
+            if checked.error_code.val == ErrorCode.SUCCESS:
                 self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the rest of the "
                           f"motion ({len(rest)} points) is still free")
                 return

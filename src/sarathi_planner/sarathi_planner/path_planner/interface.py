@@ -106,3 +106,46 @@ def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
             raise SarathiError(f"{which} is in collision" + (f": {touching}" if touching else ""),
                                code=code, hint="move it away from the obstacles (get_scene lists them) or "
                                                "from the robot's own links")
+
+
+class PathBlocked(SarathiError):
+    """A path that `check_path` refused; `index` is its first point (or edge start) that is not free."""
+
+    def __init__(self, message: str, index: int, code: ErrorCode, hint: str) -> None:
+        super().__init__(message, code=code, hint=hint)
+        self.index = index
+
+
+def check_path(points: np.ndarray, validity, lower: np.ndarray, upper: np.ndarray,
+               joint_names: tuple[str, ...] = (), probe_step_rad: float = 0.005) -> None:
+    """Raise a PathBlocked unless every point of `points` (n, dof), rad, is finite, within the limits and
+    free, and every straight edge between consecutive points is certified free by `validity`.
+    For a blocked edge the message names what touches what where the edge is probed every
+    `probe_step_rad` (an edge refused for passing within the checker's margin names the nearest)."""
+    names = joint_names or tuple(f"joint {i + 1}" for i in range(points.shape[1]))
+    for index, q in enumerate(points):
+        which = "the start" if index == 0 else f"point {index + 1} of {len(points)}"
+        outside = [f"{names[i]} = {q[i]:.4f} rad not in [{lower[i]:.4f}, {upper[i]:.4f}]"
+                   for i in np.flatnonzero((q < lower - 1e-9) | (q > upper + 1e-9))]
+        if outside:
+            raise PathBlocked(f"{which} is outside the joint limits: {'; '.join(outside)}", index,
+                              ErrorCode.JOINT_LIMITS_VIOLATED, "plan within the robot's limits")
+        if not validity.is_valid(q):
+            touching = ", ".join(f"{a} touches {b}" for a, b in validity.collisions(q))
+            raise PathBlocked(f"{which} is in collision: {touching or 'touches'}", index,
+                              ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.PATH_IN_COLLISION,
+                              "the scene changed since the path was planned: plan again")
+    for index in range(len(points) - 1):
+        a, b = points[index], points[index + 1]
+        if validity.motion_valid(a, b):
+            continue
+        steps = max(2, int(np.ceil(np.max(np.abs(b - a)) / probe_step_rad)))
+        where = ""
+        for t in np.linspace(0.0, 1.0, steps + 1)[1:-1]:
+            touching = validity.collisions(a + t * (b - a))
+            if touching:
+                where = f": {', '.join(f'{x} touches {y}' for x, y in touching)} at {t:.0%} of it"
+                break
+        raise PathBlocked(f"the edge from point {index + 1} to {index + 2} of {len(points)} is not free{where}"
+                          + ("" if where else " (it passes within the checker's margin of something)"), index,
+                          ErrorCode.PATH_IN_COLLISION, "the scene changed since the path was planned: plan again")

@@ -1,6 +1,7 @@
 """Path planner node: collision-free paths through key points (thesis 5.4, table 5.2).
 
-Interface: ``/sarathi/plan_path`` (PlanPath), ``/sarathi/set_scene``,
+Interface: ``/sarathi/plan_path`` (PlanPath), ``/sarathi/check_path`` (CheckPath: a path
+certified against the scene as it is now, no search), ``/sarathi/set_scene``,
 ``/sarathi/get_scene``, ``/sarathi/scene_updates`` (in), ``/sarathi/planned_path``
 (out). The robot comes from ``/robot_description`` and its current state from
 ``/joint_states``; the passive (hand) joints are held at their current values and
@@ -18,7 +19,7 @@ import numpy as np
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import PlanPath
 from sarathi_msgs.msg import Event, KeyPoint, SceneUpdate
-from sarathi_msgs.srv import GetScene, SetScene
+from sarathi_msgs.srv import CheckPath, GetScene, SetScene
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -27,7 +28,8 @@ from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, service_h
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_planner.path_planner import scene_messages
-from sarathi_planner.path_planner.interface import PlannerPlugin, PlanningProblem, check_endpoints
+from sarathi_planner.path_planner.interface import (PathBlocked, PlannerPlugin, PlanningProblem, check_endpoints,
+                                                    check_path)
 from sarathi_planner.path_planner.world import PlanningWorld
 from sarathi_planner.scene.loaders import load_scene
 from sarathi_robot_kuka.description import PASSIVE_JOINTS
@@ -66,6 +68,7 @@ class PathPlanner(Component):
         self.action_server(PlanPath, "/sarathi/plan_path", self._plan_path)
         self.create_service(SetScene, "/sarathi/set_scene", self._set_scene)
         self.create_service(GetScene, "/sarathi/get_scene", self._get_scene)
+        self.create_service(CheckPath, "/sarathi/check_path", self._check_path)
         self.create_subscription(SceneUpdate, "/sarathi/scene_updates", self._on_scene_update, 50)
         self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
         self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
@@ -169,6 +172,47 @@ class PathPlanner(Component):
         names, positions = self.world.joint_state()
         response.robot_state = JointState(name=list(names), position=positions.tolist())
         return response
+
+    @service_handler
+    def _check_path(self, request: CheckPath.Request, response: CheckPath.Response) -> CheckPath.Response:
+        """Certify `request.path` (active joints, start first) against the scene as it is now."""
+        self.require_active()
+        points = self._active_points(request.path)
+        deadline = time.monotonic() + 10.0
+        while not self._planning.acquire(timeout=0.05):       # the checker is not thread-safe
+            if time.monotonic() > deadline:
+                raise SarathiError("the path planner was busy for 10 s", code=ErrorCode.BUSY,
+                                   hint="ask again; './sarathi status path_planner' shows what it does")
+        try:
+            with self._lock:
+                active = list(self.world.active_joints)
+                checker, _ = self.world.checker(JointState(name=active, position=points[0].tolist()))
+                response.revision = self.world.scene.revision
+            try:
+                check_path(points, checker, *self.world.active_limits(), self.world.active_joints)
+            except PathBlocked as exc:
+                response.blocked_at = exc.index
+                raise
+        finally:
+            self._planning.release()
+        return response
+
+    def _active_points(self, path: JointTrajectory) -> np.ndarray:
+        """A path message's positions in the planned (active) joints' order, (n, dof), rad."""
+        self.world.require_robot()
+        active, names = list(self.world.active_joints), list(path.joint_names)
+        if sorted(names) != sorted(active):
+            raise SarathiError(f"the path names {', '.join(names) or 'no joints'}", code=ErrorCode.INVALID_JOINT_NAMES,
+                               hint=f"give the planned joints, each once: {', '.join(active)}")
+        if not path.points or any(len(p.positions) != len(names) for p in path.points):
+            raise SarathiError("the path is empty or a point has the wrong number of positions",
+                               code=ErrorCode.INVALID_JOINT_VALUES, hint="one position per joint name, start first")
+        order = [names.index(j) for j in active]
+        points = np.array([[p.positions[k] for k in order] for p in path.points], float)
+        if not np.isfinite(points).all():
+            raise SarathiError("the path holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES,
+                               hint="check the path")
+        return points
 
     def _plan_path(self, goal_handle) -> PlanPath.Result:
         goal = goal_handle.request
