@@ -240,10 +240,10 @@ def main() -> None:
             sent = time.monotonic()
             _, handle = accept_ms(client, goal)
             ours.append(first_command_ms(commands, sent))
-            breakdown.append(stage_ms(stages, sent))
             poller.stage = "moving"
             result = client.result(handle, timeout=120.0)
             check(result, "move_to")
+            breakdown.append(stage_ms(stages, sent))      # after: a path controller's trajectory comes later
             planning_s.append(result.planning_time)
             poller.stage = "idle"
             back = HOME if k % 2 == 0 else BEHIND_CYLINDER          # the same motion, by hand
@@ -323,10 +323,10 @@ def main() -> None:
              f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
              "<= 150 ms"),
             ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),
-            ("  path / trajectory / active path out after",
+            ("  path / trajectory / active out after",
              f"{figures['planned_after_median_ms']:.0f} / {figures['timed_after_median_ms']:.0f} / "
              f"{figures['active_after_median_ms']:.0f} ms", "(medians)", ""),
-            ("get_status p99: idle / planning / moving",
+            ("get_status p99: planning / moving",
              f"{figures['get_status_planning_p99_ms']:.1f} / {figures['get_status_moving_p99_ms']:.1f} ms",
              f"{figures['get_status_idle_p99_ms']:.1f} ms (idle)", "<= 50 ms"),
             ("joint position RMS vs ground truth", f"{figures['estimate_rms_mrad']:.3f} mrad (estimate)",
