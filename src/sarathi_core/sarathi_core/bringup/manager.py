@@ -143,6 +143,10 @@ class Bringup:
             for name in names:
                 params = self._params_file((name,), name)
                 self._spawn(name, runner + [name, "--ros-args", "--params-file", str(params)], (name,))
+        for component in self.config.components:    # clients now: they are matched while the processes start
+            node = f"{NAMESPACE}/{component.name}"
+            self.graph.wait_service(f"{node}/change_state", _change_state_type(), timeout_s=0.0)
+            self.graph.wait_service(f"{node}/get_status", _get_status_type(), timeout_s=0.0)
         for component in self.config.components:
             self._bring_up(component.name, began)
         self.startup_s = time.monotonic() - began
@@ -264,3 +268,9 @@ def _change_state_type() -> type:
     from lifecycle_msgs.srv import ChangeState
 
     return ChangeState
+
+
+def _get_status_type() -> type:
+    from sarathi_msgs.srv import GetStatus
+
+    return GetStatus

@@ -41,6 +41,17 @@ class GraphError(SarathiError):
     """A node or service of the graph that cannot be reached or refused a call."""
 
 
+def _wait_for_service(client: Any, timeout_s: float) -> bool:
+    """Whether `client`'s server is there within `timeout_s`, looked at every 10 ms (rclpy's
+    wait_for_service sleeps in steps of 0.25 s: a bring-up asks a few new services per component)."""
+    deadline = time.monotonic() + timeout_s
+    while not client.service_is_ready():
+        if time.monotonic() >= deadline or not client.context.ok():
+            return False
+        time.sleep(0.01)
+    return True
+
+
 class GraphClient:
     """Calls services of the running graph with timeouts. Use as a context manager."""
 
@@ -54,6 +65,7 @@ class GraphClient:
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
         self._clients: dict[tuple[type, str], Any] = {}
+        self._clients_lock = threading.Lock()
 
     def _spin(self) -> None:
         try:
@@ -106,12 +118,13 @@ class GraphClient:
     # ---------------------------------------------------------------- services
     def _client(self, srv_type: type, name: str) -> Any:
         key = (srv_type, name)
-        if key not in self._clients:
-            self._clients[key] = self.node.create_client(srv_type, name)
-        return self._clients[key]
+        with self._clients_lock:
+            if key not in self._clients:
+                self._clients[key] = self.node.create_client(srv_type, name)
+            return self._clients[key]
 
     def wait_service(self, name: str, srv_type: type, timeout_s: float) -> bool:
-        return self._client(srv_type, name).wait_for_service(timeout_sec=timeout_s)
+        return _wait_for_service(self._client(srv_type, name), timeout_s)
 
     def call(self, srv_type: type, name: str, request: Any, timeout_s: float = 5.0, attempts: int = 1) -> Any:
         """Call service `name`; raises GraphError if it is absent or does not answer in time.
@@ -120,7 +133,7 @@ class GraphClient:
         client's first answer can be lost while DDS still matches the server's reply writer).
         """
         client = self._client(srv_type, name)
-        if not client.wait_for_service(timeout_sec=min(timeout_s, 3.0)):
+        if not _wait_for_service(client, min(timeout_s, 3.0)):
             raise GraphError(f"service {name} is not available", code=ErrorCode.NOT_READY,
                              hint="is the system up? check with './sarathi status'")
         for _attempt in range(attempts):
@@ -152,16 +165,25 @@ class GraphClient:
         return [t.transition.label for t in response.available_transitions]
 
     def change_state(self, node: str, transition: str, timeout_s: float = 30.0) -> bool:
-        """Run one lifecycle transition by label; refuses one that is not possible now."""
+        """Run one lifecycle transition by label; refuses one that is not possible now.
+
+        The label is tried at once (a bring-up makes two transitions per component, and each
+        extra query costs a service discovery on a loaded machine); only if the node refuses it
+        are its possible transitions asked: a variant of it (shutdown's) is run, else the error
+        says what is possible."""
+        request = ChangeState.Request()
+        request.transition.label = transition
+        if self.call(ChangeState, f"{node}/change_state", request, timeout_s).success:
+            return True
         labels = self.available_transitions(node)
-        wanted = transition if transition in labels else next(
-            (label for label in labels if label.startswith(transition)), None)   # shutdown variants
+        if transition in labels:
+            return False               # possible, and it ran: the component's own step failed
+        wanted = next((label for label in labels if label.startswith(transition)), None)   # shutdown variants
         if wanted is None:
             state = self.lifecycle_state(node)
             possible = ", ".join(sorted({label.split("_")[0] for label in labels})) or "none"
             raise GraphError(f"{node} is {state}: '{transition}' is not possible from there",
                              code=ErrorCode.INVALID_REQUEST, hint=f"possible now: {possible}")
-        request = ChangeState.Request()
         request.transition.label = wanted
         return self.call(ChangeState, f"{node}/change_state", request, timeout_s).success
 
