@@ -1,8 +1,8 @@
 """The lifecycle manager: starts a system from its config and brings it up in order.
 
 Each component runs in its own process by default (``compose: true`` puts them
-all in one). Components are configured and activated in dependency order; one
-that fails is reported with its reason and hint while the rest keep running.
+all in one). Components are configured and activated in parallel, each after those
+it depends on (``after:``); one that fails is reported with its reason and hint while the rest keep running.
 `Bringup.stop` ends every process it started (SIGINT, then SIGKILL after a
 grace period), and children die with the manager even if it is killed.
 """
@@ -16,6 +16,7 @@ import pathlib
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import yaml
@@ -147,10 +148,31 @@ class Bringup:
             node = f"{NAMESPACE}/{component.name}"
             self.graph.wait_service(f"{node}/change_state", _change_state_type(), timeout_s=0.0)
             self.graph.wait_service(f"{node}/get_status", _get_status_type(), timeout_s=0.0)
-        for component in self.config.components:
-            self._bring_up(component.name, began)
+        self._bring_up_all(began)
         self.startup_s = time.monotonic() - began
         return self.outcomes
+
+    def _bring_up_all(self, began: float) -> None:
+        """Configure and activate every component, each as soon as those it comes `after` are done (up
+        or failed): independent components in parallel, since each waits mostly for its own process
+        to start (one after the other, the transitions alone took ~0.3 s per component under load)."""
+        done = {c.name: threading.Event() for c in self.config.components}
+
+        def bring(component) -> None:
+            try:
+                for dependency in component.after:
+                    if dependency in done:
+                        done[dependency].wait()
+                self._bring_up(component.name, began)
+            finally:
+                done[component.name].set()
+
+        threads = [threading.Thread(target=bring, args=(c,), name=f"bringup-{c.name}", daemon=True)
+                   for c in self.config.components]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
 
     def _answers(self, node: str) -> bool:
         try:
@@ -179,6 +201,7 @@ class Bringup:
                 outcome.hint = f"see {child.log_path if child else self.log_dir}"
                 return
         try:
+            self.graph.lifecycle_state(node)     # also after a restart: the server is new (see change_state)
             for transition in ("configure", "activate"):
                 if not self.graph.change_state(node, transition):
                     self._record_failure(outcome, node, transition)

@@ -66,6 +66,7 @@ class GraphClient:
         self._thread.start()
         self._clients: dict[tuple[type, str], Any] = {}
         self._clients_lock = threading.Lock()
+        self._lifecycle_answered: set[str] = set()     # nodes whose lifecycle services answered
 
     def _spin(self) -> None:
         try:
@@ -157,7 +158,9 @@ class GraphClient:
         return response.components[0]
 
     def lifecycle_state(self, node: str, timeout_s: float = 10.0) -> str:
-        return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
+        label = self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
+        self._lifecycle_answered.add(node)
+        return label
 
     def available_transitions(self, node: str, timeout_s: float = 10.0) -> list[str]:
         response = self.call(GetAvailableTransitions, f"{node}/get_available_transitions",
@@ -171,6 +174,10 @@ class GraphClient:
         extra query costs a service discovery on a loaded machine); only if the node refuses it
         are its possible transitions asked: a variant of it (shutdown's) is run, else the error
         says what is possible."""
+        if node not in self._lifecycle_answered:
+            # a question that may be asked again first: a fresh server's first answer can be lost while
+            # DDS still matches its reply writer, and a transition must not be asked twice
+            self.lifecycle_state(node)
         request = ChangeState.Request()
         request.transition.label = transition
         if self.call(ChangeState, f"{node}/change_state", request, timeout_s).success:
