@@ -1,4 +1,4 @@
-"""Joint state estimation with a Kalman filter (thesis 3.4), pure Python on filterpy.
+"""Joint state estimation with a Kalman filter (thesis 3.4), pure Python: filterpy's equations, batched.
 
 Every joint is a constant-acceleration model — state position, velocity and
 acceleration — driven by white jerk of spectral density `jerk_spectral_density`
@@ -285,7 +285,7 @@ class KalmanEstimator(EstimatorPlugin):
     """The ``kalman`` plugin: `JointKalmanFilter` with live-tunable options (take effect on the next sample)."""
 
     interface_version = 1
-    summary = "Kalman filter per joint: constant acceleration, white jerk (filterpy)"
+    summary = "Kalman filter per joint: constant acceleration, white jerk (filterpy's equations, batched in numpy)"
     parameters = (
         ParameterSpec("measurement_noise_rad", _DEFAULTS.measurement_noise_rad,
                       "Standard deviation of the position measurement noise, rad (m for prismatic joints).",
