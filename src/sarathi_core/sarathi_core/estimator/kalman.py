@@ -8,7 +8,7 @@ filters are n 3x3 filters run side by side in numpy (state x (n, 3), covariance
 P (n, 3, 3)), with filterpy's equations: predict x = F x, P = F P F' + Q; update
 with H = [1 0 0] (filterpy's Joseph form, which reduces to P - h h' / S). A test checks
 them against filterpy's ``KalmanFilter`` and ``Q_continuous_white_noise``. For 13 joints one update costs
-about 40 us; one 39-state filterpy ``KalmanFilter`` took 0.4 ms (10 % of a core at 250 Hz).
+about 0.06 ms; one 39-state filterpy ``KalmanFilter`` took 0.4 ms (10 % of a core at 250 Hz).
 
 Transition and process noise are built for the actual interval between sample
 stamps, so jitter is accounted for, and a gap (lost samples) is bridged by
