@@ -127,12 +127,14 @@ def cmd_reset(args: argparse.Namespace) -> int:
     """Clear the latched fault (/sarathi/reset); the robot's own link is reset with /sarathi/robot/reset."""
     from std_srvs.srv import Trigger
 
-    from sarathi_core.ros.graph import GraphClient, GraphError
+    from sarathi_core.ros.graph import NAMESPACE, GraphClient, GraphError
 
     with GraphClient() as graph:
         try:
+            graph.settle(f"{NAMESPACE}/event_processor")
             answer = graph.call(Trigger, "/sarathi/reset", Trigger.Request(), timeout_s=5.0)
             if args.robot:
+                graph.settle(f"{NAMESPACE}/robot")
                 robot = graph.call(Trigger, "/sarathi/robot/reset", Trigger.Request(), timeout_s=10.0)
                 print(f"robot: {robot.message}")
                 if not robot.success:

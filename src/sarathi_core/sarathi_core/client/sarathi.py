@@ -37,8 +37,10 @@ from sarathi_core.ros.graph import NAMESPACE, GraphClient
 
 #: what to do when nothing runs
 START_HINT = "start it with './sarathi up' (config/sim.yaml) or './sarathi demo'"
-#: a fresh client's first answer can be lost while DDS still matches the server to it: wait this long, s
+#: how long the graph must stay unchanged before its node list counts, s
 SETTLE_S = 0.3
+#: how long the settling probe (the component's get_status) may take on a loaded machine, s
+PROBE_S = 10.0
 #: a server unseen this long while its goal runs has gone away, s
 GONE_AFTER_S = 3.0
 _instances = itertools.count()
@@ -247,6 +249,12 @@ class Sarathi:
             return False
         return wait(remaining)
 
+    def _settle(self, component: str) -> None:
+        """Before the first call that must not be repeated (a goal, a scene change) on a new client:
+        wait until the component's process has matched this client (`GraphClient.matched`; a fixed
+        sleep was not enough on a loaded machine). No answer: the call itself says why."""
+        self._graph.matched(f"{NAMESPACE}/{component}", PROBE_S)
+
     def _action(self, action_type: type, name: str, component: str) -> ActionClient:
         with self._lock:
             client = self._actions.get(name)
@@ -255,7 +263,7 @@ class Sarathi:
         if name not in self._ready:
             if not self._discovered(lambda s: client.wait_for_server(timeout_sec=s), component):
                 raise self._not_running(name, component)
-            time.sleep(SETTLE_S)
+            self._settle(component)
             self._ready.add(name)
         return client
 
@@ -264,7 +272,8 @@ class Sarathi:
         if name not in self._ready:
             if not self._discovered(lambda s: self._graph.wait_service(name, srv_type, s), component):
                 raise self._not_running(name, component)
-            time.sleep(SETTLE_S)
+            if not repeatable:
+                self._settle(component)
             self._ready.add(name)
         try:
             response = self._graph.call(srv_type, name, request, self.timeout_s, attempts=3 if repeatable else 1)

@@ -67,6 +67,7 @@ class GraphClient:
         self._clients: dict[tuple[type, str], Any] = {}
         self._clients_lock = threading.Lock()
         self._lifecycle_answered: set[str] = set()     # nodes whose lifecycle services answered
+        self._settled: set[str] = set()                # nodes whose process matched this client
 
     def _spin(self) -> None:
         try:
@@ -133,7 +134,32 @@ class GraphClient:
         attempts > 1 asks again after a timeout (only for calls without side effects: a fresh
         client's first answer can be lost while DDS still matches the server's reply writer).
         """
-        client = self._client(srv_type, name)
+        return self._ask(self._client(srv_type, name), name, request, timeout_s, attempts)
+
+    def matched(self, node: str, timeout_s: float) -> bool:
+        """Whether `node`'s process answers get_status on a client made now, within `timeout_s`.
+
+        A server drops its answer to a client whose reply reader it has not matched yet (rmw_fastrtps:
+        "client will not receive response"); on a loaded machine that matching can lag by seconds.
+        Clients made before this one are matched too once it is answered (the server learns of them
+        first), so a call that must not be repeated is safe after it.
+        """
+        name = f"{node}/get_status"
+        client = self.node.create_client(GetStatus, name)
+        try:
+            self._ask(client, name, GetStatus.Request(), timeout_s, attempts=max(1, round(timeout_s)))
+            return True
+        except GraphError:
+            return False
+        finally:
+            self.node.destroy_client(client)
+
+    def settle(self, node: str, timeout_s: float = 10.0) -> None:
+        """Before a first call to `node` that must not be repeated: `matched`, once per node."""
+        if node not in self._settled and self.matched(node, timeout_s):
+            self._settled.add(node)
+
+    def _ask(self, client: Any, name: str, request: Any, timeout_s: float, attempts: int) -> Any:
         if not _wait_for_service(client, min(timeout_s, 3.0)):
             raise GraphError(f"service {name} is not available", code=ErrorCode.NOT_READY,
                              hint="is the system up? check with './sarathi status'")
@@ -208,6 +234,7 @@ class GraphClient:
                               GetParameters.Request(names=names), 9.0, attempts=3).values)
 
     def set_parameter(self, node: str, parameter: ParameterMsg) -> tuple[bool, str]:
+        self.settle(node)
         response = self.call(SetParameters, f"{node}/set_parameters",
                              SetParameters.Request(parameters=[parameter]), timeout_s=30.0)
         result = response.results[0]
