@@ -25,9 +25,9 @@ class Client:
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=1.0)
+        self.thread.join(timeout=2.0)           # the spin has ended before the node goes
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
-        self.thread.join(timeout=2.0)
 
     def _client(self, kind, srv_type, name: str):
         """One client per (type, name), kept: a fresh client's first answer can be lost while DDS

@@ -34,7 +34,11 @@ def stream(client, setpoints: np.ndarray, velocities: np.ndarray | None = None, 
     if velocities is None:
         velocities = np.gradient(setpoints, CYCLE_S, axis=0)
     publisher = client.node.create_publisher(JointCommand, "/sarathi/robot/command", 100)
-    time.sleep(0.5)                                        # let the robot's subscription match ours
+    deadline = time.monotonic() + 20.0                     # the robot's subscription matched ours (on a
+    while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:     # loaded machine: s)
+        time.sleep(0.02)
+    assert publisher.get_subscription_count() >= 1, "the robot does not subscribe to /sarathi/robot/command"
+    time.sleep(0.3)                                        # and its side of the match
     sent = np.zeros(len(setpoints))
 
     def run() -> None:

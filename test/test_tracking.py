@@ -162,17 +162,25 @@ def test_a_new_obstacle_on_the_rest_of_the_motion_stops_it_before_it_gets_there(
     block.pose.position.x, block.pose.position.y, block.pose.position.z = tcp_in_world(ahead)[:3, 3]
     block.pose.orientation.w = 1.0
     samples = client.record(JointState, "/joint_states", STREAM)
-    tracking = client.record(Tracking, "/sarathi/tracking", 200)
+    deadline = time.monotonic() + 20.0
+    while not samples and time.monotonic() < deadline:       # subscribed (a loaded machine: seconds)
+        time.sleep(0.05)
     outcome = {}
     began = time.monotonic()
     # the sequencer's re-check does not depend on the controller: the time-invariant one follows the
     # certified edges themselves (a trajectory's rounded corners may already graze the cylinder)
     runner = _execute_in_background(client, ExecutePath.Goal(path=path, velocity_scaling=0.3,
                                                               controller="time_invariant"), outcome)
-    deadline = time.monotonic() + 20.0
-    while not tracking and time.monotonic() < deadline:      # moving (timed, interpolated, re-checked)
-        time.sleep(0.05)
-    time.sleep(0.3)
+    # the block goes in once the robot is under way, as measured (not after a time: the goal's way
+    # to the loop can take long on a loaded machine), far from the block yet
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        done = arm_positions(samples, began)
+        if len(done) and np.max(np.abs(done[-1] - waypoints[0])) > 0.05:
+            break
+        time.sleep(0.01)
+    else:
+        raise AssertionError("the robot did not start moving")
     added = client.call(SetScene, "/sarathi/set_scene", SetScene.Request(mode=SetScene.Request.ADD, objects=[block]))
     assert added.error_code.val == ErrorCode.SUCCESS, added.error_code.message
     runner.join(60.0)

@@ -195,12 +195,12 @@ class Robot(Component):
         self._link_error = error
 
     def current(self, wait_s: float = 0.0) -> RobotReading:
-        """The newest reading; with `wait_s`, a link that is down gets that long to come back
-        (a goal that starts right after a server's hiccup need not fail)."""
+        """The newest reading; with `wait_s`, a link that is down (or has brought nothing yet) gets
+        that long to come back (a goal that starts right after a server's hiccup need not fail)."""
         plugin = self.require_plugin()
         deadline = time.monotonic() + wait_s
         error = plugin.link_error()
-        while error and time.monotonic() < deadline:
+        while (error or plugin.reading() is None) and time.monotonic() < deadline:
             time.sleep(0.01)
             error = plugin.link_error()
         reading = plugin.reading()       # judged by the answer the loop ended on: asking again
