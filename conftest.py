@@ -24,3 +24,21 @@ def context():
     rclpy.init(context=context)
     yield context
     rclpy.try_shutdown(context=context)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config._sarathi_exit_status = int(exitstatus)
+
+
+def pytest_unconfigure(config):
+    """Leave without the native teardown once pytest has reported: Fast DDS participants that a
+    failed test left open can hang in their static destructors at interpreter exit (seen: a pytest
+    process idle for 17 minutes after its summary), which would hold CI until its time limit."""
+    import sys
+
+    status = getattr(config, "_sarathi_exit_status", None)
+    if status is None:
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
