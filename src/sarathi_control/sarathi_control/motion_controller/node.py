@@ -50,6 +50,7 @@ from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC,
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.ros.actions import answer_of
+from sarathi_core.ros.messages import check_path_request
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: the path planner's answers to a re-check that mean the path collides (the others: it could not check)
@@ -280,9 +281,7 @@ class MotionController(Component):
         if not self._check_client.wait_for_service(timeout_sec=2.0):
             raise NotReadyError("cannot re-check the path: the path planner does not answer",
                                 hint="start the path planner, or set recheck_path false to execute unchecked")
-        request = CheckPath.Request(path=JointTrajectory(
-            joint_names=active, points=[JointTrajectoryPoint(positions=q.tolist()) for q in path]))
-        checked = answer_of(self._check_client, request, 10.0, attempts=3)     # no side effects: asked again
+        checked = answer_of(self._check_client, check_path_request(active, path), 10.0, attempts=3)     # no side effects: asked again
         if checked is None:
             raise SarathiError("the path re-check gave no answer (3 x 10 s)", code=ErrorCode.TIMEOUT,
                                hint="is the path planner stuck? './sarathi status path_planner'")

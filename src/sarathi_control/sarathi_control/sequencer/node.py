@@ -23,7 +23,7 @@ from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg, Event, Tracking
 from sarathi_msgs.srv import Abort, CheckPath, SetSpeed
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_control.sequencer.monitor import (Action, Decision, MonitorSettings, TrackingMonitor, remaining_path,
                                                still_running)
@@ -31,6 +31,7 @@ from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.ros.actions import answer_of
+from sarathi_core.ros.messages import check_path_request
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CONTROLLER = "/sarathi/motion_controller"
@@ -198,9 +199,7 @@ class Sequencer(Component):
             timed = len(times) > 1 and times[-1] > 0.0
             rest = remaining_path(points, times if timed else None, np.asarray(tracking.actual),
                                   tracking.trajectory_time)
-            request = CheckPath.Request(path=JointTrajectory(
-                joint_names=names, points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in rest]))
-            checked = answer_of(self._check_client, request, 10.0, attempts=2) \
+            checked = answer_of(self._check_client, check_path_request(names, rest), 10.0, attempts=2) \
                 if self._check_client.wait_for_service(timeout_sec=1.0) else None
             if checked is None:
                 self._abort(ErrorCode.SCENE_CHANGED, f"the scene changed (revision {revision}) and the rest of "

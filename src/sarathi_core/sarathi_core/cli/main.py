@@ -131,10 +131,10 @@ def cmd_reset(args: argparse.Namespace) -> int:
 
     with GraphClient() as graph:
         try:
-            graph.settle(f"{NAMESPACE}/event_processor")
+            graph.settle(f"{NAMESPACE}/event_processor", Trigger, "/sarathi/reset")
             answer = graph.call(Trigger, "/sarathi/reset", Trigger.Request(), timeout_s=5.0)
             if args.robot:
-                graph.settle(f"{NAMESPACE}/robot")
+                graph.settle(f"{NAMESPACE}/robot", Trigger, "/sarathi/robot/reset")
                 robot = graph.call(Trigger, "/sarathi/robot/reset", Trigger.Request(), timeout_s=10.0)
                 print(f"robot: {robot.message}")
                 if not robot.success:

@@ -117,7 +117,7 @@ def set_(graph: GraphClient, node: str, name: str, text: str) -> str:
 def forget(graph: GraphClient, node: str) -> str:
     from std_srvs.srv import Trigger
 
-    graph.settle(node)
+    graph.settle(node, Trigger, f"{node}/forget_settings")
     return graph.call(Trigger, f"{node}/forget_settings", Trigger.Request()).message
 
 

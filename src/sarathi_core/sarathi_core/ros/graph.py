@@ -67,7 +67,7 @@ class GraphClient:
         self._clients: dict[tuple[type, str], Any] = {}
         self._clients_lock = threading.Lock()
         self._lifecycle_answered: set[str] = set()     # nodes whose lifecycle services answered
-        self._settled: set[str] = set()                # nodes whose process matched this client
+        self._settled: set[str] = set()                # services whose server matched our client
 
     def _spin(self) -> None:
         try:
@@ -154,10 +154,12 @@ class GraphClient:
         finally:
             self.node.destroy_client(client)
 
-    def settle(self, node: str, timeout_s: float = 10.0) -> None:
-        """Before a first call to `node` that must not be repeated: `matched`, once per node."""
-        if node not in self._settled and self.matched(node, timeout_s):
-            self._settled.add(node)
+    def settle(self, node: str, srv_type: type, name: str, timeout_s: float = 10.0) -> None:
+        """Before the first call of service `name` (served by `node`) that must not be repeated: its
+        client made, then `matched` — once per client, as a client made later needs its own match."""
+        self._client(srv_type, name)
+        if name not in self._settled and self.matched(node, timeout_s):
+            self._settled.add(name)
 
     def _ask(self, client: Any, name: str, request: Any, timeout_s: float, attempts: int) -> Any:
         if not _wait_for_service(client, min(timeout_s, 3.0)):
@@ -234,7 +236,7 @@ class GraphClient:
                               GetParameters.Request(names=names), 9.0, attempts=3).values)
 
     def set_parameter(self, node: str, parameter: ParameterMsg) -> tuple[bool, str]:
-        self.settle(node)
+        self.settle(node, SetParameters, f"{node}/set_parameters")
         response = self.call(SetParameters, f"{node}/set_parameters",
                              SetParameters.Request(parameters=[parameter]), timeout_s=30.0)
         result = response.results[0]

@@ -6,9 +6,17 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from lifecycle_msgs.msg import State
 from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg
+from sarathi_msgs.srv import CheckPath
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.status import Activity, ComponentState, LastError
+
+
+def check_path_request(joint_names, points) -> CheckPath.Request:
+    """A /sarathi/check_path request for `points` (n, dof), rad, in the order of `joint_names`, start first."""
+    return CheckPath.Request(path=JointTrajectory(
+        joint_names=list(joint_names), points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in points]))
 
 
 def error_msg(code: ErrorCode = ErrorCode.SUCCESS, message: str = "", hint: str = "") -> ErrorCodeMsg:

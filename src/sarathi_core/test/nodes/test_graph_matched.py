@@ -4,6 +4,7 @@ import threading
 import time
 
 from rclpy.executors import SingleThreadedExecutor
+from std_srvs.srv import Trigger
 
 from sarathi_core.event_processor.node import EventProcessor
 from sarathi_core.ros.graph import GraphClient
@@ -25,10 +26,11 @@ def test_a_running_component_is_matched_and_an_absent_one_is_not_and_no_probe_cl
             assert len(list(graph.node.clients)) == before        # each probe's client is destroyed again
             probed, probe = [], graph.matched
             graph.matched = lambda name, timeout_s: probed.append(name) or probe(name, timeout_s)
-            graph.settle("/sarathi/event_processor")
-            graph.settle("/sarathi/event_processor")               # remembered once matched: no probe
-            graph.settle("/sarathi/no_such_component", timeout_s=0.3)
-            graph.settle("/sarathi/no_such_component", timeout_s=0.3)    # not matched: probed again
+            reset, absent = "/sarathi/reset", "/sarathi/no_such_component/reset"
+            graph.settle("/sarathi/event_processor", Trigger, reset)
+            graph.settle("/sarathi/event_processor", Trigger, reset)          # remembered once matched: no probe
+            graph.settle("/sarathi/no_such_component", Trigger, absent, timeout_s=0.3)
+            graph.settle("/sarathi/no_such_component", Trigger, absent, timeout_s=0.3)  # not matched: again
             assert probed == ["/sarathi/event_processor"] + ["/sarathi/no_such_component"] * 2
     finally:
         executor.shutdown(timeout_sec=1.0)
