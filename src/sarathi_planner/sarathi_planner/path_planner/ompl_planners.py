@@ -159,22 +159,24 @@ class OmplPlanner(PlannerPlugin):
         dof = len(a)
         states = np.array([[path.getState(k)[i] for i in range(dof)] for k in range(path.getStateCount())])
         states[0], states[-1] = a, b      # exactly the key points, not float copies
-        # shortcuts are certified as they are made; with lazy edges, what is left of the
-        # search's own edges is certified after (answers shared: no edge is checked twice)
+        # shortcuts are certified as they are made; what is left of the search's own edges is
+        # certified after (answers shared: no edge is checked twice) — with lazy edges, and also
+        # without: OMPL's KPIECE planners keep the valid part of a refused motion (checkMotion with
+        # lastValid, which the Python bindings do not let a validator fill in) and once returned a
+        # path whose edge crossed the wall
         validity = Remembered(problem.validity)
         simplify_s = self.context.parameters.get("simplify_time_s", 0.5)
         check_cancelled(problem)
         if problem.simplify and simplify_s > 0:
             self._simplified += 1
             states = simplify(states, validity, min(simplify_s, max(0.0, budget_s)), seed=self._simplified)
-        if self._lazy(problem):
-            states = self._certified(problem, validity, states, budget_s, index)
+        states = self._certified(problem, validity, states, budget_s, index)
         return list(states)
 
 
     def _certified(self, problem: PlanningProblem, validity: Validity, states: np.ndarray, budget_s: float,
                    index: int) -> np.ndarray:
-        """`states` with every edge certified: an edge the screen let through but the
+        """`states` with every edge certified: an edge the search let through but the
         certificate refuses is planned again with certified edges (rare)."""
         out = [states[0]]
         for a, b in zip(states[:-1], states[1:]):
