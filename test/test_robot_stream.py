@@ -64,6 +64,17 @@ def stream(client, setpoints: np.ndarray, velocities: np.ndarray | None = None, 
     return sent
 
 
+def describe_worst(samples, errors, best, sent, setpoints, start) -> str:
+    """Where the ground truth is furthest from the stream: when, which joint, against what."""
+    k = int(np.argmax(errors))
+    t, q = samples[k]
+    commanded = np.array([np.interp(t - best[k], sent, setpoints[:, j]) for j in range(6)])
+    j = int(np.argmax(np.abs(commanded - q)))
+    return (f"ground truth {errors[k] * 1e3:.2f} mrad from the stream, {t - sent[0]:.3f} s into it "
+            f"(sample {k} of {len(samples)}): a{j + 1} true {q[j]:.4f}, set-point {best[k] * 1e3:.0f} ms "
+            f"before {commanded[j]:.4f}, start {start[j]:.4f}; median error {np.median(errors) * 1e3:.2f} mrad")
+
+
 def arm_position(client) -> np.ndarray:
     response = client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
     return np.array(response.joint_state.position[:6])
@@ -88,24 +99,30 @@ def test_a_streamed_trajectory_is_followed_and_a_jump_is_refused_and_stops_the_r
     assert np.max(np.abs(arm_position(client) - setpoints[-1])) < 0.002
 
     # Ground truth (stamped by the simulator) against the set-points as they were published: each
-    # sample near the set-point published d earlier. d is typically a few cycles, but the commands'
-    # way through DDS, the robot node and the next UDP exchange stalls for tens of ms now and then
-    # on a loaded machine (measured: best d up to 48 ms); where a cycle brings no new target the
-    # server holds the last one, braking within the acceleration limit past it, so d may also be a
-    # few cycles negative.
+    # sample near the commanded path, close to the set-point published d earlier. d is typically a
+    # few cycles; where a cycle brings no new target the server holds the last one, braking within
+    # the acceleration limit past it, so d may be a few cycles negative. On a loaded machine the way
+    # through DDS, the robot node, the UDP exchange or the simulator's process stalls now and then
+    # (seen in a 16-minute suite: 0.2-0.3 s): the robot brakes past its last set-point, each joint
+    # at its own limit, off the path by up to 12 mrad (a 0.4 s stall, made with SIGSTOP), and then
+    # catches up. So the typical sample is on the path and close behind, every sample near it, and
+    # few far behind.
     stamped = [(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, m) for _, m in truth]
     samples = [(t, np.array(m.position[:6])) for t, m in stamped if sent[0] + 0.1 <= t <= sent[-1]]
     assert len(samples) > 100, f"{len(samples)} ground-truth samples during the move"
-    delays = np.arange(-5, 26) * CYCLE_S
+    delays = np.arange(-5, 151) * CYCLE_S
     errors, best = [], []
     for t, q in samples:
-        commanded = np.array([[np.interp(t - d, sent, setpoints[:, j]) for j in range(6)] for d in delays])
+        commanded = np.stack([np.interp(t - delays, sent, setpoints[:, j]) for j in range(6)], axis=1)
         error = np.max(np.abs(commanded - q), axis=1)
         errors.append(error.min())
         best.append(delays[error.argmin()])
-    assert np.max(errors) < 0.005, f"ground truth {np.max(errors) * 1e3:.2f} mrad from the stream"
-    assert np.percentile(errors, 90) < 0.002, f"ground truth {np.percentile(errors, 90) * 1e3:.2f} mrad (p90)"
+    assert np.max(errors) < 0.02, describe_worst(samples, errors, best, sent, setpoints, start)
+    assert np.median(errors) < 0.001, describe_worst(samples, errors, best, sent, setpoints, start)
+    assert np.percentile(errors, 90) < 0.003, f"ground truth {np.percentile(errors, 90) * 1e3:.2f} mrad (p90)"
     assert 0.0 <= np.median(best) <= 8 * CYCLE_S, f"typical delay {np.median(best) * 1e3:.0f} ms"
+    late = float(np.mean(np.array(best) > 25 * CYCLE_S))
+    assert late < 0.3, f"{late:.0%} of the samples more than 100 ms behind the stream"
     moved = np.array([q for _, q in samples])
     assert np.ptp(moved[:, 0]) > 0.3 and np.ptp(moved[:, 2]) > 0.2       # it really moved
 

@@ -140,11 +140,13 @@ def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_abo
     runner.join(30.0)
     _inject(client, "clear")
     result = outcome["response"].result
-    # whichever layer sees it first: the controller (the trajectory waits for the robot, then ROBOT_STUCK),
-    # the sequencer (path_tolerance) or the arm server's own following-error stop, which the robot reports
-    # as the reason the link went down
+    # whichever layer sees it first: the controller (the trajectory waits for the robot, then ROBOT_STUCK;
+    # or the fingers, jolted by the joint's sudden stop, swing past the gripper tolerance), the sequencer
+    # (path_tolerance) or the arm server's own following-error stop, which the robot reports as the
+    # reason the link went down
     error = result.error_code
     assert (error.val == ErrorCode.ROBOT_STUCK and "not followed" in error.message) or \
+        (error.val == ErrorCode.GRIPPER_MOVED and "passive joint" in error.message) or \
         (error.val == ErrorCode.TRACKING_ERROR and "path_tolerance" in error.message) or \
         (error.val == ErrorCode.COMMUNICATION_LOST and "joint_frozen" in error.message), error.message
     assert error.hint

@@ -72,14 +72,20 @@ class LoopIO(Protocol):
     def sample(self) -> tuple[RobotSample | None, float, str]:
         """(newest sample or None, its age s, the robot's link error or "")."""
 
+    def robot_listening(self) -> bool:
+        """Whether the robot subscribes to the set-points (a command sent before it does is lost)."""
+
     def command(self, set_point: SetPoint, stream: bool, sequence: int) -> None: ...
     def tracking(self, job: Job, step: ControlStep, sample: RobotSample) -> None: ...
     def feedback(self, step: ControlStep, sample: RobotSample) -> None: ...
 
     def control(self) -> list[tuple]:
         """Control messages that arrived since the last call: ("speed", f), ("abort", code, message, hint),
-        ("stop",), ("param", name, value)."""
+        ("stop",), ("param", name, value); the robot's refusal of a set-point comes as an abort."""
 
+
+#: how long a motion waits for the robot's state and its set-point subscription to be matched, s
+_MATCH_TIMEOUT_S = 5.0
 
 #: controller classes by plugin name, as loaded in this process
 _CLASSES: dict[str, type] = {}
@@ -126,9 +132,14 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
         granted, outcome.scheduling = set_realtime_priority(job.realtime_priority) if job.realtime_priority > 0 \
             else (False, "normal scheduling (realtime_priority 0)")
         pacer.spin_s = spin_time_s()           # shorter once SCHED_FIFO is granted
-        deadline = time.monotonic() + 3.0        # a new loop process: its input may still be matching
-        while io.sample()[0] is None and time.monotonic() < deadline:
+        # a new loop process, or a robot component (re)started: its endpoints may still be matching
+        deadline = time.monotonic() + _MATCH_TIMEOUT_S
+        while (io.sample()[0] is None or not io.robot_listening()) and time.monotonic() < deadline:
             time.sleep(0.001)
+        if not io.robot_listening():
+            raise SarathiError(f"no robot takes set-points: nothing subscribes to /sarathi/robot/command "
+                               f"after {_MATCH_TIMEOUT_S:.0f} s", code=ErrorCode.COMMUNICATION_LOST,
+                               hint="is the robot component active? see './sarathi status robot'")
         sequence = cycle = 0
         next_feedback = began
         while True:
@@ -181,6 +192,37 @@ def _finish(outcome: Outcome, sample: RobotSample | None, began: float, pacer: P
     outcome.final_position = sample.position.tolist() if sample is not None else []
     outcome.period_errors_ms = pacer.errors_ms().tolist()
     return outcome
+
+
+#: an estimate counts as current when it estimates a measurement at most this much older than the newest, s
+_ESTIMATE_AGE_S = 0.05
+
+
+@dataclasses.dataclass(frozen=True)
+class Feedback:
+    """One joint state or estimate as received: joint `names`, `positions` rad, `velocities` rad/s (None
+    for a bare joint state), `received_s` (monotonic) and `stamp_s`, the measurement's time (ROS clock)."""
+
+    names: list[str]
+    positions: np.ndarray
+    velocities: np.ndarray | None
+    received_s: float
+    stamp_s: float
+
+
+def stamp_s(header: Any) -> float:
+    """A message header's stamp, s."""
+    return header.stamp.sec + 1e-9 * header.stamp.nanosec
+
+
+def feedback(state: Feedback | None, estimate: Feedback | None, source: str) -> Feedback | None:
+    """What the controller is fed: the estimate where `source` is "estimate" and it is of the same
+    joints and of (nearly) the newest measurement, else the raw state. Judged by the measurement
+    stamps, not by receipt: an estimator that falls behind sends old positions that arrive fresh."""
+    if source == "estimate" and state is not None and estimate is not None and estimate.names == state.names \
+            and estimate.stamp_s >= state.stamp_s - _ESTIMATE_AGE_S:
+        return estimate
+    return state
 
 
 def active_sample(names: list[str], positions: np.ndarray, velocities: np.ndarray | None, received_s: float,

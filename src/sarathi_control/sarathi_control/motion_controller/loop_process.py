@@ -4,10 +4,11 @@
 motion over a pipe, forwards control messages (speed, abort, stop, parameter
 changes) and receives feedback and the `Outcome`. The process (`main`) has its own
 rclpy context with one plain node, ``/sarathi/motion_controller/loop``: it reads
-``/joint_states``, ``/sarathi/joint_estimate`` (only while a motion runs) and the
-robot's status on an input thread (`FastInput`), and publishes the set-points on
-``/sarathi/robot/command`` and ``/sarathi/tracking`` from the loop's thread. It dies
-with the component's process.
+``/joint_states``, ``/sarathi/joint_estimate`` (only while a motion runs), the
+robot's status and its refusals of set-points (``command_rejected`` on
+``/sarathi/events``, which end the motion with the robot's reason) on an input thread
+(`FastInput`), and publishes the set-points on ``/sarathi/robot/command`` and
+``/sarathi/tracking`` from the loop's thread. It dies with the component's process.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ import numpy as np
 
 import sys
 
-from sarathi_control.motion_controller.control_loop import Job, Outcome, active_sample, plugin_class, run
+from sarathi_control.motion_controller.control_loop import (Feedback, Job, Outcome, active_sample, feedback,
+                                                            plugin_class, run, stamp_s)
 from sarathi_control.motion_controller.interface import ControlStep, RobotSample, SetPoint
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.ros.fast_input import FastInput
@@ -91,7 +93,7 @@ class _RosIO:
     def __init__(self, conn: Any, state_source: str) -> None:
         import rclpy
         from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from sarathi_msgs.msg import ComponentStatus, JointCommand, JointEstimate, Tracking
+        from sarathi_msgs.msg import ComponentStatus, Event, JointCommand, JointEstimate, Tracking
         from sensor_msgs.msg import JointState
 
         self._conn, self._state_source = conn, state_source
@@ -101,7 +103,8 @@ class _RosIO:
         self._lock = threading.Lock()
         self._state = self._estimate = None
         self._robot_error = ""
-        self._control: list[tuple] = []
+        self._refusals: list[tuple] = []        # ("abort", ...) of the robot's refusals during this motion
+        self._since_ns = 0                      # ROS time the current motion began, ns
         self._input = FastInput(self.context, "/sarathi/motion_controller", "loop",
                                 rclpy.logging.get_logger("sarathi.motion_controller.loop"))
         self.node = self._input.node
@@ -110,6 +113,8 @@ class _RosIO:
                          self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50))
         self._input.pause(*self._streams)
         self._input.subscribe(ComponentStatus, "/sarathi/component_status", self._on_status,
+                              QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        self._input.subscribe(Event, "/sarathi/events", self._on_event,
                               QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
         self._command_pub = self.node.create_publisher(JointCommand, "/sarathi/robot/command", 10)
         self._tracking_pub = self.node.create_publisher(Tracking, "/sarathi/tracking", 50)
@@ -121,41 +126,59 @@ class _RosIO:
         if on:
             with self._lock:
                 self._state = self._estimate = None
+                self._refusals.clear()
+                self._since_ns = self.node.get_clock().now().nanoseconds
             self._input.resume(*self._streams)
         else:
             self._input.pause(*self._streams)
 
     # inputs (input thread)
     def _on_state(self, msg) -> None:
+        state = Feedback(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
         with self._lock:
-            self._state = (list(msg.name), np.asarray(msg.position, float), time.monotonic())
+            self._state = state
 
     def _on_estimate(self, msg) -> None:
         if len(msg.velocity) == len(msg.position) == len(msg.name):
+            estimate = Feedback(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
+                                time.monotonic(), stamp_s(msg.header))
             with self._lock:
-                self._estimate = (list(msg.name), np.asarray(msg.position, float),
-                                  np.asarray(msg.velocity, float), time.monotonic())
+                self._estimate = estimate
 
     def _on_status(self, msg) -> None:
         if msg.name == "robot":
             self._robot_error = msg.last_error.message if msg.last_error.val == ErrorCode.COMMUNICATION_LOST else ""
 
+    def _on_event(self, msg) -> None:
+        """The robot refused a set-point during this motion: the motion ends with its reason (the
+        robot would otherwise wait at the last set-point it took, and the controller call it stuck)."""
+        if msg.type != "command_rejected" or msg.source.rsplit("/", 1)[-1] != "robot":
+            return
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        with self._lock:
+            if self._since_ns and stamp_ns >= self._since_ns and not self._refusals:
+                try:
+                    code = ErrorCode(msg.error.val)
+                except ValueError:
+                    code = ErrorCode.CONTROL_FAILED
+                self._refusals.append(("abort", code,
+                                       f"the robot refused a set-point: {msg.error.message}", msg.error.hint))
+
     # the loop (its own thread)
     def sample(self) -> tuple[RobotSample | None, float, str]:
         with self._lock:
-            state, estimate = self._state, self._estimate
-        if state is None:
+            chosen = feedback(self._state, self._estimate, self._state_source)
+        if chosen is None:
             return None, float("inf"), self._robot_error
-        names, positions, received = state
-        velocities = None
-        if self._state_source == "estimate" and estimate is not None and estimate[0] == names \
-                and estimate[3] > received - 0.05:                    # a fresh estimate of the same joints
-            names, positions, velocities, received = estimate
         try:
-            sample = active_sample(names, positions, velocities, received, self.job.robot_joints, self.job.joint_names)
+            sample = active_sample(chosen.names, chosen.positions, chosen.velocities, chosen.received_s,
+                                   self.job.robot_joints, self.job.joint_names)
         except KeyError as exc:
             return None, float("inf"), f"/joint_states lacks {exc}"
-        return sample, time.monotonic() - received, self._robot_error
+        return sample, time.monotonic() - chosen.received_s, self._robot_error
+
+    def robot_listening(self) -> bool:
+        return self._command_pub.get_subscription_count() > 0
 
     def command(self, set_point: SetPoint, stream: bool, sequence: int) -> None:
         command = self._JointCommand(mode=self._JointCommand.STREAM if stream else self._JointCommand.PTP,
@@ -178,7 +201,8 @@ class _RosIO:
         self._conn.send(("feedback", step.progress, step.index, step.tracking_error, sample.position.tolist()))
 
     def control(self) -> list[tuple]:
-        messages = []
+        with self._lock:
+            messages, self._refusals = self._refusals, []
         while self._conn.poll():
             messages.append(self._conn.recv())
         return messages

@@ -43,7 +43,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from sarathi_control.motion_controller.control_loop import Job
+from sarathi_control.motion_controller.control_loop import Feedback, Job, feedback, stamp_s
 from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, TimedSetPoints
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
@@ -138,14 +138,16 @@ class MotionController(Component):
 
     # ----------------------------------------------------------------- inputs
     def _on_joint_state(self, msg: JointState) -> None:
+        state = Feedback(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
         with self._lock:
-            self._state = (list(msg.name), np.asarray(msg.position, float), time.monotonic())
+            self._state = state
 
     def _on_estimate(self, msg: JointEstimate) -> None:
         if len(msg.velocity) == len(msg.position) == len(msg.name):
+            estimate = Feedback(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
+                                time.monotonic(), stamp_s(msg.header))
             with self._lock:
-                self._estimate = (list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
-                                  time.monotonic())
+                self._estimate = estimate
 
     def _on_description(self, msg: String) -> None:
         from sarathi_robot_kuka.description import PASSIVE_JOINTS
@@ -254,14 +256,10 @@ class MotionController(Component):
         """The newest robot state as a sample, and its age, s."""
         kinematics = self._require_robot()
         with self._lock:
-            state, estimate = self._state, self._estimate
-        if state is None:
+            chosen = feedback(self._state, self._estimate, self.param("state_source"))
+        if chosen is None:
             raise NotReadyError("no robot state yet (nothing on /joint_states)", hint="is the robot component active?")
-        names, positions, received = state
-        velocities = None
-        if (self.param("state_source") == "estimate" and estimate is not None and estimate[0] == names
-                and estimate[3] > received - 0.05):        # a fresh estimate of the same joints
-            names, positions, velocities, received = estimate
+        names, positions, velocities, received = chosen.names, chosen.positions, chosen.velocities, chosen.received_s
         index = {n: i for i, n in enumerate(names)}
         try:
             order = [index[j] for j in kinematics.joint_names]
