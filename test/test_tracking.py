@@ -91,12 +91,16 @@ def _execute_in_background(client, goal, outcome):
     return runner
 
 
-def _moving(tracking, after_s: float = 0.5) -> None:
-    """Wait until the motion has been executing for `after_s` (its tracking samples arrive)."""
+def _moving(tracking, outcome, after_s: float = 0.5) -> None:
+    """Wait until the motion has been executing for `after_s` (its tracking samples arrive); if its
+    goal (run by `_execute_in_background` into `outcome`) ends first, say how."""
     deadline = time.monotonic() + 20.0
-    while not tracking and time.monotonic() < deadline:
+    while not tracking and "response" not in outcome and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert tracking, "the motion did not start"
+    if "response" in outcome:
+        error = outcome["response"].result.error_code
+        assert tracking, f"the motion ended before it was seen: {error.message} ({error.hint})"
+    assert tracking, "the motion did not start within 20 s (no /sarathi/tracking)"
     time.sleep(after_s)
 
 
@@ -116,7 +120,7 @@ def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_abo
     tracking = client.record(Tracking, "/sarathi/tracking", 200)
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     runner = _execute_in_background(client, ExecutePath.Goal(path=path, velocity_scaling=0.4), outcome)
-    _moving(tracking)
+    _moving(tracking, outcome)
     speed = "/sarathi/motion_controller/set_speed"
     assert client.call(SetSpeed, speed, SetSpeed.Request(speed_factor=0.0, reason="test")).success
     time.sleep(1.5)                                     # the speed ramps down in 0.5 s: at rest by now
@@ -134,8 +138,9 @@ def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_abo
     # a blocked joint: the sequencer aborts the motion with the reason, the robot stops
     back = planned_path(client)
     tracking.clear()
+    outcome.clear()
     runner = _execute_in_background(client, ExecutePath.Goal(path=back, velocity_scaling=0.4), outcome)
-    _moving(tracking)
+    _moving(tracking, outcome)
     _inject(client, "freeze_joint", "a1", 1.0)
     runner.join(30.0)
     _inject(client, "clear")
@@ -239,7 +244,7 @@ def test_bad_requests_end_in_specific_errors_and_the_next_request_works(system, 
     tracking = client.record(Tracking, "/sarathi/tracking", 200)
     running = client.start_goal(ExecutePath, "/sarathi/execute_path", ExecutePath.Goal(path=path,
                                                                                          velocity_scaling=0.3))
-    _moving(tracking)                             # it runs (on a loaded machine its start can take seconds)
+    _moving(tracking, {})                                  # it runs (on a loaded machine its start can take seconds)
     busy = execute(ExecutePath.Goal(path=path))
     assert busy.error_code.val == ErrorCode.BUSY and "cancel" in busy.error_code.hint
     client.cancel(running)
