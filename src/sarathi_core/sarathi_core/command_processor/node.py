@@ -38,7 +38,7 @@ from sarathi_msgs.srv import GenerateTrajectory, GetPosition
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from sarathi_core.command_processor.pipeline import GoalQueue, remaining_key_points
+from sarathi_core.command_processor.pipeline import GoalQueue, Timing, remaining_key_points
 from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_TOPIC, Component
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
@@ -147,7 +147,7 @@ class CommandProcessor(Component):
             result.planning_time += plan.planning_time
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 0.0)
-            timing = _Timing(lambda: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
+            timing = Timing(lambda: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
             follows_path = not goal.plan_only and self._takes_path(goal.controller)
             if follows_path and goal.trajectory_generator:
                 unknown = _unknown_generator(goal.trajectory_generator)    # asked for by name: must exist
@@ -167,9 +167,9 @@ class CommandProcessor(Component):
                 return self._cancelled(result, goal_handle, "before the motion started")
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, 0.0)
-            if follows_path:               # the motion starts now; the trajectory is for the result
-                timing.start()
-                executed = self._execute(goal_handle, feedback, plan.path, None, goal, scaling)
+            if follows_path:               # the motion starts now; the trajectory is for the result,
+                # timed once the robot moves (timing first would take CPU from the motion's start)
+                executed = self._execute(goal_handle, feedback, plan.path, None, goal, scaling, timing.start)
                 self._timed_alongside(result, timing)
             else:
                 executed = self._execute(goal_handle, feedback, plan.path, timed.trajectory, goal, scaling)
@@ -229,7 +229,7 @@ class CommandProcessor(Component):
             self._controller_inputs[name] = getattr(cls, "INPUT", "trajectory")
         return self._controller_inputs[name] == "path"
 
-    def _timed_alongside(self, result: MoveTo.Result, timing: "_Timing") -> None:
+    def _timed_alongside(self, result: MoveTo.Result, timing: Timing) -> None:
         """The trajectory of a path timed while the robot followed the path: into the result, or an event."""
         timed = timing.join(60.0)
         result.timing_time += timing.seconds
@@ -243,11 +243,14 @@ class CommandProcessor(Component):
                   else timed.error_code.val, f"the path was followed, but timing it for the result failed: {why}",
                   "the result carries no trajectory; './sarathi status trajectory_generator'")
 
-    def _execute(self, goal_handle, feedback, path, trajectory, goal, scaling):
+    def _execute(self, goal_handle, feedback, path, trajectory, goal, scaling, on_moving=None):
+        """The motion controller's goal; `on_moving()` once its first feedback says the loop runs."""
         request = ExecutePath.Goal(path=path, trajectory=trajectory or JointTrajectory(), controller=goal.controller,
                                    velocity_scaling=scaling)
 
         def relay(message) -> None:
+            if on_moving is not None:
+                on_moving()
             feedback.tracking_error, feedback.actual = message.feedback.tracking_error, message.feedback.actual
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, message.feedback.progress)
 
@@ -337,37 +340,6 @@ def _unknown_generator(name: str):
     return GenerateTrajectory.Response(error_code=error_msg(
         ErrorCode.UNKNOWN_PLUGIN, f"no plugin '{name}' is installed in group '{GENERATORS_GROUP}'; "
         f"available: {listed}", f"installed: {listed}"))
-
-
-class _Timing:
-    """The trajectory generator's answer for a path, asked on this thread (`run`) or on one of its own
-    (`start`, then `join`); `seconds` it took, `error` what it raised."""
-
-    def __init__(self, ask) -> None:
-        self._ask, self._thread = ask, None
-        self.answer, self.error, self.seconds = None, None, 0.0
-
-    def run(self):
-        began = time.monotonic()
-        try:
-            self.answer = self._ask()
-        finally:
-            self.seconds = time.monotonic() - began
-        return self.answer
-
-    def start(self) -> None:
-        def ask() -> None:
-            try:
-                self.run()
-            except Exception as exc:          # reported with the result, never lost
-                self.error = exc
-        self._thread = threading.Thread(target=ask, name="command_processor-timing", daemon=True)
-        self._thread.start()
-
-    def join(self, timeout_s: float):
-        if self._thread is not None:
-            self._thread.join(timeout_s)
-        return self.answer
 
 
 def _ns(stamp) -> int:

@@ -7,11 +7,15 @@ and a goal beyond that is refused. A cancelled waiting goal leaves the queue.
 `remaining_key_points` says which key points of a planned path are still ahead of
 the robot after a motion stopped early (the sequencer stopped it because the scene
 changed): the re-plan goes through those only.
+
+`Timing` asks the trajectory generator for a path's timing now, or on a thread of
+its own while a path controller already moves the robot.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -90,3 +94,40 @@ def remaining_key_points(path: np.ndarray, key_point_indices: Sequence[int], pos
     ahead = [k for k, index in enumerate(key_point_indices) if index > segment]
     last = len(key_point_indices) - 1
     return ahead if ahead and ahead[-1] == last else ahead + [last]
+
+
+class Timing:
+    """The trajectory generator's answer for a path, asked on this thread (`run`) or on one of its own
+    (`start`, then `join`); `seconds` it took, `error` what it raised."""
+
+    def __init__(self, ask) -> None:
+        self._ask, self._thread = ask, None
+        self._lock = threading.Lock()
+        self.answer, self.error, self.seconds = None, None, 0.0
+
+    def run(self):
+        began = time.monotonic()
+        try:
+            self.answer = self._ask()
+        finally:
+            self.seconds = time.monotonic() - began
+        return self.answer
+
+    def start(self) -> None:
+        """Ask on a thread of its own (once: later calls do nothing)."""
+        def ask() -> None:
+            try:
+                self.run()
+            except Exception as exc:          # reported with the result, never lost
+                self.error = exc
+
+        with self._lock:
+            if self._thread is None:
+                self._thread = threading.Thread(target=ask, name="command_processor-timing", daemon=True)
+                self._thread.start()
+
+    def join(self, timeout_s: float):
+        """The answer, asked now if `start` was never called (the motion ended before it moved)."""
+        self.start()
+        self._thread.join(timeout_s)
+        return self.answer

@@ -6,7 +6,7 @@ import time
 import numpy as np
 import pytest
 
-from sarathi_core.command_processor.pipeline import GoalQueue, remaining_key_points
+from sarathi_core.command_processor.pipeline import GoalQueue, Timing, remaining_key_points
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 
 
@@ -56,3 +56,29 @@ def test_what_is_left_after_a_stop():
     assert remaining_key_points(path, key_point_indices, np.array([0.5, 0.0])) == [0, 1]
     assert remaining_key_points(path, key_point_indices, np.array([1.5, 1.0])) == [1]
     assert remaining_key_points(path, key_point_indices, np.array([2.0, 2.0])) == [1]   # the destination stays
+
+
+def test_a_timing_is_asked_once_however_often_it_is_started_and_even_if_it_never_was():
+    asked = []
+
+    def ask():
+        asked.append(threading.current_thread().name)
+        time.sleep(0.05)
+        return "trajectory"
+
+    timing = Timing(ask)
+    for _ in range(5):                                # every feedback of the motion starts it
+        timing.start()
+    assert timing.join(5.0) == "trajectory" and asked == ["command_processor-timing"]
+    assert timing.seconds >= 0.05 and timing.error is None
+
+    never_started = Timing(ask)                       # the motion ended before its first feedback
+    assert never_started.join(5.0) == "trajectory" and len(asked) == 2
+
+    def fail():
+        raise RuntimeError("generator down")
+
+    failing = Timing(fail)
+    failing.start()
+    assert failing.join(5.0) is None and isinstance(failing.error, RuntimeError)
+    assert Timing(lambda: "now").run() == "now"        # on the caller's thread
