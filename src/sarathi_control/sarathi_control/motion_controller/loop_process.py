@@ -151,8 +151,10 @@ class _RosIO:
 
     def _on_event(self, msg) -> None:
         """The robot refused a set-point during this motion: the motion ends with its reason (the
-        robot would otherwise wait at the last set-point it took, and the controller call it stuck)."""
-        if msg.type != "command_rejected" or msg.source.rsplit("/", 1)[-1] != "robot":
+        robot would otherwise wait at the last set-point it took, and the controller call it stuck).
+        Only a refusal itself (ERROR): the WARN of a stream's commands dropped after the robot was
+        stopped follows a reason that reaches the motion by its own way (the sequencer's abort)."""
+        if msg.type != "command_rejected" or msg.severity < msg.ERROR or msg.source.rsplit("/", 1)[-1] != "robot":
             return
         stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         with self._lock:

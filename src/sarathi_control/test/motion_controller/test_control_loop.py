@@ -118,3 +118,30 @@ def test_the_estimate_is_fed_only_while_it_estimates_the_newest_measurement():
     assert feedback(state, other, "estimate") is state
     assert feedback(state, current, "joint_states") is state
     assert feedback(None, current, "estimate") is None and feedback(state, None, "estimate") is state
+
+
+def test_only_the_robots_own_refusals_during_the_motion_end_it():
+    import threading
+
+    from sarathi_msgs.msg import Event
+
+    from sarathi_control.motion_controller.loop_process import _RosIO
+
+    io = object.__new__(_RosIO)               # its input side only: no rclpy context
+    io._lock, io._refusals, io._since_ns = threading.Lock(), [], 5_000_000_000
+
+    def event(severity, source="/sarathi/robot", kind="command_rejected", sec=6, code=ErrorCode.JOINT_LIMITS_VIOLATED):
+        msg = Event(source=source, severity=severity, type=kind)
+        msg.header.stamp.sec = sec
+        msg.error.val, msg.error.message, msg.error.hint = int(code), "step of a1 too large", "stream smoothly"
+        return msg
+
+    io._on_event(event(Event.WARN, code=ErrorCode.FAILURE))      # dropped after a stop: not the reason
+    io._on_event(event(Event.ERROR, source="/sarathi/sequencer"))
+    io._on_event(event(Event.ERROR, kind="link_lost"))
+    io._on_event(event(Event.ERROR, sec=4))                     # before this motion began
+    assert io._refusals == []
+    io._on_event(event(Event.ERROR))
+    io._on_event(event(Event.ERROR, code=ErrorCode.BUSY))       # the first refusal is the reason
+    assert io._refusals == [("abort", ErrorCode.JOINT_LIMITS_VIOLATED,
+                             "the robot refused a set-point: step of a1 too large", "stream smoothly")]
