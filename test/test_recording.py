@@ -46,6 +46,23 @@ def stamps_s(messages) -> np.ndarray:
     return np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in messages])
 
 
+def recording_for(client, seconds: float, timeout_s: float = 20.0) -> None:
+    """Wait until the reporter's bag holds about `seconds` of /joint_states (250 Hz; the other
+    topics add a little)."""
+    from sarathi_msgs.srv import GetStatus
+
+    deadline = time.monotonic() + timeout_s
+    count = 0
+    while time.monotonic() < deadline:
+        answer = client.call(GetStatus, "/sarathi/reporter/get_status", GetStatus.Request())
+        values = {kv.key: kv.value for kv in answer.components[0].values} if answer.components else {}
+        count = int(values.get("recorded_messages", "0") or 0)
+        if count >= 250 * seconds:
+            return
+        time.sleep(0.1)
+    raise AssertionError(f"the reporter recorded {count} messages in {timeout_s:.0f} s")
+
+
 def test_a_recorded_run_replays_its_topics_and_its_requests(system, client, tmp_path, env):
     bags = tmp_path / "bags"
     run = system(tolerant_sim_config(recording_reporter(bags)))
@@ -53,6 +70,8 @@ def test_a_recorded_run_replays_its_topics_and_its_requests(system, client, tmp_
     markers = client.record(MarkerArray, "/sarathi/markers")
     seen = client.record(JointState, "/joint_states", qos=QoSProfile(depth=5000,
                                                                      reliability=ReliabilityPolicy.RELIABLE))
+    recording_for(client, 1.0)       # the reporter's and our subscriptions matched (a loaded machine: seconds)
+    assert seen, "no /joint_states reach the test's own subscription"
     accepted, response = client.send_goal(GotoPosition, "/sarathi/goto_position", joint_goal(TARGET))
     assert accepted and response.result.error_code.val == ErrorCode.SUCCESS, response.result.error_code.message
     time.sleep(1.0)                                  # some rest at the target in the bag too

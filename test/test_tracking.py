@@ -32,9 +32,7 @@ def config(arm: int, hand: int) -> str:
                       # a robot held up for 2 s by a loaded CI machine is not a blocked joint (one took 2 s)
                       "    parameters: {trajectory_tracking.gripper_tolerance_rad: 0.1, "
                       "trajectory_tracking.stall_timeout_s: 5.0}\n"
-                      # the desired state runs ahead of a robot that a loaded machine holds up: at 0.3 x
-                      # vmax, 80 ms of it is 0.15 rad of a6 (seen in CI); a blocked joint goes further
-                      "  sequencer:\n    parameters: {path_tolerance: 0.25}\n", name="tracking-test")
+                      "  sequencer:\n", name="tracking-test")
     # a frozen joint must not trip the simulator's own following-error stop before the sequencer acts
     return text.replace("max_late_cycles:=100]", "max_late_cycles:=100, -p, following_error_rad:=0.5]")
 

@@ -199,28 +199,3 @@ def test_the_first_command_of_a_stream_may_move_one_cycle_from_the_robots_set_po
     stream.robot = HERE + [0.5, 0.0, 0.0]
     with pytest.raises(SarathiError, match="step of a1"):
         stream.send(HERE + [0.001, 0.0, 0.0], 1.012, 4)
-
-
-def test_set_points_lost_in_a_stall_are_bridged_by_the_sequence_up_to_gap_s():
-    # speed (0.5, -0.5, 1.0) rad/s, limits (2, 2, 4): one cycle allows 24 mrad of a3, 41 cycles 0.98 rad
-    qs = smooth_stream(HERE, 200, speed=(0.5, -0.5, 1.0))
-    stream = Stream()
-    for k in range(10):
-        stream.send(qs[k], k * CYCLE, k + 1)
-    # the robot's input stalled: the newest commands arrive in a burst, 40 of them lost before
-    burst = 9 * CYCLE + 0.3
-    np.testing.assert_array_equal(stream.send(qs[50], burst, 51), qs[50])      # a3: 0.164 rad over 41 cycles
-    stream.send(qs[51], burst + 0.0003, 52)
-    # the same step without the skipped numbers is a jump
-    with pytest.raises(SarathiError, match="step of a1 = 0.0820 rad in 4.0 ms"):
-        stream.send(qs[92], burst + 0.0006, 53)
-    # a running stream that goes on after a long stall, numbering continued: judged from its last set-point
-    stream = Stream()
-    for k in range(10):
-        stream.send(qs[k], k * CYCLE, k + 1)
-    stream.robot = HERE + 0.5                                       # (not asked: the same stream)
-    stream.send(qs[10], 9 * CYCLE + 0.4, 11)
-    assert stream.asked == 1
-    # the bridge is at most gap_s: 1000 skipped numbers do not allow 1000 cycles' step
-    with pytest.raises(SarathiError, match=r"step of a3 = 0\.6500 rad in 100\.0 ms is more than 1\.5 x 4\.0000 rad/s x 100\.0 ms"):
-        stream.send(qs[10] + [0.0, 0.0, 0.65], 9 * CYCLE + 0.4003, 1011)

@@ -13,17 +13,13 @@ framework (issue 5, "safety that no plugin can bypass").
   for the commands' arrival jitter: ``|q - q_prev| <= step_margin x vmax x
   max(elapsed, cycle_s)`` (defaults 1.5 and 4 ms). The first command of a stream
   is judged from the robot's own set-point over one cycle. A new stream begins
-  with the first command, when ``sequence`` goes back (a new motion restarts it), or
-  after a pause longer than ``gap_s`` unless the command continues a running stream's
-  numbering. ``gap_s`` defaults to 0.1 s (25 cycles): on a loaded machine the
-  commands' way through DDS and the robot node stalls for 50-400 ms now and then;
-  the subscription keeps only its newest commands meanwhile, so the stream goes on
-  after the stall with a gap in its numbering. A step is therefore judged over the
-  longer of the time since the previous command arrived and the cycles its
-  ``sequence`` skipped, at most ``gap_s``: the allowance grows with a stall or a loss
-  up to 0.1 s x vmax x 1.5, and a stall judged as a new stream (one cycle's step from
-  where the robot held) would stop a healthy stream. A refused command ends its
-  stream: the rest of it is dropped until a new stream begins.
+  with the first command, after a pause longer than ``gap_s`` or when ``sequence``
+  goes back (a new motion restarts it). ``gap_s`` defaults to 0.1 s (25 cycles):
+  on a loaded machine the commands' way through DDS and the robot node stalls for
+  50-150 ms now and then, and a stall judged as a new stream (one cycle's step
+  from where the robot held) would stop a healthy stream. Within a stream the
+  allowance grows with the stall, up to 0.1 s x vmax x 1.5. A refused command ends
+  its stream: the rest of it is dropped until a new stream begins.
 """
 
 from __future__ import annotations
@@ -210,7 +206,6 @@ class StreamGuard:
         """Forget every stream (e.g. when the robot component deactivates)."""
         self._last_s: float | None = None                        # receipt of the stream's newest command
         self._sequence = 0
-        self._skipped_s = 0.0                                    # the cycles the newest command's sequence skipped, s
         self._previous: tuple[np.ndarray, float] | None = None   # last accepted (set-point, receipt s)
         self._ended: tuple[str, str] | None = None               # (message, hint) once the stream ended
         self._announced = False
@@ -228,11 +223,7 @@ class StreamGuard:
         """
         options = options or StreamOptions()
         with self._lock:
-            numbered = sequence > self._sequence > 0                  # 0: a controller that does not number
-            continues = numbered and self.running
-            paused = self._last_s is not None and received_s - self._last_s > options.gap_s
-            new = self._last_s is None or sequence < self._sequence or (paused and not continues)
-            self._skipped_s = (sequence - self._sequence) * options.cycle_s if numbered else 0.0
+            new = self._last_s is None or received_s - self._last_s > options.gap_s or sequence < self._sequence
             self._last_s, self._sequence = received_s, sequence
             if new:
                 self._previous, self._ended, self._announced = None, None, False
@@ -245,9 +236,8 @@ class StreamGuard:
               accelerations: Sequence[float], received_s: float, limits: JointLimits,
               current_setpoint: Callable[[], np.ndarray],
               options: StreamOptions | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-        """`check_stream` of an admitted command, judged from the stream's previous set-point over
-        the longer of the time since it arrived and the cycles the sequence skipped (at most
-        `gap_s`), or for its first command from `current_setpoint()` (the robot's, rad) over one cycle.
+        """`check_stream` of an admitted command, judged from the stream's previous set-point, or
+        for its first command from `current_setpoint()` (the robot's, rad) over one cycle.
 
         A refused command ends the stream (see `end`), announced: the caller reports it.
         """
@@ -257,8 +247,7 @@ class StreamGuard:
                 if self._previous is None:
                     reference, elapsed_s = np.asarray(current_setpoint(), float), options.cycle_s
                 else:
-                    reference = self._previous[0]
-                    elapsed_s = min(max(received_s - self._previous[1], self._skipped_s), options.gap_s)
+                    reference, elapsed_s = self._previous[0], received_s - self._previous[1]
                 checked = check_stream(names, positions, velocities, accelerations, limits, reference, elapsed_s,
                                        options)
             except SarathiError as exc:
