@@ -209,6 +209,19 @@ class Feedback:
     received_s: float
     stamp_s: float
 
+    @classmethod
+    def of_joint_state(cls, msg: Any) -> "Feedback":
+        """A sensor_msgs/JointState, received now."""
+        return cls(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
+
+    @classmethod
+    def of_estimate(cls, msg: Any) -> "Feedback | None":
+        """A sarathi_msgs/JointEstimate, received now; None unless it has a velocity for every position."""
+        if not len(msg.velocity) == len(msg.position) == len(msg.name):
+            return None
+        return cls(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
+                   time.monotonic(), stamp_s(msg.header))
+
 
 def stamp_s(header: Any) -> float:
     """A message header's stamp, s."""

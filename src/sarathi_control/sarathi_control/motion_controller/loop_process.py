@@ -15,13 +15,10 @@ from __future__ import annotations
 
 import gc
 import multiprocessing
+import sys
 import threading
 import time
 from typing import Any
-
-import numpy as np
-
-import sys
 
 from sarathi_control.motion_controller.control_loop import (Feedback, Job, Outcome, active_sample, feedback,
                                                             plugin_class, run, stamp_s)
@@ -104,7 +101,7 @@ class _RosIO:
         self._state = self._estimate = None
         self._robot_error = ""
         self._refusals: list[tuple] = []        # ("abort", ...) of the robot's refusals during this motion
-        self._since_ns = 0                      # ROS time the current motion began, ns
+        self._since_s = 0.0                     # ROS time the current motion began, s
         self._input = FastInput(self.context, "/sarathi/motion_controller", "loop",
                                 rclpy.logging.get_logger("sarathi.motion_controller.loop"))
         self.node = self._input.node
@@ -127,21 +124,20 @@ class _RosIO:
             with self._lock:
                 self._state = self._estimate = None
                 self._refusals.clear()
-                self._since_ns = self.node.get_clock().now().nanoseconds
+                self._since_s = self.node.get_clock().now().nanoseconds * 1e-9
             self._input.resume(*self._streams)
         else:
             self._input.pause(*self._streams)
 
     # inputs (input thread)
     def _on_state(self, msg) -> None:
-        state = Feedback(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
+        state = Feedback.of_joint_state(msg)
         with self._lock:
             self._state = state
 
     def _on_estimate(self, msg) -> None:
-        if len(msg.velocity) == len(msg.position) == len(msg.name):
-            estimate = Feedback(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
-                                time.monotonic(), stamp_s(msg.header))
+        estimate = Feedback.of_estimate(msg)
+        if estimate is not None:
             with self._lock:
                 self._estimate = estimate
 
@@ -156,9 +152,8 @@ class _RosIO:
         stopped follows a reason that reaches the motion by its own way (the sequencer's abort)."""
         if msg.type != "command_rejected" or msg.severity < msg.ERROR or msg.source.rsplit("/", 1)[-1] != "robot":
             return
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         with self._lock:
-            if self._since_ns and stamp_ns >= self._since_ns and not self._refusals:
+            if self._since_s and stamp_s(msg.header) >= self._since_s and not self._refusals:
                 try:
                     code = ErrorCode(msg.error.val)
                 except ValueError:

@@ -43,7 +43,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from sarathi_control.motion_controller.control_loop import Feedback, Job, feedback, stamp_s
+from sarathi_control.motion_controller.control_loop import Feedback, Job, feedback
 from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, TimedSetPoints
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
@@ -138,14 +138,13 @@ class MotionController(Component):
 
     # ----------------------------------------------------------------- inputs
     def _on_joint_state(self, msg: JointState) -> None:
-        state = Feedback(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
+        state = Feedback.of_joint_state(msg)
         with self._lock:
             self._state = state
 
     def _on_estimate(self, msg: JointEstimate) -> None:
-        if len(msg.velocity) == len(msg.position) == len(msg.name):
-            estimate = Feedback(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
-                                time.monotonic(), stamp_s(msg.header))
+        estimate = Feedback.of_estimate(msg)
+        if estimate is not None:
             with self._lock:
                 self._estimate = estimate
 

@@ -128,7 +128,7 @@ def test_only_the_robots_own_refusals_during_the_motion_end_it():
     from sarathi_control.motion_controller.loop_process import _RosIO
 
     io = object.__new__(_RosIO)               # its input side only: no rclpy context
-    io._lock, io._refusals, io._since_ns = threading.Lock(), [], 5_000_000_000
+    io._lock, io._refusals, io._since_s = threading.Lock(), [], 5.0
 
     def event(severity, source="/sarathi/robot", kind="command_rejected", sec=6, code=ErrorCode.JOINT_LIMITS_VIOLATED):
         msg = Event(source=source, severity=severity, type=kind)
