@@ -7,8 +7,12 @@ Brings up the whole graph of config/sim.yaml (simulator, every component, the ap
 scene; one process per component) and measures, each next to its baseline:
 
 - start-up: the config read -> every component active, s;
-- goal acceptance: `move_to` (plan only) sent -> accepted, ms; baseline: a plain service round
-  trip to the same system (`/sarathi/get_position`), ms;
+- goal acceptance: `move_to` (plan only) sent -> its acceptance received, ms, and sent -> the
+  command processor's acceptance stamp (the answer's `stamp`: the server's side alone); baseline: a
+  plain service round trip to the same system (the robot's `/sarathi/get_position`) and one to the
+  command processor itself (`get_status`, its process and executor), ms. Measured before the
+  bench subscribes to its 250 Hz streams (~1000 messages/s taken in Python would delay the answers
+  in the bench's own process, not in Sarathi);
 - goal -> first motion command: `move_to` sent (home <-> behind the cylinder, planned in the
   appendix B scene, timed, executed) -> the first `/sarathi/robot/command` the robot receives, ms;
   baseline: the same motion hand-wired by a client (`plan_path`, then `execute_path`);
@@ -90,9 +94,16 @@ def joint_goal(q) -> KeyPoint:
 
 
 def accept_ms(client, goal) -> tuple[float, object]:
-    """Time from sending `goal` to move_to to its acceptance, ms, and the goal handle."""
+    """Time from sending `goal` to move_to to its acceptance received, ms, and the goal handle."""
+    latency, _, handle = accept_times(client, goal)
+    return latency, handle
+
+
+def accept_times(client, goal) -> tuple[float, float, object]:
+    """(sent -> acceptance received, sent -> the server's acceptance stamp) in ms, and the goal handle."""
     action = client.action_client(MoveTo, "/sarathi/move_to")
     done, holder = threading.Event(), {}
+    sent_wall = time.time()              # the server stamps its acceptance with the system clock
     began = time.perf_counter()
     future = action.send_goal_async(goal)
     future.add_done_callback(lambda f: (holder.update(handle=f.result(), t=time.perf_counter()), done.set()))
@@ -100,7 +111,9 @@ def accept_ms(client, goal) -> tuple[float, object]:
         raise RuntimeError("move_to did not answer the goal within 10 s")
     if not holder["handle"].accepted:
         raise RuntimeError("move_to rejected the goal")
-    return 1e3 * (holder["t"] - began), holder["handle"]
+    handle = holder["handle"]
+    stamped = handle.stamp.sec + 1e-9 * handle.stamp.nanosec
+    return 1e3 * (holder["t"] - began), 1e3 * (stamped - sent_wall), handle
 
 
 def first_command_ms(commands: list, sent: float, timeout_s: float = 10.0) -> float:
@@ -189,7 +202,7 @@ class StatusPoller:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--motions", type=int, default=4, help="move_to motions (and as many hand-wired)")
-    parser.add_argument("--calls", type=int, default=30, help="plan-only goals and baseline service calls")
+    parser.add_argument("--calls", type=int, default=100, help="plan-only goals and baseline service calls")
     args = parser.parse_args()
     workdir = pathlib.Path(tempfile.mkdtemp(prefix="sarathi-bench-service-"))
     env = dict(os.environ, SARATHI_STATE_DIR=str(workdir / "state"))
@@ -201,6 +214,27 @@ def main() -> None:
         system.start()
         figures["startup_s"] = round(time.monotonic() - began, 2)
         client, poller = Client("bench_service"), StatusPoller()
+        goto = GotoPosition.Goal(velocity_scaling=0.5, timeout=60.0)
+        goto.target = joint_goal(HOME)
+        check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto home")
+
+        # acceptance, next to a plain service round trip
+        ping, own = [], []            # the robot's get_position; the command processor's own get_status
+        for _ in range(args.calls):
+            t0 = time.perf_counter()
+            client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
+            t1 = time.perf_counter()
+            client.call(GetStatus, "/sarathi/command_processor/get_status", GetStatus.Request())
+            ping.append(1e3 * (t1 - t0))
+            own.append(1e3 * (time.perf_counter() - t1))
+        accepts, stamped = [], []
+        for _ in range(args.calls):
+            latency, at_server, handle = accept_times(
+                client, MoveTo.Goal(key_points=[joint_goal(BEHIND_CYLINDER)], plan_only=True))
+            accepts.append(latency)
+            stamped.append(at_server)
+            check(client.result(handle), "move_to plan-only")
+
         commands = client.record(JointCommand, "/sarathi/robot/command", STREAM)
         raw = client.record(JointState, "/joint_states", STREAM)
         estimates = client.record(JointEstimate, "/sarathi/joint_estimate", STREAM)
@@ -212,23 +246,8 @@ def main() -> None:
                   "timed": client.record(JointTrajectory, "/sarathi/trajectory", 100),
                   "active": client.record(JointTrajectory, "/sarathi/active_trajectory", 100)}
         breakdown: list[dict] = []
-        goto = GotoPosition.Goal(velocity_scaling=0.5, timeout=60.0)
-        goto.target = joint_goal(HOME)
-        check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto home")
-
-        # acceptance, next to a plain service round trip
-        ping = []
-        for _ in range(args.calls):
-            t0 = time.perf_counter()
-            client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
-            ping.append(1e3 * (time.perf_counter() - t0))
-        accepts = []
-        for _ in range(args.calls):
-            latency, handle = accept_ms(client, MoveTo.Goal(key_points=[joint_goal(BEHIND_CYLINDER)], plan_only=True))
-            accepts.append(latency)
-            check(client.result(handle), "move_to plan-only")
         poller.start()
-        time.sleep(1.0)                                         # idle samples
+        time.sleep(1.0)                          # the recordings matched; idle samples
 
         # goal -> first command: move_to, next to the hand-wired plan_path + execute_path
         ours, wired, planning_s = [], [], []
@@ -294,7 +313,12 @@ def main() -> None:
 
     figures.update({
         "service_call_median_ms": round(percentile(ping, 50), 2), "service_call_p99_ms": round(percentile(ping, 99), 2),
+        "processor_service_median_ms": round(percentile(own, 50), 2),
+        "processor_service_p99_ms": round(percentile(own, 99), 2),
         "accept_median_ms": round(percentile(accepts, 50), 2), "accept_p99_ms": round(percentile(accepts, 99), 2),
+        "accept_max_ms": round(max(accepts), 2),
+        "accept_server_median_ms": round(percentile(stamped, 50), 2),
+        "accept_server_p99_ms": round(percentile(stamped, 99), 2),
         "first_command_median_ms": round(percentile(ours, 50), 1), "first_command_max_ms": round(max(ours), 1),
         "wired_first_command_median_ms": round(percentile(wired, 50), 1),
         "wired_first_command_max_ms": round(max(wired), 1),
@@ -319,6 +343,10 @@ def main() -> None:
     rows = [("start-up, config -> all active", f"{figures['startup_s']:.2f} s", "", "< 10 s"),
             ("goal acceptance (move_to) median / p99", f"{figures['accept_median_ms']:.1f} / {figures['accept_p99_ms']:.1f} ms",
              f"{figures['service_call_median_ms']:.1f} / {figures['service_call_p99_ms']:.1f} ms (service call)", "<= 20 ms"),
+            ("  accepted at the server median / p99",
+             f"{figures['accept_server_median_ms']:.1f} / {figures['accept_server_p99_ms']:.1f} ms",
+             f"{figures['processor_service_median_ms']:.1f} / {figures['processor_service_p99_ms']:.1f} ms "
+             "(its get_status)", ""),
             ("goal -> first command median / max", f"{figures['first_command_median_ms']:.0f} / {figures['first_command_max_ms']:.0f} ms",
              f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
              "<= 150 ms"),
