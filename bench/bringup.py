@@ -51,7 +51,7 @@ def main() -> None:
     print(f"{'mode':<28}{'median s':>10}{'max s':>10}")
     print(f"{'one process per component':<28}{statistics.median(separate):>10.2f}{max(separate):>10.2f}")
     print(f"{'composed (baseline)':<28}{statistics.median(composed):>10.2f}{max(composed):>10.2f}")
-    print(f"\ntarget: whole graph active in under 10 s")
+    print("\ntarget: whole graph active in under 10 s")
     print(json.dumps({
         "components": n, "runs": args.runs,
         "separate_median_s": round(statistics.median(separate), 3), "separate_max_s": round(max(separate), 3),

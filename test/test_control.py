@@ -3,7 +3,6 @@ re-check what the robot did against the scene; and a link lost while moving stop
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 

@@ -114,7 +114,7 @@ def test_a_paused_motion_stops_on_the_trajectory_resumes_and_a_blocked_joint_abo
     from sarathi_msgs.srv import SetSpeed
 
     arm, hand = free_udp_ports(2)
-    up = system(config(arm, hand))
+    system(config(arm, hand))
     path = planned_path(client)
     outcome = {}
     tracking = client.record(Tracking, "/sarathi/tracking", 200)

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import gc
 import logging
-import os
 import threading
 import time
 from collections.abc import Callable

@@ -348,7 +348,7 @@ class MotionController(Component):
         answer = answer_of(client, request, timeout_s, attempts=2)     # both calls have no side effects
         if answer is None:
             raise SarathiError(f"{who} gave no answer within {timeout_s:.0f} s", code=ErrorCode.TIMEOUT,
-                               hint=f"is it stuck? './sarathi status'")
+                               hint="is it stuck? './sarathi status'")
         return answer
 
     def _trajectory_msg(self, positions: np.ndarray, times: np.ndarray | None = None) -> JointTrajectory:

@@ -50,7 +50,7 @@ def parameter_value(text: str, type_id: int, name: str) -> ParameterValue:
     bad = ParamCliError(f"{name} takes {article} {wanted}; {text!r} is not one",
                         hint={"bool": "use true or false", "integer": "use a whole number, e.g. 5",
                               "double": "use a number, e.g. 0.5", "string": "quote it if it looks like a number"}
-                        .get(wanted, f"give a YAML list, e.g. [1, 2]"))
+                        .get(wanted, "give a YAML list, e.g. [1, 2]"))
     scalar = {ParameterType.PARAMETER_BOOL: bool, ParameterType.PARAMETER_INTEGER: int,
               ParameterType.PARAMETER_DOUBLE: float, ParameterType.PARAMETER_STRING: str}
     if type_id in scalar:

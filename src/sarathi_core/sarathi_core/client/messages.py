@@ -14,7 +14,7 @@ from shape_msgs.msg import Mesh, MeshTriangle, SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.client.types import (ComponentInfo, ErrorInfo, Feedback, JointKeyPoint, KeyPoint, LinkPose,
-                                       Obstacle, Part, PoseKeyPoint, Trajectory, frozen)
+                                       Obstacle, Part, Trajectory, frozen)
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.ros.messages import ACTIVITY_NAMES
 

@@ -16,6 +16,7 @@ to one call at a time.
 from __future__ import annotations
 
 import threading
+import traceback
 
 import numpy as np
 from sarathi_msgs.msg import JointEstimate

@@ -242,3 +242,34 @@ def test_a_goal_that_fails_is_answered_with_its_code_and_is_an_event_too(context
         executor.shutdown(timeout_sec=1.0)
         caller.destroy_node()
         node.destroy_node()
+
+
+FAULTY = """
+from sarathi_core.estimator.interface import EstimatorPlugin
+class Faulty(EstimatorPlugin):
+    interface_version = 1
+    def update(self, sample):
+        raise RuntimeError("a bug in the plugin")
+    def reset(self):
+        raise RuntimeError("a bug in reset")
+"""
+
+
+def test_a_plugin_that_raises_costs_its_sample_and_the_estimator_goes_on(site, context, tmp_path, monkeypatch):
+    from sensor_msgs.msg import JointState
+    from std_srvs.srv import Trigger
+
+    monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
+    make_distribution(site, "faultypkg", GROUP, {"faulty": FAULTY})
+    node = make(context, plugin="faulty")
+    try:
+        node.trigger_configure()
+        node.trigger_activate()
+        for k in range(3):
+            node._on_joint_state(JointState(name=["a1"], position=[0.1 * k]))   # logged, not raised
+        assert node._failed == 3
+        answer = node._on_reset(Trigger.Request(), Trigger.Response())
+        assert not answer.success and "RuntimeError: a bug in reset" in answer.message
+        assert node.lifecycle_state[1] == "active"
+    finally:
+        node.destroy_node()

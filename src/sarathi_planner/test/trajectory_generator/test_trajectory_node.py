@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 
 import pytest
-import rclpy
 from rclpy.parameter import Parameter
 from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import GenerateTrajectory
