@@ -43,7 +43,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from sarathi_control.motion_controller.control_loop import Feedback, Job, feedback
+from sarathi_control.motion_controller.control_loop import Feedback, Job, active_sample, feedback
 from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, TimedSetPoints
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
@@ -258,17 +258,13 @@ class MotionController(Component):
             chosen = feedback(self._state, self._estimate, self.param("state_source"))
         if chosen is None:
             raise NotReadyError("no robot state yet (nothing on /joint_states)", hint="is the robot component active?")
-        names, positions, velocities, received = chosen.names, chosen.positions, chosen.velocities, chosen.received_s
-        index = {n: i for i, n in enumerate(names)}
+        joints = tuple(kinematics.joint_names)
         try:
-            order = [index[j] for j in kinematics.joint_names]
+            sample = active_sample(chosen.names, chosen.positions, chosen.velocities, chosen.received_s, joints,
+                                   tuple(joints[i] for i in kinematics.active_indices))
         except KeyError as exc:
             raise NotReadyError(f"/joint_states lacks {exc}", hint="the robot and its description differ") from exc
-        q = positions[order]
-        active = kinematics.active_indices
-        passive = [i for i in range(len(q)) if i not in set(active)]
-        v = velocities[order][active] if velocities is not None else None
-        return RobotSample(q[active], q[passive], received, v), time.monotonic() - received
+        return sample, time.monotonic() - chosen.received_s
 
     def _recheck(self, path: np.ndarray) -> None:
         """Certify every edge of `path` against the scene as it is now (it may have changed since the

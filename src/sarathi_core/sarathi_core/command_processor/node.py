@@ -249,8 +249,10 @@ class CommandProcessor(Component):
                                    velocity_scaling=scaling)
 
         def relay(message) -> None:
-            if on_moving is not None:
-                on_moving()
+            nonlocal on_moving
+            if on_moving is not None:         # told once, at the first feedback
+                start, on_moving = on_moving, None
+                start()
             feedback.tracking_error, feedback.actual = message.feedback.tracking_error, message.feedback.actual
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, message.feedback.progress)
 
@@ -308,6 +310,7 @@ class CommandProcessor(Component):
             return np.array(executed.final_state.position)
         raise SarathiError("cannot tell where the robot stopped, so cannot re-plan", code=ErrorCode.SCENE_CHANGED,
                            hint="is the robot component up? plan again from where it is")
+
     def _feedback(self, goal_handle, feedback: MoveTo.Feedback, stage: int, progress: float) -> None:
         feedback.stage, feedback.stage_name, feedback.progress = stage, STAGES[stage], float(progress)
         goal_handle.publish_feedback(feedback)
