@@ -66,7 +66,6 @@ class GraphClient:
         self._thread.start()
         self._clients: dict[tuple[type, str], Any] = {}
         self._clients_lock = threading.Lock()
-        self._lifecycle_answered: set[str] = set()     # nodes whose lifecycle services answered
         self._settled: set[str] = set()                # services whose server matched our client
 
     def _spin(self) -> None:
@@ -186,9 +185,7 @@ class GraphClient:
         return response.components[0]
 
     def lifecycle_state(self, node: str, timeout_s: float = 10.0) -> str:
-        label = self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
-        self._lifecycle_answered.add(node)
-        return label
+        return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
 
     def available_transitions(self, node: str, timeout_s: float = 10.0) -> list[str]:
         response = self.call(GetAvailableTransitions, f"{node}/get_available_transitions",
@@ -202,13 +199,16 @@ class GraphClient:
         extra query costs a service discovery on a loaded machine); only if the node refuses it
         are its possible transitions asked: a variant of it (shutdown's) is run, else the error
         says what is possible."""
-        if node not in self._lifecycle_answered:
-            # a question that may be asked again first: a fresh server's first answer can be lost while
-            # DDS still matches its reply writer, and a transition must not be asked twice
+        name = f"{node}/change_state"
+        if name not in self._settled:
+            # as `settle`, with a question the node answers in any state: its client made first, then a
+            # question that may be asked again (a transition must not be asked twice)
+            self._client(ChangeState, name)
             self.lifecycle_state(node)
+            self._settled.add(name)
         request = ChangeState.Request()
         request.transition.label = transition
-        if self.call(ChangeState, f"{node}/change_state", request, timeout_s).success:
+        if self.call(ChangeState, name, request, timeout_s).success:
             return True
         labels = self.available_transitions(node)
         if transition in labels:
@@ -220,7 +220,7 @@ class GraphClient:
             raise GraphError(f"{node} is {state}: '{transition}' is not possible from there",
                              code=ErrorCode.INVALID_REQUEST, hint=f"possible now: {possible}")
         request.transition.label = wanted
-        return self.call(ChangeState, f"{node}/change_state", request, timeout_s).success
+        return self.call(ChangeState, name, request, timeout_s).success
 
     # --------------------------------------------------------------- parameters
     def list_parameters(self, node: str) -> list[str]:
