@@ -78,7 +78,7 @@ def config() -> str:
     text = (ROOT / "config" / "sim.yaml").read_text()
     for old, new in (("49152", str(arm)), ("49153", str(hand)), ("config/scenes/", f"{ROOT}/config/scenes/"),
                      ("  estimator:\n", f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"),
-                     ("max_late_cycles:=100]", f"max_late_cycles:=100, -p, encoder_noise_rad:={NOISE_RAD}]"),
+                     ("max_late_cycles:=100,", f"max_late_cycles:=100, -p, encoder_noise_rad:={NOISE_RAD},"),
                      ("  parameter_estimator:\n", "  parameter_estimator:\n    parameters: {window_s: 30.0}\n")):
         assert old in text, f"config/sim.yaml changed: no {old!r}"
         text = text.replace(old, new)

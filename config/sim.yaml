@@ -9,7 +9,9 @@ processes:
   simulator:
     command: [python, -m, sarathi_sim.node, --ros-args,
               -p, arm_port:=49152, -p, hand_port:=49153, -p, cycle_s:=0.004,
-              -p, max_late_cycles:=100]   # 0.4 s: Python on a loaded laptop; a KR C4 allows far fewer
+              -p, max_late_cycles:=100,   # 0.4 s: Python on a loaded laptop; a KR C4 allows far fewer
+              # the arm starts at KUKA's home (zero is inside the appendix B cylinder), the hand open
+              -p, "initial_position_rad:=[0.0, -1.5707963267948966, 1.5707963267948966, 0.0, 1.5707963267948966, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]"]
 components:
   event_processor:
   reporter:

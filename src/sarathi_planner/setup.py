@@ -25,7 +25,6 @@ setup(
             'trajectory_generator = sarathi_planner.trajectory_generator.node:TrajectoryGenerator',
         ],
         'sarathi.planners': [
-            'pending = sarathi_planner.path_planner.interface:PendingPlanner',
             'rrt_connect = sarathi_planner.path_planner.ompl_planners:RRTConnect',
             'rrt = sarathi_planner.path_planner.ompl_planners:RRT',
             'rrt_star = sarathi_planner.path_planner.ompl_planners:RRTstar',
@@ -46,7 +45,6 @@ setup(
             'yaml = sarathi_planner.scene.yaml_format:YamlSceneLoader',
         ],
         'sarathi.trajectory_generators': [
-            'pending = sarathi_planner.trajectory_generator.interface:PendingTrajectoryGenerator',
             'toppra = sarathi_planner.trajectory_generator.time_optimal:Toppra',
             'spline_scaling = sarathi_planner.trajectory_generator.spline_scaling:SplineScaling',
             'ruckig = sarathi_planner.trajectory_generator.jerk_limited:Ruckig',

@@ -396,7 +396,7 @@ class Component(LifecycleNode):
             try:
                 cls, _ = load_plugin_class(self.state.plugin_group, name, self.PLUGIN_INTERFACE)
             except PluginError as exc:
-                installed = ", ".join(n for n in discover(self.state.plugin_group) if n != "pending")
+                installed = ", ".join(discover(self.state.plugin_group))
                 raise PluginError(exc.message, code=exc.code, hint=f"installed: {installed}") from exc
             plugin = cls()
             plugin.configure(PluginContext(

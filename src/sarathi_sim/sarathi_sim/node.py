@@ -71,7 +71,15 @@ PARAMETERS = (
                   read_only=True),
     ParameterSpec("timing_log_period_s", 10.0, "Period of the timing log line, s; 0: never.", 0.0, 3600.0,
                   read_only=True),
+    ParameterSpec("initial_position_rad", [0.0], "Where every actuated joint starts, rad, in the URDF's "
+                  "joint order (the arm's, then the hand's); [0.0]: every joint at zero.", read_only=True),
 )
+
+
+def _initial_position(values) -> tuple[float, ...]:
+    """The simulator's start position from the parameter: () (every joint at zero) for [0.0]."""
+    values = tuple(float(v) for v in values)
+    return () if values in ((), (0.0,)) else values
 
 
 class SimulatorNode(Node):
@@ -93,7 +101,8 @@ class SimulatorNode(Node):
             encoder_noise_rad=values["encoder_noise_rad"], delay_s=values["delay_s"],
             delay_jitter_s=values["delay_jitter_s"], loss_probability=values["loss_probability"],
             seed=values["seed"], max_late_cycles=values["max_late_cycles"], kp=values["kp"], kv=values["kv"],
-            following_error_rad=values["following_error_rad"])
+            following_error_rad=values["following_error_rad"],
+            initial_position_rad=_initial_position(values["initial_position_rad"]))
         paced = values["realtime"]
         self.simulator = Simulator(options, clock=time.monotonic if paced else None)
         sim = self.simulator

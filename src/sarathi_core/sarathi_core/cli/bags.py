@@ -210,12 +210,22 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
                 hint=f"nothing was re-issued; leave {interfaces[topic]} out (--topics the others), or: "
                      f"{DAMAGED_HINT}") from exc
 
-    events = ((t, topics[t].type_name, decoded(t, stamp, data)) for t, stamp, data in bag.messages(request_topics))
-    requests = request_log.collect(events, since_ns=bag.started_ns)
+    def events():
+        return ((t, topics[t].type_name, decoded(t, stamp, data)) for t, stamp, data in bag.messages(request_topics))
+
+    requests = request_log.collect(events(), since_ns=bag.started_ns)
     if not requests:
-        raise RecordingError(f"{bag.path} holds no requests", code=ErrorCode.INVALID_REQUEST,
+        which = f" of {', '.join(args.topics)}" if args.topics else ""
+        earlier = len(request_log.collect(events()))
+        if earlier:
+            raise RecordingError(f"{bag.path} holds no requests{which} made while it recorded: its {earlier} "
+                                 "are from before it began (the latched history a recording starts with)",
+                                 code=ErrorCode.INVALID_REQUEST,
+                                 hint="start the recording, then make the requests to re-issue later")
+        raise RecordingError(f"{bag.path} holds no requests{which}", code=ErrorCode.INVALID_REQUEST,
                              hint="requests are recorded with the reporter's record_requests (default true) "
-                                  "or by 'sarathi record'")
+                                  "or by 'sarathi record'" + (f"; --topics names the services and actions "
+                                                              "(e.g. /sarathi/move_to)" if args.topics else ""))
     steps = request_log.schedule(requests, args.rate)
     stop = _stop_on_signals()
     failures = 0

@@ -138,6 +138,13 @@ class CommandProcessor(Component):
         scaling = goal.velocity_scaling or self.param("default_velocity_scaling")
         acceleration = goal.acceleration_scaling or scaling
         key_points, start_state = list(goal.key_points), goal.start_state
+        named = [("timing", GENERATORS_GROUP, goal.trajectory_generator)]
+        if not goal.plan_only:
+            named.append(("execution", CONTROLLERS_GROUP, goal.controller))
+        for stage, group, name in named:          # asked for by name: must exist, known before planning
+            unknown = _unknown_plugin(group, name) if name else None
+            if unknown is not None:
+                return self._failed(result, stage, unknown, goal_handle)
         for attempt in range(self.param("max_replans") + 1):
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_PLANNING, 0.0)
             plan = self._plan(goal_handle, feedback, key_points, start_state, goal)
@@ -149,10 +156,6 @@ class CommandProcessor(Component):
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 0.0)
             timing = Timing(lambda: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
             follows_path = not goal.plan_only and self._takes_path(goal.controller)
-            if follows_path and goal.trajectory_generator:
-                unknown = _unknown_generator(goal.trajectory_generator)    # asked for by name: must exist
-                if unknown is not None:
-                    return self._failed(result, "timing", unknown, goal_handle)
             if not follows_path:
                 timed = timing.run()
                 result.timing_time += timing.seconds
@@ -332,17 +335,17 @@ class CommandProcessor(Component):
         return result
 
 
-def _unknown_generator(name: str):
-    """An answer with UNKNOWN_PLUGIN if no trajectory generator `name` is installed, else None."""
+def _unknown_plugin(group: str, name: str):
+    """An answer (its `error_code`: UNKNOWN_PLUGIN) if no plugin `name` is installed in `group`, else None."""
     from sarathi_core.framework.plugins import discover
 
-    installed = discover(GENERATORS_GROUP)
+    installed = discover(group)
     if name in installed:
         return None
     listed = ", ".join(installed) or "none"
     return GenerateTrajectory.Response(error_code=error_msg(
-        ErrorCode.UNKNOWN_PLUGIN, f"no plugin '{name}' is installed in group '{GENERATORS_GROUP}'; "
-        f"available: {listed}", f"installed: {listed}"))
+        ErrorCode.UNKNOWN_PLUGIN, f"no plugin '{name}' is installed in group '{group}'; available: {listed}",
+        f"installed: {listed}"))
 
 
 def _ns(stamp) -> int:

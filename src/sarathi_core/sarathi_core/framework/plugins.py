@@ -191,26 +191,3 @@ def check_group(group: str, interface: type[Plugin]) -> tuple[list[str], dict[st
         else:
             working.append(name)
     return working, broken
-
-
-def pending_plugin(interface: type[Plugin], capability: str, arrives_with: str) -> type[Plugin]:
-    """A plugin of `interface` that honestly says its capability is not built yet.
-
-    Every abstract method raises `NotAvailableError`, so a component runs, reports
-    its state and answers its interface with a clear error instead of a fake result.
-    """
-    from sarathi_core.framework.errors import NotAvailableError
-
-    def unavailable(self: Plugin, *args: Any, **kwargs: Any) -> Any:
-        raise NotAvailableError(
-            f"{capability} is not available yet: no {interface.GROUP} plugin that provides it "
-            "is installed ('pending' is a placeholder)",
-            hint=f"{capability} arrives with {arrives_with}; until then this call cannot succeed")
-
-    namespace: dict[str, Any] = {name: unavailable for name in interface.__abstractmethods__}
-    namespace.update(
-        interface_version=interface.INTERFACE_VERSION,
-        summary=f"placeholder: {capability} is not available yet",
-        __doc__=f"Placeholder {interface.__name__}: {capability} is not available yet.",
-    )
-    return type(f"Pending{interface.__name__}", (interface,), namespace)

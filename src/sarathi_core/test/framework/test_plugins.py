@@ -4,8 +4,8 @@ import pytest
 
 from plugin_dists import make_distribution
 from sarathi_core.estimator.interface import EstimatorPlugin
-from sarathi_core.framework.errors import ErrorCode, NotAvailableError, PluginError
-from sarathi_core.framework.plugins import check_group, discover, load_plugin_class, pending_plugin
+from sarathi_core.framework.errors import ErrorCode, PluginError
+from sarathi_core.framework.plugins import check_group, discover, load_plugin_class
 
 GROUP = "sarathi.test_fake_estimators"
 
@@ -84,10 +84,3 @@ class Half(EstimatorPlugin):
     with pytest.raises(PluginError, match="does not implement: update"):
         load_plugin_class(GROUP, "half", EstimatorPlugin)
 
-
-def test_pending_plugin_answers_not_available_with_a_hint():
-    pending = pending_plugin(EstimatorPlugin, "estimation", "issue 6")()
-    with pytest.raises(NotAvailableError) as caught:
-        pending.update(None)
-    assert caught.value.code == ErrorCode.NOT_AVAILABLE
-    assert "issue 6" in caught.value.hint

@@ -152,3 +152,35 @@ def test_answers_are_described_in_one_line():
     assert describe(None) == "-"
     assert len(describe(result, limit=20)) == 20
     assert Step(0, 0.0).waits == ()
+
+
+class _Bag:
+    """Stands in for a recorded bag: its request topics, their messages (serialized), its start."""
+
+    def __init__(self, events, started_ns: int) -> None:
+        from rclpy.serialization import serialize_message
+        from sarathi_core.reporter.recording import BagTopic
+
+        self.path, self.started_ns = "/tmp/a-bag", started_ns
+        self.topics = {t: BagTopic(t, type_name, 1) for t, type_name, _ in events}
+        self._messages = [(t, 0, serialize_message(m)) for t, _, m in events]
+
+    def messages(self, topics):
+        return [m for m in self._messages if m[0] in topics]
+
+
+def test_replaying_a_bag_whose_requests_all_predate_it_says_so():
+    import argparse
+
+    from sarathi_core.cli.bags import replay_requests
+    from sarathi_core.reporter.recording import RecordingError
+
+    scene_request, scene_response = call_events(T0, T0 + S // 10, sequence=1)
+    events = [(*SCENE, scene_request), (*SCENE, scene_response)]
+    with pytest.raises(RecordingError) as caught:      # recorded from the latched history only
+        replay_requests(_Bag(events, started_ns=T0 + 5 * S), argparse.Namespace(topics=["/sarathi/set_scene"], rate=1.0))
+    assert "no requests of /sarathi/set_scene made while it recorded: its 1 are from before it began" \
+        in caught.value.message and "start the recording, then" in caught.value.hint
+    with pytest.raises(RecordingError) as caught:      # none at all of what was asked for
+        replay_requests(_Bag(events, started_ns=T0 - S), argparse.Namespace(topics=["/sarathi/move_to"], rate=1.0))
+    assert caught.value.message.endswith("holds no requests of /sarathi/move_to") and "--topics" in caught.value.hint

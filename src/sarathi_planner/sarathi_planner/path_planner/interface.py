@@ -10,7 +10,7 @@ from typing import Protocol
 import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_core.framework.plugins import Plugin, pending_plugin
+from sarathi_core.framework.plugins import Plugin
 
 
 class Validity(Protocol):
@@ -74,9 +74,6 @@ class PlannerPlugin(Plugin):
         """Solve `problem`; raise a SarathiError (PLANNING_FAILED, TIMEOUT, ...) if it cannot."""
 
 
-PendingPlanner = pending_plugin(PlannerPlugin, "path planning", "the path planning issue (OMPL planners)")
-
-
 def check_cancelled(problem: PlanningProblem) -> None:
     """Raise CANCELLED if `problem`'s request has been cancelled."""
     if problem.cancelled is not None and problem.cancelled():
@@ -98,14 +95,15 @@ def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
         if outside:
             raise SarathiError(f"{which} is outside the joint limits: {'; '.join(outside)}",
                                code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="choose values within the robot's limits ('./sarathi param get robot' shows them)")
+                               hint="choose values within the joint limits (the message gives them; the robot "
+                                    "description's <limit> elements on /robot_description)")
         if not problem.validity.is_valid(q):
             contacts = getattr(problem.validity, "collisions", None)
             touching = ", ".join(f"{a} touches {b}" for a, b in contacts(q)) if contacts else ""
             code = ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.GOAL_IN_COLLISION
             raise SarathiError(f"{which} is in collision" + (f": {touching}" if touching else ""),
-                               code=code, hint="move it away from the obstacles (get_scene lists them) or "
-                                               "from the robot's own links")
+                               code=code, hint="move it away from the obstacles ('./sarathi scene show', service "
+                                               "/sarathi/get_scene, lists them) or from the robot's own links")
 
 
 class PathBlocked(SarathiError):

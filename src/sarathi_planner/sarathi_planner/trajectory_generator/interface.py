@@ -7,7 +7,7 @@ import dataclasses
 
 import numpy as np
 
-from sarathi_core.framework.plugins import Plugin, pending_plugin
+from sarathi_core.framework.plugins import Plugin
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,7 +64,3 @@ class TrajectoryGeneratorPlugin(Plugin):
         period when None. Raises a SarathiError (INVALID_REQUEST, INVALID_JOINT_VALUES,
         JOINT_LIMITS_VIOLATED, TRAJECTORY_GENERATION_FAILED) when it cannot.
         """
-
-
-PendingTrajectoryGenerator = pending_plugin(TrajectoryGeneratorPlugin, "trajectory generation",
-                                            "the trajectory generation and control issue")

@@ -114,8 +114,8 @@ def read_path_file(path: str | pathlib.Path) -> tuple[list[str], np.ndarray]:
 
 
 def available_generators() -> list[str]:
-    """Names of the installed generator plugins, but for the `pending` placeholder."""
-    return [name for name in discover(TrajectoryGeneratorPlugin.GROUP) if name != "pending"]
+    """Names of the installed generator plugins."""
+    return list(discover(TrajectoryGeneratorPlugin.GROUP))
 
 
 def generator(name: str, **parameters) -> TrajectoryGeneratorPlugin:
