@@ -43,7 +43,8 @@ def pose_point(text: str, link: str = "", what: str = "--pose") -> t.PoseKeyPoin
     values = numbers(text, what)
     if len(values) not in (3, 7):
         raise InvalidRequestError(f"{what} takes x,y,z or x,y,z,qx,qy,qz,qw, not {len(values)} numbers",
-                                  hint="metres in the robot's base frame, then a unit quaternion (default: none)")
+                                  hint="metres in the robot's base frame, then a unit quaternion "
+                                       "(default 0,0,0,1: the base frame's own orientation)")
     return t.pose(values[:3], values[3:] or (0.0, 0.0, 0.0, 1.0), link=link)
 
 

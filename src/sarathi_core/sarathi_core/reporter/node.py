@@ -224,7 +224,7 @@ class Reporter(Component):
         self._recorder = TopicRecorder(
             self._recorder_input.node, recording, self.param("record_topics"), self.param("record_requests"),
             on_problem=lambda text: self.emit(Event.WARN, "topic_not_recorded", ErrorCode.INVALID_REQUEST, text))
-        self._recorder.poll()
+        self._log_recorded(self._recorder.poll())
         self._record_timer = self.create_timer(DISCOVERY_PERIOD_S, self._poll_recording)
         self.state.values["recording"] = str(path)
         self.state.values["recorded_messages"] = "0"
@@ -233,8 +233,12 @@ class Reporter(Component):
 
     def _poll_recording(self) -> None:
         if self._recorder is not None:
-            self._recorder.poll()
+            self._log_recorded(self._recorder.poll())
             self.state.values["recorded_messages"] = str(self._recorder.recording.message_count)
+
+    def _log_recorded(self, topics: list[str]) -> None:
+        for topic in topics:
+            self.get_logger().info(f"recording {topic}")
 
     def _stop_recording(self) -> None:
         recorder, self._recorder = self._recorder, None

@@ -129,7 +129,7 @@ class TopicRecorder:
             self._subscriptions[topic] = self._node.create_subscription(
                 cls, topic, self._writer(topic), subscription_qos(offered), raw=True,
                 callback_group=self._group)
-            self._node.get_logger().info(f"recording {topic} ({types[0]})")
+            self._node.get_logger().debug(f"recording {topic} ({types[0]})")   # the caller tells of `added`
             added.append(topic)
         return added
 
