@@ -220,6 +220,8 @@ def main() -> None:
 
         # acceptance, next to a plain service round trip
         ping, own = [], []            # the robot's get_position; the command processor's own get_status
+        client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())     # the clients made and
+        client.call(GetStatus, "/sarathi/command_processor/get_status", GetStatus.Request())   # matched first
         for _ in range(args.calls):
             t0 = time.perf_counter()
             client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
