@@ -44,7 +44,6 @@ from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import Plugin, PluginContext, discover, load_plugin_class
 from sarathi_core.framework.settings import SettingsStore, state_dir
 from sarathi_core.framework.status import Activity, ComponentState, LastError
-from sarathi_core.framework.realtime import freeze_garbage_collector
 from sarathi_core.ros.messages import diagnostic_status, error_from_exception, error_msg, status_msg
 
 NAMESPACE = "/sarathi"
@@ -482,7 +481,6 @@ class Component(LifecycleNode):
         result = self._transition("activate", body)
         if result == _TRANSITION_OK:
             super().on_activate(state)
-            freeze_garbage_collector()     # what the component holds now is not scanned again
         return result
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:

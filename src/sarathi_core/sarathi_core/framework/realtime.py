@@ -7,7 +7,6 @@ before each deadline (`spin_time_s`), then spins the rest, and keeps the period 
 
 from __future__ import annotations
 
-import gc
 import os
 import time
 
@@ -78,16 +77,3 @@ class Pacer:
         starts = np.array(self._starts)
         return np.abs(np.diff(starts) - self.period_s) * 1e3 if len(starts) > 1 else np.zeros(0)
 
-
-def freeze_garbage_collector() -> float:
-    """Collect once, then move every object alive now out of the collector's sight; the time it took, s.
-
-    A long-lived process (a component after its activation: plugins, models, messages' type
-    support) holds ~10^5 objects, and each full collection scanned them all: 15-20 ms of a
-    component's threads stopped (measured on the command processor, 2026-12-23), a goal answered
-    that much later. After the freeze, collections scan only what was made since.
-    """
-    began = time.perf_counter()
-    gc.collect()
-    gc.freeze()
-    return time.perf_counter() - began
