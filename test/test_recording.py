@@ -100,8 +100,9 @@ def test_a_recorded_run_replays_its_topics_and_its_requests(system, client, tmp_
     ours = stamps_s([m for _t, m in seen])
     ours = ours[(ours >= sent[0]) & (ours <= sent[-1])]
     assert len(ours) > 250 and np.isin(np.round(ours, 6), np.round(sent, 6)).mean() > 0.995
-    # stamped on receipt (bunched when the machine is busy), spanning what the robot sent
-    assert received[-1] - received[0] > 2.0 and abs((received[-1] - received[0]) - (sent[-1] - sent[0])) < 0.5
+    # stamped on receipt (bunched when the machine is busy), spanning what the robot sent: at least the
+    # second at rest (the reporter's /joint_states may match after its other topics filled recording_for)
+    assert received[-1] - received[0] > 1.0 and abs((received[-1] - received[0]) - (sent[-1] - sent[0])) < 0.5
     assert np.allclose(states[-1].position[:6], TARGET, atol=0.003)
     assert len(goals) == 1 and np.allclose(goals[0].request[0].goal.target.positions, TARGET)
     assert len(results) == 1 and results[0].response[0].status == 4         # SUCCEEDED
