@@ -27,7 +27,14 @@ def test_the_client_library_and_the_cli_drive_the_simulator(system):
     # this test is about (test_tracking covers it) and which on a loaded machine can stop a motion here
     up = system(config(*free_udp_ports(2)).replace("  sequencer:\n", "") + "  free_motion:\n")
     with Sarathi(timeout_s=20.0) as sarathi:
-        states = {c.name: c.lifecycle_state for c in sarathi.status().components}
+        # `up` saw every component active; the event processor hears of one once DDS has matched its
+        # status publisher (seconds on a loaded machine), so its view may lag the bring-up a little
+        deadline = time.monotonic() + 10.0
+        while True:
+            states = {c.name: c.lifecycle_state for c in sarathi.status().components}
+            if all(states.get(name) == "active" for name in NEEDED) or time.monotonic() > deadline:
+                break
+            time.sleep(0.5)
         assert all(states.get(name) == "active" for name in NEEDED), states
         robot = sarathi.status("robot")
         assert robot.plugin == "kuka_kr5_sdh" and robot.activity == "idle"
