@@ -239,13 +239,13 @@ class Sarathi:
                              hint=f"the system config must list {component}; './sarathi status' shows what runs")
 
     def _discovered(self, wait: Callable[[float], bool], component: str) -> bool:
-        """`wait(s)` for a server, for `_discovery_s`; for the rest of `timeout_s` too if the
-        component's node is up (a system still starting, or a loaded machine, announces its
-        servers after its nodes)."""
+        """`wait(s)` for a server, for `_discovery_s`; for the rest of `timeout_s` too if any
+        Sarathi node is up (a system still starting, or a loaded machine, announces its servers
+        after its nodes, and a new client may see some nodes seconds before the others)."""
         if wait(self._discovery_s):
             return True
         remaining = self.timeout_s - self._discovery_s
-        if remaining <= 0 or f"/sarathi/{component}" not in self._graph.sarathi_nodes(settle_s=SETTLE_S):
+        if remaining <= 0 or not self._graph.sarathi_nodes(settle_s=SETTLE_S):
             return False
         return wait(remaining)
 
