@@ -386,6 +386,32 @@ def cmd_config_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_docs(args: argparse.Namespace) -> int:
+    """Rewrite the parameter tables of docs/components/*.md from the code (--check: only say which are stale)."""
+    from sarathi_core.docs import params
+
+    docs_dir = pathlib.Path(args.docs_dir) if args.docs_dir else _root() / "docs"
+    if not (docs_dir / "components").is_dir():
+        return fail(f"no {docs_dir / 'components'} directory", "run from the checkout, or give --docs-dir",
+                    USAGE_ERROR)
+    try:
+        components = params.declared_parameters()
+        if args.check:
+            staleness = params.stale_pages(docs_dir, components)
+            if not staleness.ok:
+                print(staleness.report(), file=sys.stderr)
+                return 1
+            print(f"parameter tables of {len(components)} components are up to date")
+            return 0
+        written = params.write_pages(docs_dir, components)
+    except SarathiError as exc:
+        return fail(exc)
+    for page in written:
+        print(f"rewrote {page}")
+    print(f"parameter tables of {len(components)} components: {len(written)} page(s) rewritten")
+    return 0
+
+
 # ------------------------------------------------------------------------ main
 #: a comma-separated list of numbers that starts with a negative one (argparse takes it for an option)
 _NEGATIVE_LIST = re.compile(r"^-(\d|\.\d)[\d.eE+-]*(,[\d.eE+-]*)+$")
@@ -541,6 +567,12 @@ def build_parser() -> argparse.ArgumentParser:
     remove = actions.add_parser("remove", help="remove obstacles by name")
     remove.add_argument("names", nargs="+", metavar="NAME")
     scene.set_defaults(func=cmd_scene)
+
+    docs = sub.add_parser("docs", help="rewrite the parameter tables in docs/components/ from the code")
+    docs.add_argument("--check", action="store_true",
+                      help="change nothing; exit 1 naming the stale pages")
+    docs.add_argument("--docs-dir", help="the docs directory (default: docs/ of the checkout)")
+    docs.set_defaults(func=cmd_docs)
     return parser
 
 

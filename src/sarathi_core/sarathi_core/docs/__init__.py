@@ -1,0 +1,1 @@
+"""Documentation generated from the code (`./sarathi docs`)."""
