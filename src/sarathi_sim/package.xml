@@ -8,7 +8,9 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sarathi_core</exec_depend>
   <exec_depend>sarathi_msgs</exec_depend>
+  <!-- data only: the default URDF (simulator.default_urdf); no Python import of it -->
   <exec_depend>sarathi_robot_kuka</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

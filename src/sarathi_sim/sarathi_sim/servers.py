@@ -1,6 +1,7 @@
 """The lab's arm server and hand server, simulated over UDP on loopback (no ROS).
 
-Both speak exactly `sarathi_robot_kuka.protocol`. Neither owns the physics: the
+Both speak the protocol of ``docs/robots/kuka-protocol.md`` through the simulator's
+own codec, `sarathi_sim.wire`. Neither owns the physics: the
 `~sarathi_sim.simulator.Simulator` calls, every cycle, ``begin_cycle`` (take in
 the commands that are due; the arm server sends its state, which carries the
 measurement of the previous cycle, then steps its motion profile: the
@@ -45,17 +46,17 @@ from __future__ import annotations
 import dataclasses
 import heapq
 import itertools
-import json
 import logging
 import math
 import socket
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, ProtocolError, hand_reply,
-                                         parse_hand_request)
 
 from sarathi_sim.profile import PtpProfile
+from sarathi_sim.wire import (ArmState, HandRequest, WireError, decode_arm_command, decode_hand_request,
+                              encode_arm_state, hand_reply_duration, hand_reply_error, hand_reply_text,
+                              hand_reply_values, might_be_ping)
 
 logger = logging.getLogger(__name__)
 
@@ -231,7 +232,8 @@ class ArmServer:
         self.frozen: frozenset[int] = frozenset()      # indices of frozen joints (for the error code)
         self._answered = True
         self._sent_state = False                       # a state went out since the client registered
-        self._last_state = b""
+        self._last_state: ArmState | None = None
+        self._last_datagram = b""                      # _last_state as sent
         self._setpoint = self.profile.setpoint
         self._velocity = np.zeros(self.dof)
         self._truth = self.profile.setpoint            # true position at the end of the last cycle
@@ -259,9 +261,9 @@ class ArmServer:
     def poll(self) -> None:
         """Read the socket: answer pings now, queue everything else behind the link's delay."""
         for data, address in self.link.read():
-            if _is_ping(data):
-                if self._last_state:
-                    self.link.send(self._last_state, address)
+            if _is_ping(data, self.dof):
+                if self._last_datagram:
+                    self.link.send(self._last_datagram, address)
             else:
                 self.link.enqueue(data, address)
 
@@ -311,8 +313,8 @@ class ArmServer:
 
     @property
     def last_state(self) -> ArmState | None:
-        """The state sent last (None before the first)."""
-        return ArmState.decode(self._last_state) if self._last_state else None
+        """The state sent last, as given to the encoder (before its rounding); None before the first."""
+        return self._last_state
 
     def close(self) -> None:
         self.link.close()
@@ -321,19 +323,20 @@ class ArmServer:
     def _send_state(self) -> None:
         stamp_s, position, setpoint, torque = self._measurement
         self.ipoc += 1
-        self._last_state = ArmState(ipoc=self.ipoc, stamp_s=stamp_s, mode=self.mode, position=position,
-                                    setpoint=setpoint, moving=self.profile.moving, late_cycles=self.late_cycles,
-                                    error=self.error, torque=torque).encode()
+        self._last_state = ArmState(ipoc=self.ipoc, stamp_s=stamp_s, mode=self.mode, position_rad=position,
+                                    setpoint_rad=setpoint, moving=self.profile.moving,
+                                    late_cycles=self.late_cycles, error=self.error, torque_nm=torque)
+        self._last_datagram = encode_arm_state(self._last_state)
         if self.client is not None:
-            self.link.send(self._last_state, self.client)
+            self.link.send(self._last_datagram, self.client)
             self._sent_state = True
             self._answered = False
 
     def _handle(self, data: bytes, address: Address) -> str:
         """Apply one command; returns its name if it moved the set-point (rsi, stream), else ""."""
         try:
-            command = ArmCommand.decode(data, self.dof)
-        except ProtocolError as exc:
+            command = decode_arm_command(data, self.dof)
+        except WireError as exc:
             self.malformed += 1
             self.last_malformed = str(exc)
             logger.debug("malformed datagram from %s: %s", address, exc)
@@ -359,17 +362,18 @@ class ArmServer:
         elif self.mode == "error" or command.cmd in ("hello", "none"):
             pass
         elif command.cmd == "ptp":
-            self.profile.set_target(command.target, command.velocity, command.acceleration or None)
+            self.profile.set_target(command.target_rad, command.velocity_rad_s,
+                                    command.acceleration_rad_s2 or None)
             self._motion_ipoc = max(self._motion_ipoc, command.ipoc)
             self.mode = "ptp"
         elif command.cmd == "rsi":
-            self.profile.add_correction(command.correction)
+            self.profile.add_correction(command.correction_rad)
             self.mode = "stream" if self.profile.streaming else "rsi"
             return "rsi"
         elif command.cmd == "stream":
             if command.ipoc < self._motion_ipoc:
                 return ""                              # overtaken by a newer target, ptp or stop
-            self.profile.stream(command.target)
+            self.profile.stream(command.target_rad)
             self.mode, self._motion_ipoc = "stream", command.ipoc
             return "stream"
         return ""
@@ -381,14 +385,14 @@ class ArmServer:
         logger.info("arm stopped: %s", code)
 
 
-def _is_ping(data: bytes) -> bool:
-    if len(data) > 64 or b"none" not in data:
+def _is_ping(data: bytes, dof: int) -> bool:
+    """A well-formed ``none`` without ``ipoc``; anything else (malformed too) waits behind the link's delay."""
+    if not might_be_ping(data):
         return False
     try:
-        obj = json.loads(data)
-    except (UnicodeDecodeError, ValueError):
+        return decode_arm_command(data, dof).is_ping
+    except WireError:
         return False
-    return isinstance(obj, dict) and obj.get("cmd") == "none" and not obj.get("ipoc")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -482,46 +486,38 @@ class HandServer:
         """The reply line to one request line."""
         self.requests += 1
         try:
-            name, values = parse_hand_request(line)
-            return self._command(name, values)
-        except ProtocolError as exc:
+            return self._command(decode_hand_request(line, self.dof))
+        except WireError as exc:
             self.errors += 1
-            return hand_reply("err", str(exc).replace("\n", " ") or "empty command")
+            return hand_reply_error(str(exc))
 
     def close(self) -> None:
         self.link.close()
 
     # -------------------------------------------------------------- internals
-    def _command(self, name: str, values: tuple[float, ...] | None) -> bytes:
-        if values is not None and name not in ("p", "v", "a"):
-            raise ProtocolError(f"'{name}' takes no values")
-        if values is not None and len(values) != self.dof:
-            raise ProtocolError(f"'{name}' needs {self.dof} values, got {len(values)}")
+    def _command(self, request: HandRequest) -> bytes:
+        name, values = request.name, request.values
         if name == "p":
             if values is not None:
                 self.target = np.clip(values, self.lower, self.upper)
-            return hand_reply("p", self.target)
+            return hand_reply_values("p", self.target)
         if name in ("v", "a"):
             if values is not None:
-                array = np.asarray(values)
-                if np.any(array <= 0.0):
-                    raise ProtocolError(f"'{name}' values must be > 0")
                 if name == "v":
-                    self.velocity = np.minimum(array, self.velocity_limit)
+                    self.velocity = np.minimum(values, self.velocity_limit)
                 else:
-                    self.acceleration = array
-            return hand_reply(name, self.velocity if name == "v" else self.acceleration)
+                    self.acceleration = np.asarray(values)
+            return hand_reply_values(name, self.velocity if name == "v" else self.acceleration)
         if name == "m":
-            duration = self.profile.set_target(self.target, self.velocity, self.acceleration)
-            return hand_reply("m", f"{duration:.3f}")
+            return hand_reply_duration(self.profile.set_target(self.target, self.velocity, self.acceleration))
         if name == "stop":
             self.profile.stop()
-            return hand_reply("stop")
+            return hand_reply_text("stop")
         if name == "pos":
             measured = self._position
             if self.options.encoder_noise_rad > 0.0:
                 measured = measured + self._noise_rng.normal(0.0, self.options.encoder_noise_rad, self.dof)
-            return hand_reply("pos", measured)
+            return hand_reply_values("pos", measured)
         if name == "vel":
-            return hand_reply("vel", self._joint_velocity)
-        return hand_reply("state", "moving" if self.profile.moving else "idle")   # state
+            return hand_reply_values("vel", self._joint_velocity)
+        return hand_reply_text("state", "moving" if self.profile.moving else "idle")   # state

@@ -36,14 +36,49 @@ class FaultError(ValueError):
     """A fault request that cannot be applied (its message says why)."""
 
 
+#: The package that ships the lab robot's description, and the file's name in its ``urdf/`` folder.
+ROBOT_DESCRIPTION_PACKAGE = "sarathi_robot_kuka"
+ROBOT_DESCRIPTION_FILE = "kr5_sixx_r850_sdh.urdf"
+
+
 def default_urdf() -> Path:
-    """The KR5 sixx R850 + SDH description of sarathi_robot_kuka (it may not exist yet)."""
+    """The KR5 sixx R850 + SDH description of sarathi_robot_kuka (it may not exist yet).
+
+    The URDF is data of the robot package, so it is found as data, without
+    importing that package's Python code (the simulator stands in for the lab's
+    servers and must not share code with their client). First through the ament
+    index, which the sourced workspace puts on AMENT_PREFIX_PATH: in the package's
+    share directory (``share/sarathi_robot_kuka/urdf/``, where an install that
+    ships the URDF puts it), else next to the ``package.xml`` that share directory
+    links to (colcon's ``--symlink-install``, which ``./sarathi`` uses, links it to
+    the source package, whose ``urdf/`` holds the file). Without a sourced
+    workspace (plain pytest on the source tree): the sibling package in ``src/``.
+    Returns the first candidate that exists, else the last one (so that the error
+    names a path).
+    """
+    candidates = []
+    share = _package_share(ROBOT_DESCRIPTION_PACKAGE)
+    if share is not None:
+        candidates.append(share / "urdf" / ROBOT_DESCRIPTION_FILE)
+        manifest = share / "package.xml"
+        if manifest.is_symlink():
+            candidates.append(manifest.resolve().parent / "urdf" / ROBOT_DESCRIPTION_FILE)
+    # src/sarathi_sim/sarathi_sim/simulator.py -> src/sarathi_robot_kuka/urdf/
+    candidates.append(Path(__file__).resolve().parents[2] / ROBOT_DESCRIPTION_PACKAGE / "urdf"
+                      / ROBOT_DESCRIPTION_FILE)
+    return next((path for path in candidates if path.is_file()), candidates[-1])
+
+
+def _package_share(package: str) -> Path | None:
+    """The share directory of `package` in the ament index (None: not there, or no ament index)."""
     try:
-        from sarathi_robot_kuka.description import urdf_path
-        return Path(urdf_path())
-    except Exception:                     # not there (yet), or its file is missing: the conventional place
-        import sarathi_robot_kuka
-        return Path(sarathi_robot_kuka.__file__).resolve().parents[1] / "urdf" / "kr5_sixx_r850_sdh.urdf"
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    except ImportError:
+        return None
+    try:
+        return Path(get_package_share_directory(package))
+    except (PackageNotFoundError, ValueError):
+        return None
 
 
 @dataclasses.dataclass(frozen=True)
