@@ -51,7 +51,7 @@ from sensor_msgs.msg import JointState  # noqa: E402
 from sarathi_planner.collision.checker import CollisionChecker  # noqa: E402
 from sarathi_planner.scene.loaders import load_scene  # noqa: E402
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path  # noqa: E402
-from sarathi_robot_kuka.kinematics import Kinematics  # noqa: E402
+from sarathi_core.robot.kinematics import Kinematics  # noqa: E402
 
 SCENE = ROOT / "config" / "scenes" / "appendix_b" / "kuka_scene.iv"
 TARGETS = {"tcp_error_max_mm": 5.0, "period_error_p99_ms": 1.0}

@@ -39,10 +39,11 @@ import time
 
 import numpy as np
 
-from sarathi_planner.trajectory_generator import plots, reference
+from sarathi_core import plots
+from sarathi_planner.trajectory_generator import reference
 from sarathi_planner.trajectory_generator.bound import minimum_duration
 from sarathi_planner.trajectory_generator.path import SplinePath
-from sarathi_robot_kuka.description import ACTIVE_JOINTS
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
 TARGETS = {"toppra_median_ms": 20.0, "toppra_ratio_to_bound": 1.01, "violations": 0}
 SLACK = 1e-6
@@ -99,7 +100,7 @@ def main() -> None:
     parser.add_argument("--rough", type=float, default=0.0, help="noise per waypoint and joint, rad")
     args = parser.parse_args()
 
-    limits = reference.arm_limits()
+    limits = reference.arm_limits(urdf_path().read_text(), ACTIVE_JOINTS)
     waypoints = reference.reference_path(limits, args.seed, args.points, args.rough)
     path = SplinePath(waypoints, limits.position_lower, limits.position_upper)
     start = time.perf_counter()

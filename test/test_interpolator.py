@@ -13,7 +13,7 @@ from sarathi_msgs.srv import GenerateTrajectory, Interpolate
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from sarathi_sim.ports import free_udp_ports
 
-from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
+from sarathi_core.robot.limits import RobotLimits
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 from test_robot import HOME, sim_config
 

@@ -59,7 +59,7 @@ def exact_recheck(waypoints: np.ndarray, resolution_rad: float = 0.002, boxes=()
 @functools.cache
 def _kinematics():
     from sarathi_robot_kuka.description import urdf_path
-    from sarathi_robot_kuka.kinematics import Kinematics
+    from sarathi_core.robot.kinematics import Kinematics
 
     return Kinematics(pathlib.Path(urdf_path()).read_text())
 
@@ -73,7 +73,7 @@ def tcp_in_world(q6, link: str = "tcp") -> np.ndarray:
 
 
 def cartesian_key(matrix, frame="world") -> KeyPoint:
-    from sarathi_robot_kuka.robot.poses import matrix_to_pose
+    from sarathi_core.robot.poses import matrix_to_pose
 
     key = KeyPoint(type=KeyPoint.CARTESIAN, pose=PoseStamped(pose=matrix_to_pose(matrix)))
     key.pose.header.frame_id = frame

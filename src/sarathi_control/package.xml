@@ -10,7 +10,6 @@
   <exec_depend>sarathi_core</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>sarathi_planner</exec_depend>
-  <exec_depend>sarathi_robot_kuka</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>

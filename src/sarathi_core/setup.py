@@ -13,7 +13,7 @@ setup(
     ],
     install_requires=["setuptools"],
     zip_safe=False,
-    description="Sarathi's component framework, lifecycle manager, bringup, CLI and core components.",
+    description="Sarathi's component framework, lifecycle manager, bringup, CLI, core components and the robot-agnostic robot model.",
     license="Apache-2.0",
     entry_points={
         'console_scripts': [
@@ -23,6 +23,7 @@ setup(
             'parameter_estimator = sarathi_core.parameter_estimator.node:main',
             'event_processor = sarathi_core.event_processor.node:main',
             'reporter = sarathi_core.reporter.node:main',
+            'robot = sarathi_core.robot.node:main',
             'component_runner = sarathi_core.bringup.runner:main',
         ],
         'sarathi.components': [
@@ -31,6 +32,10 @@ setup(
             'parameter_estimator = sarathi_core.parameter_estimator.node:ParameterEstimator',
             'event_processor = sarathi_core.event_processor.node:EventProcessor',
             'reporter = sarathi_core.reporter.node:Reporter',
+            'robot = sarathi_core.robot.node:Robot',
+        ],
+        'sarathi.robots': [
+            'mock = sarathi_core.robot.mock:MockRobot',
         ],
         'sarathi.estimators': [
             'kalman = sarathi_core.estimator.kalman:KalmanEstimator',

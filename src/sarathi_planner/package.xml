@@ -9,7 +9,6 @@
   <exec_depend>sarathi_msgs</exec_depend>
   <exec_depend>sarathi_core</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>sarathi_robot_kuka</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>shape_msgs</exec_depend>

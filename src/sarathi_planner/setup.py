@@ -44,6 +44,9 @@ setup(
             'inventor = sarathi_planner.scene.inventor:InventorLoader',
             'yaml = sarathi_planner.scene.yaml_format:YamlSceneLoader',
         ],
+        'sarathi.cli': [
+            'plot = sarathi_planner.trajectory_generator.plot_command:PlotCommand',
+        ],
         'sarathi.trajectory_generators': [
             'toppra = sarathi_planner.trajectory_generator.time_optimal:Toppra',
             'spline_scaling = sarathi_planner.trajectory_generator.spline_scaling:SplineScaling',

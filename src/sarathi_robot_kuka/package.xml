@@ -2,7 +2,7 @@
 <package format="3">
   <name>sarathi_robot_kuka</name>
   <version>0.1.0</version>
-  <description>Sarathi's robot component: KUKA KR5 sixx R850 + Schunk SDH plugin, generic URDF plugin, kinematics.</description>
+  <description>The KUKA KR5 sixx R850 + Schunk SDH for Sarathi: URDF, arm/hand server protocol, UDP links, robot plugins.</description>
   <maintainer email="sarathi@example.org">Sarathi engineers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>

@@ -13,18 +13,12 @@ setup(
     ],
     install_requires=["setuptools"],
     zip_safe=False,
-    description="Sarathi's robot component: KUKA KR5 sixx R850 + Schunk SDH plugin, generic URDF plugin, kinematics.",
+    description="The KUKA KR5 sixx R850 + Schunk SDH for Sarathi: URDF, arm/hand server protocol, UDP links, robot plugins.",
     license="Apache-2.0",
     entry_points={
-        'console_scripts': [
-            'robot = sarathi_robot_kuka.robot.node:main',
-        ],
-        'sarathi.components': [
-            'robot = sarathi_robot_kuka.robot.node:Robot',
-        ],
         'sarathi.robots': [
-            'kuka_kr5_sdh = sarathi_robot_kuka.robot.plugins:KukaKr5Sdh',
-            'urdf_generic = sarathi_robot_kuka.robot.plugins:UrdfGeneric',
+            'kuka_kr5_sdh = sarathi_robot_kuka.plugins:KukaKr5Sdh',
+            'urdf_generic = sarathi_robot_kuka.plugins:UrdfGeneric',
         ],
     },
 )

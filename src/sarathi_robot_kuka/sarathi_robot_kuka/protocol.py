@@ -1,4 +1,4 @@
-"""Wire formats of the lab's two robot servers (thesis 5.5.1, 6.3), shared by plugin and simulator.
+"""Wire formats of the lab's two robot servers (thesis 5.5.1, 6.3), the robot (client) side.
 
 Arm server (UDP, one JSON object per datagram, in the spirit of KUKA RSI):
 

@@ -1,4 +1,4 @@
-"""FK and IK of the KR5 sixx R850 + SDH (sarathi_robot_kuka.kinematics), without ROS."""
+"""FK and IK of the KR5 sixx R850 + SDH (sarathi_core.robot.kinematics), without ROS."""
 
 import math
 
@@ -8,7 +8,7 @@ import pytest
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, JOINT_NAMES, PASSIVE_JOINTS, urdf_path
-from sarathi_robot_kuka.kinematics import IkResult, Kinematics
+from sarathi_core.robot.kinematics import IkResult, Kinematics
 
 PTOL, OTOL = 1e-4, 1e-3  # m, rad
 

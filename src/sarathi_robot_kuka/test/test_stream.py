@@ -11,9 +11,9 @@ import pytest
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_robot_kuka.links import ArmLink
 from sarathi_robot_kuka.protocol import ArmCommand, ArmState, ProtocolError
-from sarathi_robot_kuka.robot.interface import RobotPlugin
-from sarathi_robot_kuka.robot.plugins import UdpArmRobot
-from sarathi_robot_kuka.robot.safety import (JointLimits, StreamEnded, StreamGuard, StreamOptions,
+from sarathi_core.robot.interface import RobotPlugin
+from sarathi_robot_kuka.plugins import UdpArmRobot
+from sarathi_core.robot.safety import (JointLimits, StreamEnded, StreamGuard, StreamOptions,
                                              check_stream)
 from test_links import server  # noqa: F401 (the scripted arm server's socket, a fixture)
 

@@ -18,14 +18,14 @@ from sarathi_msgs.msg import KeyPoint
 from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.motion_parameters import requested_scaling, velocity_scaling
 from sarathi_core.ros.actions import ActionClient, result_of
 
 
 class FreeMotion(Component):
     COMPONENT = "free_motion"
     PARAMETERS = (
-        ParameterSpec("velocity_scaling", 0.2, "Default fraction of the joint velocity limits.",
-                      min_value=0.001, max_value=1.0),
+        velocity_scaling("free_motion"),
         ParameterSpec("timeout_s", 120.0, "Longest motion, s.", min_value=0.1, max_value=3600.0),
     )
 
@@ -49,10 +49,7 @@ class FreeMotion(Component):
     def _free_motion(self, goal_handle) -> FreeMotionAction.Result:
         goal = goal_handle.request
         target = KeyPoint(type=KeyPoint.JOINT, joint_names=list(goal.joint_names), positions=list(goal.positions))
-        scaling = goal.velocity_scaling or self.param("velocity_scaling")
-        if not 0.0 < scaling <= 1.0:
-            raise SarathiError(f"velocity_scaling {scaling} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                               hint="a fraction of the joint velocity limits")
+        scaling = requested_scaling("velocity_scaling", goal.velocity_scaling, self.param("velocity_scaling"))
         result = FreeMotionAction.Result()
         with self.busy("free motion", goal_handle.goal_id.uuid.tobytes().hex()):
             if not goal.skip_collision_check:

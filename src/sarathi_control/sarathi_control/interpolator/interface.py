@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from sarathi_control.motion_controller.interface import TimedSetPoints
+from sarathi_control.motion_controller.interface import Trajectory
 from sarathi_core.framework.plugins import Plugin
 
 
@@ -60,7 +60,7 @@ class JointLimits:
 #: last sample is the end of the motion; positions, velocities, accelerations shape (m, dof), rad,
 #: rad/s, rad/s^2. The motion controller's own type for what it plays back, so that an
 #: interpolator's result needs no conversion there.
-SetPoints = TimedSetPoints
+SetPoints = Trajectory
 
 
 class InterpolatorPlugin(Plugin):

@@ -18,19 +18,17 @@ import time
 import numpy as np
 from sarathi_msgs.msg import Event
 from sarathi_msgs.srv import Interpolate
-from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_control.interpolator.interface import InterpolatorPlugin, JointLimits, TimedTrajectory
 from sarathi_core.component import Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_planner.trajectory_generator.node import LATCHED, TrajectoryGenerator, trajectory_msg
-from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
-from sarathi_robot_kuka.description import PASSIVE_JOINTS
-
-#: the limits' parameters, shared with the trajectory generator so that both use the same limits
-_LIMIT_SPECS = {spec.name: spec for spec in TrajectoryGenerator.PARAMETERS}
+from sarathi_core.framework.motion_parameters import ACCELERATION_LIMITS, ACCELERATION_RATIO
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_core.robot.semantic import JointGroups
+from sarathi_core.ros.messages import trajectory_msg
+from sarathi_core.robot.limits import RobotLimits
 
 
 class Interpolator(Component):
@@ -40,15 +38,16 @@ class Interpolator(Component):
     PARAMETERS = (
         ParameterSpec("control_period_s", 0.004, "Period of the set-points when a request gives none, s.",
                       min_value=0.0005, max_value=0.1),
-        _LIMIT_SPECS["acceleration_ratio"],
-        _LIMIT_SPECS["acceleration_limits"],
+        ACCELERATION_RATIO,     # the trajectory generator's too: both derive the same limits
+        ACCELERATION_LIMITS,
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self._robot: RobotLimits | None = None          # replaced whole, read once per request
         self.create_service(Interpolate, "/sarathi/interpolate", self._interpolate)
-        self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
+        self._active: tuple[str, ...] = ()
+        self._robot_model = RobotModelFollower(self, self._on_robot_model, self._robot_model_rejected)
         self.state.values.update(robot="no robot description yet", interpolation_status="idle")
 
     def check_parameter(self, name: str, value) -> str | None:
@@ -58,23 +57,24 @@ class Interpolator(Component):
                 return f"acceleration_limits must be numbers (rad/s^2; <= 0: derived), not {bad!r}"
         return None
 
-    def _on_description(self, msg: String) -> None:
-        try:
-            self._robot = RobotLimits.from_urdf(msg.data)
-        except SarathiError as exc:
-            self.emit(Event.ERROR, "robot_description_rejected", exc.code, exc.message, exc.hint)
-        else:
-            self.state.values["robot"] = f"{self._robot.robot_name} ({len(self._robot.joint_names)} joints)"
+    def _on_robot_model(self, urdf: str, groups: JointGroups) -> None:
+        robot = RobotLimits.from_urdf(urdf)
+        self._robot, self._active = robot, groups.active
+        self.state.values["robot"] = f"{robot.robot_name} ({len(robot.joint_names)} joints)"
+
+    def _robot_model_rejected(self, exc: Exception) -> None:
+        if not isinstance(exc, SarathiError):
+            raise exc
+        self.emit(Event.ERROR, "robot_description_rejected", exc.code, exc.message, exc.hint)
 
     @service_handler
     def _interpolate(self, request: Interpolate.Request, response: Interpolate.Response) -> Interpolate.Response:
         name, plugin = self.plugin_for_request(request.method)
-        robot = self._robot
+        robot, active = self._robot, self._active
         if robot is None:
             raise NotReadyError("the interpolator has no robot yet (nothing on /robot_description)",
                                 hint="start the robot component; it publishes /robot_description")
-        active = [joint for joint in robot.joint_names if joint not in PASSIVE_JOINTS]
-        names, trajectory = trajectory_from_msg(request.trajectory, active)
+        names, trajectory = trajectory_from_msg(request.trajectory, list(active))
         limits = robot.for_joints(names, robot.acceleration(self.param("acceleration_ratio"),
                                                              self.param("acceleration_limits")), 1.0, 1.0)
         period = request.period or self.param("control_period_s")

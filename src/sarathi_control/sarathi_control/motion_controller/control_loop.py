@@ -23,7 +23,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
-                                                         ControlStep, RobotSample, SetPoint, TimedSetPoints)
+                                                         ControlStep, RobotSample, SetPoint, Trajectory)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.realtime import Pacer, normal_priority, set_realtime_priority, spin_time_s
 
@@ -49,7 +49,7 @@ class Job:
     joint_names: tuple[str, ...]           # the active joints, in order
     robot_joints: tuple[str, ...]          # every joint of the robot, in its description's order
     waypoints: np.ndarray | None = None
-    set_points: TimedSetPoints | None = None
+    set_points: Trajectory | None = None
 
 
 @dataclasses.dataclass

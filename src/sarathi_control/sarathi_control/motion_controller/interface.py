@@ -19,6 +19,7 @@ import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, NotAvailableError, SarathiError
 from sarathi_core.framework.plugins import Plugin
+from sarathi_core.framework.trajectory import Trajectory  # noqa: F401 - what set_trajectory takes
 
 
 class ControlStatus(enum.Enum):
@@ -47,21 +48,6 @@ class RobotSample:
     passive: np.ndarray
     stamp_s: float
     velocity: np.ndarray | None = None
-
-
-@dataclasses.dataclass(frozen=True)
-class TimedSetPoints:
-    """A trajectory as the interpolator's dense set-points: times shape (m,), s from the start,
-    increasing; positions, velocities, accelerations shape (m, dof), rad, rad/s, rad/s^2."""
-
-    times: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-
-    @property
-    def duration(self) -> float:
-        return float(self.times[-1])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -130,7 +116,7 @@ class ControllerPlugin(Plugin):
         raise NotAvailableError(f"{type(self).__name__} follows timed trajectories, not paths",
                                 hint="give it a trajectory (set_trajectory)")
 
-    def set_trajectory(self, set_points: TimedSetPoints, limits: ControlLimits, position_tolerance: float) -> int:
+    def set_trajectory(self, set_points: Trajectory, limits: ControlLimits, position_tolerance: float) -> int:
         """Take the dense set-points to follow; returns how many there are."""
         raise NotAvailableError(f"{type(self).__name__} follows paths, not timed trajectories",
                                 hint="give it a path (set_path)")

@@ -34,25 +34,27 @@ import time
 
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import ExecutePath
 from sarathi_msgs.msg import ComponentStatus, JointEstimate
 from sarathi_msgs.srv import Abort, CheckPath, GenerateTrajectory, Interpolate, SetPath, SetSpeed
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_control.motion_controller.control_loop import Feedback, Job, active_sample, feedback
-from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, TimedSetPoints
+from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, Trajectory
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
 from sarathi_core.ros.actions import answer_of
 from sarathi_core.ros.messages import check_path_request
+from sarathi_core.robot.kinematics import Kinematics
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_core.robot.semantic import JointGroups
+from sarathi_core.ros.qos import LATCHED
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: the path planner's answers to a re-check that mean the path collides (the others: it could not check)
 #: what a re-check answers for a path the scene blocks
 COLLIDES = (ErrorCode.START_STATE_IN_COLLISION, ErrorCode.GOAL_IN_COLLISION, ErrorCode.PATH_IN_COLLISION)
@@ -80,10 +82,8 @@ class MotionController(Component):
                       choices=("joint", "cartesian"), read_only=True),
         ParameterSpec("position_tolerance", 0.005, "Tolerance on the final position, rad (largest joint error).",
                       min_value=1e-5, max_value=0.5),
-        ParameterSpec("velocity_scaling", 0.5, "Default fraction of the joint velocity limits.",
-                      min_value=0.001, max_value=1.0),
-        ParameterSpec("acceleration_ratio", 2.0, "Acceleration limit per joint = this x its velocity limit, "
-                      "1/s (the robot component's rule).", min_value=0.1, max_value=50.0),
+        velocity_scaling("motion_controller"),
+        ACCELERATION_RATIO,
         ParameterSpec("control_period_s", 0.004, "Period of the control steps, s.", min_value=0.001,
                       max_value=0.1),
         ParameterSpec("link_timeout_s", 1.0, "No robot state for this long while moving: the robot component is "
@@ -126,7 +126,7 @@ class MotionController(Component):
         # the state at a motion's start (the loop's process follows the full-rate topics)
         self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
         self.fast_subscription(JointEstimate, SLOW_ESTIMATE_TOPIC, self._on_estimate)
-        self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
+        self._robot_model = RobotModelFollower(self, self._on_robot_model, self._robot_model_rejected)
         self.create_subscription(ComponentStatus, "/sarathi/component_status", self._on_status, 50)
         self.action_server(ExecutePath, "/sarathi/execute_path", self._execute)
         self.create_service(SetPath, "~/set_path", self._set_path)
@@ -148,16 +148,12 @@ class MotionController(Component):
             with self._lock:
                 self._estimate = estimate
 
-    def _on_description(self, msg: String) -> None:
-        from sarathi_robot_kuka.description import PASSIVE_JOINTS
-        from sarathi_robot_kuka.kinematics import Kinematics
+    def _on_robot_model(self, urdf: str, groups: JointGroups) -> None:
+        self._kinematics = Kinematics(urdf, active_joints=groups.active)
 
-        try:
-            kinematics = Kinematics(msg.data)
-            active = tuple(j for j in kinematics.joint_names if j not in PASSIVE_JOINTS)
-            self._kinematics = Kinematics(msg.data, active_joints=active)
-        except Exception as exc:  # a description we cannot use: say so, keep running
-            self.emit(3, "robot_description_rejected", ErrorCode.INVALID_REQUEST, str(exc))
+    def _robot_model_rejected(self, exc: Exception) -> None:
+        """A description we cannot use: say so, keep running."""
+        self.emit(3, "robot_description_rejected", ErrorCode.INVALID_REQUEST, str(exc))
 
     def _on_status(self, msg: ComponentStatus) -> None:
         if msg.name == "robot":
@@ -282,7 +278,7 @@ class MotionController(Component):
         if refused is not None:
             raise refused
 
-    def _set_points(self, path: np.ndarray, timed: JointTrajectory | None, scaling: float) -> TimedSetPoints:
+    def _set_points(self, path: np.ndarray, timed: JointTrajectory | None, scaling: float) -> Trajectory:
         """Dense set-points every control period: `timed` if given, else `path` timed by the trajectory
         generator; sampled by the interpolator."""
         if timed is None:
@@ -307,7 +303,7 @@ class MotionController(Component):
         self._check_limits(set_points)
         return set_points
 
-    def _arrays(self, trajectory: JointTrajectory) -> TimedSetPoints:
+    def _arrays(self, trajectory: JointTrajectory) -> Trajectory:
         """A JointTrajectory as arrays in the active joints' order (velocities/accelerations 0 where not given)."""
         _active, names, order = self._active_order(trajectory, "trajectory")
         points = trajectory.points
@@ -317,9 +313,9 @@ class MotionController(Component):
                               for k in order] for p in points])
 
         times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points])
-        return TimedSetPoints(times, column("positions"), column("velocities"), column("accelerations"))
+        return Trajectory(times, column("positions"), column("velocities"), column("accelerations"))
 
-    def _check_limits(self, set_points: TimedSetPoints) -> None:
+    def _check_limits(self, set_points: Trajectory) -> None:
         """A timed trajectory that asks more than the joints' limits is refused before the robot moves
         (slack: 1 % on speed, 10 % on acceleration, for the interpolation between a trajectory's points)."""
         kinematics = self._require_robot()
@@ -359,7 +355,7 @@ class MotionController(Component):
         msg.header.stamp = self.get_clock().now().to_msg()
         return msg
 
-    def _publish_active(self, set_points: TimedSetPoints) -> None:
+    def _publish_active(self, set_points: Trajectory) -> None:
         """What is being executed, thinned to every 10th set-point (and the last), latched."""
         keep = sorted(set(range(0, len(set_points.times), 10)) | {len(set_points.times) - 1})
         self._active_pub.publish(self._trajectory_msg(set_points.positions[keep], set_points.times[keep]))
@@ -384,10 +380,7 @@ class MotionController(Component):
         if path is None:
             raise SarathiError("no path to follow", code=ErrorCode.INVALID_REQUEST,
                                hint="give the path in the goal, or call ~/set_path first")
-        scaling = goal.velocity_scaling or self.param("velocity_scaling")
-        if not 0.0 < scaling <= 1.0:
-            raise SarathiError(f"velocity_scaling {scaling} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                               hint="a fraction of the joint velocity limits")
+        scaling = requested_scaling("velocity_scaling", goal.velocity_scaling, self.param("velocity_scaling"))
         tolerance = goal.position_tolerance or self.param("position_tolerance")
         sample, age = self._sample()
         deadline = time.monotonic() + 1.0          # a state that is briefly late at the start may come back

@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
-                                                         ControlStep, RobotSample, SetPoint, TimedSetPoints,
+                                                         ControlStep, RobotSample, SetPoint, Trajectory,
                                                          check_gripper)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
@@ -85,9 +85,9 @@ class TrajectoryTracking(ControllerPlugin):
     clock = staticmethod(time.monotonic)
 
     def erase_path(self) -> None:
-        self._set_points: TimedSetPoints | None = None
+        self._set_points: Trajectory | None = None
 
-    def set_trajectory(self, set_points: TimedSetPoints, limits: ControlLimits, position_tolerance: float) -> int:
+    def set_trajectory(self, set_points: Trajectory, limits: ControlLimits, position_tolerance: float) -> int:
         times = np.asarray(set_points.times, float)
         arrays = [np.asarray(a, float) for a in (set_points.positions, set_points.velocities,
                                                   set_points.accelerations)]
@@ -98,7 +98,7 @@ class TrajectoryTracking(ControllerPlugin):
         if not all(np.all(np.isfinite(a)) for a in [times, *arrays]) or np.any(np.diff(times) <= 0.0):
             raise SarathiError("the set-points hold a value that is not finite, or times that do not increase",
                                code=ErrorCode.INVALID_JOINT_VALUES, hint="check the interpolator's output")
-        self._set_points = TimedSetPoints(times - times[0], *arrays)
+        self._set_points = Trajectory(times - times[0], *arrays)
         self._limits, self._tolerance = limits, position_tolerance
         self._t = 0.0
         self._speed, self._target_speed = 1.0, 1.0

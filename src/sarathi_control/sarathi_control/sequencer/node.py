@@ -20,7 +20,6 @@ import time
 
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg, Event, Tracking
 from sarathi_msgs.srv import Abort, CheckPath, SetSpeed
 from trajectory_msgs.msg import JointTrajectory
@@ -32,8 +31,8 @@ from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.ros.actions import answer_of
 from sarathi_core.ros.messages import check_path_request
+from sarathi_core.ros.qos import LATCHED
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CONTROLLER = "/sarathi/motion_controller"
 #: a motion counts as running while its tracking samples are at most this old, s
 _RUNNING_WITHIN_S = 0.5

@@ -13,13 +13,13 @@ from builtin_interfaces.msg import Duration, Time
 from rclpy.parameter import Parameter
 from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import Interpolate
-from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_control.interpolator.interface import SetPoints
 from sarathi_control.interpolator.node import Interpolator
-from sarathi_planner.trajectory_generator.node import trajectory_msg
-from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
+from sarathi_core.ros.messages import trajectory_msg
+from sarathi_core.robot.semantic import JointGroups
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, PASSIVE_JOINTS, urdf_path
 from interpolator_testing import arm_limits, check_set_points, timed
 
 LIMITS = arm_limits()
@@ -39,7 +39,8 @@ def node():
 
 @pytest.fixture
 def ready(node):
-    node._on_description(String(data=urdf_path().read_text()))          # what /robot_description would deliver
+    # what /robot_description and /robot_description_semantic would deliver
+    node._on_robot_model(urdf_path().read_text(), JointGroups("kr5_sixx_r850_sdh", ACTIVE_JOINTS, PASSIVE_JOINTS))
     return node
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sarathi_control.motion_controller.interface import ControlStatus, RobotSample, TimedSetPoints
+from sarathi_control.motion_controller.interface import ControlStatus, RobotSample, Trajectory
 from sarathi_control.motion_controller.trajectory_tracking import TrajectoryTracking
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from controller_testing import PERIOD, configured, limits
@@ -16,7 +16,7 @@ def make(**parameters) -> TrajectoryTracking:
     return configured(TrajectoryTracking, **parameters)
 
 
-def cosine_move(start, goal, duration) -> TimedSetPoints:
+def cosine_move(start, goal, duration) -> Trajectory:
     """A rest-to-rest cosine move sampled every PERIOD."""
     t = np.arange(0.0, duration + 1e-12, PERIOD)
     t[-1] = duration
@@ -24,7 +24,7 @@ def cosine_move(start, goal, duration) -> TimedSetPoints:
     ds = 0.5 * np.pi / duration * np.sin(np.pi * t / duration)
     dds = 0.5 * (np.pi / duration) ** 2 * np.cos(np.pi * t / duration)
     d = np.subtract(goal, start)
-    return TimedSetPoints(t, start + np.outer(s, d), np.outer(ds, d), np.outer(dds, d))
+    return Trajectory(t, start + np.outer(s, d), np.outer(ds, d), np.outer(dds, d))
 
 
 class LaggingServo:
@@ -196,10 +196,10 @@ def test_a_moving_gripper_aborts_and_bad_set_points_are_refused():
     assert caught.value.code == ErrorCode.GRIPPER_MOVED
     bad = cosine_move([0.0, 0.0], [0.5, 0.5], 1.0)
     with pytest.raises(SarathiError):
-        controller.set_trajectory(TimedSetPoints(bad.times[::-1], bad.positions, bad.velocities, bad.accelerations),
+        controller.set_trajectory(Trajectory(bad.times[::-1], bad.positions, bad.velocities, bad.accelerations),
                                   LIMITS, 0.002)
     with pytest.raises(SarathiError):
-        controller.set_trajectory(TimedSetPoints(bad.times, bad.positions[:, :1], bad.velocities, bad.accelerations),
+        controller.set_trajectory(Trajectory(bad.times, bad.positions[:, :1], bad.velocities, bad.accelerations),
                                   LIMITS, 0.002)
     with pytest.raises(SarathiError) as caught:
         make().set_path(np.zeros((2, 2)), LIMITS, 0.002)

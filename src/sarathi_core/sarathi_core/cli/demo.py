@@ -11,7 +11,7 @@ The run is recorded and plotted into a run folder (`run_folder`: ``--out``, defa
 (its ``bag_dir`` set in the config the demo brings up, its ``record`` parameter switched
 on before the motion and off after it, as ``sarathi param set reporter record true``
 would), and `write_run_plots` draws from that bag and the move_to result, with
-`sarathi_planner.trajectory_generator.plots`, the executed joint positions against the
+`sarathi_core.plots`, the executed joint positions against the
 planned trajectory and the trajectory's velocities and accelerations against the limits
 it was timed within. A recording or a plot that fails is reported with a hint; it does
 not change the exit code.
@@ -211,14 +211,14 @@ def robot_description(graph, timeout_s: float = 5.0) -> str:
     Raises:
         SarathiError: TIMEOUT if nothing came within `timeout_s`.
     """
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_msgs.msg import String
+
+    from sarathi_core.ros.qos import LATCHED
 
     got: list[str] = []
     arrived = threading.Event()
-    qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     subscription = graph.node.create_subscription(String, "/robot_description",
-                                                  lambda msg: (got.append(msg.data), arrived.set()), qos)
+                                                  lambda msg: (got.append(msg.data), arrived.set()), LATCHED)
     try:
         if not arrived.wait(timeout_s):
             raise SarathiError(f"nothing on /robot_description within {timeout_s:g} s", code=ErrorCode.TIMEOUT,
@@ -241,7 +241,7 @@ def timing_limits(graph, urdf: str, joint_names, generator: str, velocity_scalin
     """The limits the trajectory generator timed a trajectory of `joint_names` within: the URDF's
     velocity limits and its acceleration rule (``acceleration_ratio``, ``acceleration_limits``),
     scaled as the request was, and `generator`'s jerk limits (None if it keeps none)."""
-    from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
+    from sarathi_core.robot.limits import RobotLimits
 
     robot = RobotLimits.from_urdf(urdf)
     acceleration = robot.acceleration(_parameter(graph, TRAJECTORY_GENERATOR, "acceleration_ratio"),
@@ -327,11 +327,10 @@ def write_run_plots(folder: pathlib.Path, result, limits, jerk_limits, bag: path
     """The plots of one move_to `result` in `folder`: the executed joint positions against the planned
     trajectory (from the `bag`, if there is one) and the trajectory against its `limits`.
     (path, what it shows) of each plot written; what could not be drawn is added to `problems`."""
+    from sarathi_core import plots
     from sarathi_core.client.messages import trajectory_of
-    from sarathi_planner.trajectory_generator import interface, plots
 
-    timed = trajectory_of(result.trajectory)
-    planned = interface.Trajectory(timed.times, timed.positions, timed.velocities, timed.accelerations)
+    planned = timed = trajectory_of(result.trajectory)
     names = list(timed.joint_names)
     written = []
     if bag is not None:

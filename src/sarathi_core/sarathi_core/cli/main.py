@@ -334,24 +334,6 @@ def cmd_replay(args: argparse.Namespace) -> int:
         return fail(exc, code=USAGE_ERROR if exc.code == ErrorCode.INVALID_REQUEST else 1)
 
 
-def cmd_plot(args: argparse.Namespace) -> int:
-    from sarathi_core.cli import plot
-
-    try:
-        plot.check_scaling(args.velocity_scaling)
-        names = plot.generator_names(args.generators)
-    except SarathiError as exc:
-        return fail(exc, code=USAGE_ERROR)
-    try:
-        paths = plot.plot_trajectories(names, args.velocity_scaling, args.out or pathlib.Path.cwd() / "plots",
-                                       args.path)
-    except SarathiError as exc:
-        return fail(exc, code=USAGE_ERROR if exc.code == ErrorCode.UNKNOWN_PLUGIN else 1)
-    for path in paths:
-        print(path)
-    return 0
-
-
 def cmd_move(args: argparse.Namespace) -> int:
     from sarathi_core.cli import motion
 
@@ -518,18 +500,6 @@ def build_parser() -> argparse.ArgumentParser:
                         help="longest wait for each goal's result and each call's answer, s (default 120)")
     replay.set_defaults(func=cmd_replay)
 
-    plot = sub.add_parser("plot", help="PNG plots of position, velocity, acceleration and jerk of each "
-                                       "trajectory generator, limits drawn (no running system needed)")
-    plot.add_argument("what", choices=("trajectory",))
-    plot.add_argument("--generators",
-                      help="comma-separated generator plugins (default: toppra,spline_scaling,ruckig)")
-    plot.add_argument("--velocity-scaling", type=float, default=1.0,
-                      help="fraction of the joint velocity limits, in (0, 1] (default 1)")
-    plot.add_argument("--out", help="directory for the PNGs (default: plots/ under the current directory)")
-    plot.add_argument("--path", help="YAML file with joint_names and points: [[...], ...] (rad); "
-                                     "default: the trajectory bench's 50-point path of the KR5")
-    plot.set_defaults(func=cmd_plot)
-
     move = sub.add_parser("move", help="plan, time and move through key points (/sarathi/move_to)")
     _key_point_options(move)
     move.add_argument("--generator", default="", help="trajectory generator plugin for this request")
@@ -573,6 +543,15 @@ def build_parser() -> argparse.ArgumentParser:
                       help="change nothing; exit 1 naming the stale pages")
     docs.add_argument("--docs-dir", help="the docs directory (default: docs/ of the checkout)")
     docs.set_defaults(func=cmd_docs)
+
+    from sarathi_core.cli.extensions import load_extensions
+
+    for extension in load_extensions():     # commands of other packages (group sarathi.cli)
+        if extension.NAME in sub.choices:
+            continue
+        own = sub.add_parser(extension.NAME, help=extension.HELP)
+        extension.add_arguments(own)
+        own.set_defaults(func=extension.run)
     return parser
 
 

@@ -225,7 +225,7 @@ def plan(args: argparse.Namespace) -> int:
 
 
 def execute(args: argparse.Namespace) -> int:
-    from sarathi_planner.trajectory_generator.reference import read_path_file
+    from sarathi_core.framework.path_file import read_path_file
 
     try:
         scaling = t.check_scaling(args.scaling, "--scaling")

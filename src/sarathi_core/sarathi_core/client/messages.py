@@ -89,7 +89,7 @@ def trajectory_of(msg: JointTrajectory) -> Trajectory:
         return frozen(np.array(rows, float))
 
     times = frozen([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
-    return Trajectory(tuple(msg.joint_names), times, path, column("velocities"), column("accelerations"))
+    return Trajectory(times, path, column("velocities"), column("accelerations"), joint_names=tuple(msg.joint_names))
 
 
 def error_info(msg: Any) -> ErrorInfo:

@@ -17,6 +17,7 @@ from typing import Any, Union
 import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError, InvalidSceneError, error_for
+from sarathi_core.framework.trajectory import Trajectory  # noqa: F401 - a result type of the client
 
 # ------------------------------------------------------------------ checks
 
@@ -310,29 +311,6 @@ class ErrorInfo:
     code: ErrorCode
     message: str = ""
     hint: str = ""
-
-
-@dataclass(frozen=True, eq=False)
-class Trajectory:
-    """A timed motion.
-
-    Attributes:
-        joint_names: the columns of the arrays (the active joints).
-        times: shape (m,), s from the start.
-        positions: shape (m, dof), rad; velocities: rad/s; accelerations: rad/s² (both (m, dof),
-            or (0, dof) when the trajectory has none).
-    """
-
-    joint_names: tuple[str, ...]
-    times: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-
-    @property
-    def duration(self) -> float:
-        """s, 0 for an empty trajectory."""
-        return float(self.times[-1]) if self.times.size else 0.0
 
 
 @dataclass(frozen=True, eq=False)

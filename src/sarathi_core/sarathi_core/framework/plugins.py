@@ -166,6 +166,20 @@ def load_plugin_class(group: str, name: str, interface: type[Plugin]) -> tuple[t
     return cls, info
 
 
+def configured_plugin(interface: type[Plugin], name: str, component: str, **parameters: Any) -> Plugin:
+    """The plugin `name` of `interface`'s group, configured outside any component with its
+    parameters' defaults updated by `parameters` (for tools and benches that need no ROS graph).
+
+    Raises:
+        PluginError: as `load_plugin_class`; SarathiError: the plugin's refusal of its configuration.
+    """
+    cls, _ = load_plugin_class(interface.GROUP, name, interface)
+    plugin = cls()
+    values = {spec.name: spec.default for spec in cls.parameters} | parameters
+    plugin.configure(PluginContext(component, values, pathlib.Path("."), logger))
+    return plugin
+
+
 def registered_class(group: str, name: str) -> type | None:
     """The class registered as `name` in `group`, imported but not checked against an interface
     (to read what a plugin declares, e.g. a controller's INPUT); None if none is or it does not import."""

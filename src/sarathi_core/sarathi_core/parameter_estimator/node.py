@@ -17,7 +17,6 @@ from __future__ import annotations
 import threading
 import traceback
 
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import Event, PayloadEstimate
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -28,8 +27,8 @@ from sarathi_core.framework.errors import NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.parameter_estimator.payload import (PayloadEstimate as Estimate, PayloadModel, PayloadWindow,
                                                       RejectedSample)
+from sarathi_core.ros.qos import LATCHED
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 TOPIC = "/sarathi/payload_estimate"
 _WINDOW_PARAMETERS = ("window_s", "min_samples", "rest_speed_rad_s", "rest_time_s")
 

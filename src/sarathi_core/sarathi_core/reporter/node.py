@@ -23,7 +23,6 @@ import threading
 
 import rclpy
 from builtin_interfaces.msg import Time
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import ComponentStatus, Event, JointEstimate, Report
 from sarathi_msgs.srv import GetScene
 from sensor_msgs.msg import JointState
@@ -42,8 +41,8 @@ from sarathi_core.reporter.tcp import TcpModel, TcpTrail
 from sarathi_core.ros import markers
 from sarathi_core.ros.fast_input import FastInput
 from sarathi_core.ros.recorder import DEFAULT_TOPICS, TopicRecorder
+from sarathi_core.ros.qos import LATCHED
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 #: How often a recording looks for topics that appeared, s.
 DISCOVERY_PERIOD_S = 0.5
 #: A scene request unanswered for this long is given up, s.
@@ -277,11 +276,8 @@ class Reporter(Component):
             self._markers_timer = self.create_timer(1.0 / self.param("markers_rate_hz"), self._publish_markers)
 
     def _on_description(self, msg: String) -> None:
-        try:
-            from sarathi_robot_kuka.kinematics import Kinematics
-        except ImportError:
-            self.get_logger().warning("sarathi_robot_kuka is not installed: no tcp markers")
-            return
+        from sarathi_core.robot.kinematics import Kinematics
+
         try:     # one model per thread (a Kinematics holds one Pinocchio data buffer)
             kinematics, for_trail = Kinematics(msg.data), Kinematics(msg.data)
         except SarathiError as exc:

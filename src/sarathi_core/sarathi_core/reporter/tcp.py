@@ -28,7 +28,7 @@ class TcpModel:
     Args:
         kinematics: has ``joint_names`` (the order of q), ``neutral`` (a q within the
             limits) and ``fk(q)`` -> 4x4 pose of the tip link in the model's root frame, m;
-            e.g. `sarathi_robot_kuka.kinematics.Kinematics`.
+            e.g. `sarathi_core.robot.kinematics.Kinematics`.
     """
 
     def __init__(self, kinematics: Any) -> None:

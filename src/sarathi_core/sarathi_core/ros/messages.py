@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from builtin_interfaces.msg import Time
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from lifecycle_msgs.msg import State
 from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg
@@ -11,6 +12,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.status import Activity, ComponentState, LastError
+from sarathi_core.framework.trajectory import Trajectory
 
 
 def check_path_request(joint_names, points) -> CheckPath.Request:
@@ -75,3 +77,18 @@ def diagnostic_status(status: ComponentStatus) -> DiagnosticStatus:
 
 
 ACTIVITY_NAMES = {a.value: a.name.lower() for a in Activity}
+
+
+def trajectory_msg(trajectory: Trajectory, joint_names: list[str], frame_id: str, stamp) -> JointTrajectory:
+    """A JointTrajectory with positions, velocities, accelerations and times of `trajectory`."""
+    msg = JointTrajectory(joint_names=list(joint_names))
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    nanoseconds = np.rint(trajectory.times * 1e9).astype(np.int64)
+    msg.points = [
+        JointTrajectoryPoint(positions=q, velocities=v, accelerations=a,
+                             time_from_start=Duration(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000)))
+        for q, v, a, ns in zip(trajectory.positions.tolist(), trajectory.velocities.tolist(),
+                               trajectory.accelerations.tolist(), nanoseconds.tolist())
+    ]
+    return msg

@@ -81,7 +81,7 @@ def test_progress_is_one_line_per_stage_in_a_log_and_a_redrawn_bar_on_a_terminal
 
 
 def test_a_path_file_is_read_back_by_execute(tmp_path):
-    from sarathi_planner.trajectory_generator.reference import read_path_file
+    from sarathi_core.framework.path_file import read_path_file
 
     path = np.array([[0.0, -1.5708, 1.5708, 0.0, 1.5708, 0.0], [0.6, -1.3, 1.7, 0.4, 0.9, -0.5]])
     file = tmp_path / "path.yaml"

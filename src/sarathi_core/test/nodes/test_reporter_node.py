@@ -27,7 +27,7 @@ from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, STATUS_QOS, STATUS_T
 from sarathi_core.reporter.node import Reporter
 from sarathi_core.reporter.recording import Bag
 
-kinematics = pytest.importorskip("sarathi_robot_kuka.kinematics")
+kinematics = pytest.importorskip("sarathi_core.robot.kinematics")
 from sarathi_robot_kuka.description import urdf_path  # noqa: E402
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)

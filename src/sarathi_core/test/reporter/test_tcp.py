@@ -59,7 +59,7 @@ def test_the_trail_keeps_the_last_seconds_at_a_bounded_rate():
 
 
 def test_the_kr5_tcp_polyline_ends_where_fk_puts_the_tcp():
-    kinematics_module = pytest.importorskip("sarathi_robot_kuka.kinematics")
+    kinematics_module = pytest.importorskip("sarathi_core.robot.kinematics")
     from sarathi_robot_kuka.description import urdf_path
 
     kinematics = kinematics_module.Kinematics(urdf_path())

@@ -16,25 +16,23 @@ import threading
 import time
 
 import numpy as np
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import PlanPath
 from sarathi_msgs.msg import Event, KeyPoint, SceneUpdate
 from sarathi_msgs.srv import CheckPath, GetScene, SetScene
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_core.robot.semantic import JointGroups
+from sarathi_core.ros.qos import LATCHED
 from sarathi_planner.path_planner import scene_messages
 from sarathi_planner.path_planner.interface import (PathBlocked, PlannerPlugin, PlanningProblem, check_endpoints,
                                                     check_path)
 from sarathi_planner.path_planner.world import PlanningWorld
 from sarathi_planner.scene.loaders import load_scene
-from sarathi_robot_kuka.description import PASSIVE_JOINTS
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class PathPlanner(Component):
@@ -51,9 +49,9 @@ class PathPlanner(Component):
                       max_value=32),
         ParameterSpec("scene_file", "", "Scene file (YAML or Open Inventor), loaded at configure and whenever "
                       "this is set; a relative path is relative to the working directory or the checkout. Empty: none."),
-        ParameterSpec("held_joints", list(PASSIVE_JOINTS), "Joints held at their current values while "
-                      "planning but checked for collision (a gripper: thesis 5.5.1); the others are planned.",
-                      read_only=True),
+        ParameterSpec("held_joints", [""], "Joints held at their current values while planning but checked "
+                      "for collision (a gripper: thesis 5.5.1); the others are planned. [''] = the robot's own "
+                      "(its gripper group on /robot_description_semantic).", read_only=True),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -70,7 +68,7 @@ class PathPlanner(Component):
         self.create_service(GetScene, "/sarathi/get_scene", self._get_scene)
         self.create_service(CheckPath, "/sarathi/check_path", self._check_path)
         self.create_subscription(SceneUpdate, "/sarathi/scene_updates", self._on_scene_update, 50)
-        self.create_subscription(String, "/robot_description", self._on_description, LATCHED)
+        self._robot_model = RobotModelFollower(self, self._on_robot_model, self._robot_model_rejected)
         self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
         self.state.values.update(planning_status="no scene", planner_status="idle")
 
@@ -117,13 +115,15 @@ class PathPlanner(Component):
                 pass           # not ready yet: the first plan builds it
         threading.Thread(target=build, name="path_planner-prepare", daemon=True).start()
 
-    def _on_description(self, msg: String) -> None:
-        try:
-            self.world.set_robot(msg.data, tuple(self.param("held_joints")))
-        except SarathiError as exc:
-            self.emit(3, "robot_description_rejected", exc.code, exc.message, exc.hint)
-            return
+    def _on_robot_model(self, urdf: str, groups: JointGroups) -> None:
+        held = tuple(j for j in self.param("held_joints") if j) or groups.held
+        self.world.set_robot(urdf, held)
         self._prepared_state = False
+
+    def _robot_model_rejected(self, exc: Exception) -> None:
+        if not isinstance(exc, SarathiError):
+            raise exc
+        self.emit(3, "robot_description_rejected", exc.code, exc.message, exc.hint)
 
     def _on_joint_state(self, msg: JointState) -> None:
         self.world.set_joint_state(list(msg.name), np.asarray(msg.position, float))

@@ -19,7 +19,7 @@ from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_planner.scene.loaders import load_scene
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape, ShapeKind
 from sarathi_planner.scene.updates import SceneUpdate
-from sarathi_robot_kuka.robot.poses import matrix_to_pose, pose_to_matrix
+from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
 
 
 def _bad(message: str, hint: str) -> SarathiError:

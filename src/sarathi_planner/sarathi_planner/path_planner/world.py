@@ -51,7 +51,7 @@ class PlanningWorld:
     # ------------------------------------------------------------------ robot
     def set_robot(self, urdf: str, held_joints: tuple[str, ...] = ()) -> None:
         """Adopt a robot; `held_joints` (those it has) stay at their current values while planning."""
-        from sarathi_robot_kuka.kinematics import Kinematics
+        from sarathi_core.robot.kinematics import Kinematics
 
         root = ElementTree.fromstring(urdf)
         name = root.get("name", "robot")
@@ -175,7 +175,7 @@ class PlanningWorld:
         if key_point.type != KeyPoint.CARTESIAN:
             raise SarathiError(f"unknown key point type {key_point.type}", code=ErrorCode.INVALID_REQUEST,
                                hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)")
-        from sarathi_robot_kuka.robot.poses import pose_to_matrix
+        from sarathi_core.robot.poses import pose_to_matrix
 
         frame = key_point.pose.header.frame_id.lstrip("/")
         if frame not in ("", self.base_frame, "world"):

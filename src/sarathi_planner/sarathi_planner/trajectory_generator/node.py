@@ -16,21 +16,21 @@ import threading
 import time
 
 import numpy as np
-from builtin_interfaces.msg import Duration
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.msg import Event
 from sarathi_msgs.srv import GenerateTrajectory
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_core.component import Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.motion_parameters import (ACCELERATION_LIMITS, ACCELERATION_RATIO, requested_scaling,
+                                                   velocity_scaling)
+from sarathi_core.ros.messages import trajectory_msg
+from sarathi_core.ros.qos import LATCHED
 from sarathi_planner.trajectory_generator.path import refine
-from sarathi_planner.trajectory_generator.interface import Trajectory, TrajectoryGeneratorPlugin
-from sarathi_planner.trajectory_generator.robot_limits import RobotLimits
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from sarathi_planner.trajectory_generator.interface import TrajectoryGeneratorPlugin
+from sarathi_core.robot.limits import RobotLimits
 
 
 class TrajectoryGenerator(Component):
@@ -38,21 +38,15 @@ class TrajectoryGenerator(Component):
     PLUGIN_INTERFACE = TrajectoryGeneratorPlugin
     DEFAULT_PLUGIN = "toppra"
     PARAMETERS = (
-        ParameterSpec("velocity_scaling", 1.0, "Default fraction of the joint velocity limits.",
-                      min_value=0.001, max_value=1.0),
+        velocity_scaling("trajectory_generator"),
         ParameterSpec("acceleration_scaling", 1.0, "Default fraction of the joint acceleration limits.",
                       min_value=0.001, max_value=1.0),
-        ParameterSpec("acceleration_ratio", 2.0, "Acceleration limit of a joint = this x its velocity limit "
-                      "from the URDF, 1/s, unless acceleration_limits gives it (URDFs carry no acceleration "
-                      "limits; the robot component's acceleration_ratio has the same default).",
-                      min_value=0.1, max_value=50.0),
+        ACCELERATION_RATIO,
         ParameterSpec("refine_step_rad", 0.05, "Before timing, points are added on the path's straight edges "
                       "every this much joint motion, so the spline keeps to the edges the planner certified "
                       "(0: the spline runs through the given points only, and may bow off the edges), rad.",
                       min_value=0.0, max_value=1.0),
-        ParameterSpec("acceleration_limits", [0.0], "Acceleration limit of each joint of the robot "
-                      "description, in its joint order, rad/s^2; a joint without a value > 0 here (by "
-                      "default none has one) gets acceleration_ratio x its velocity limit.", read_only=True),
+        ACCELERATION_LIMITS,
     )
 
     def __init__(self, **kwargs) -> None:
@@ -94,9 +88,9 @@ class TrajectoryGenerator(Component):
         names, waypoints = path_from_msg(request.path)
         limits = robot.for_joints(names, robot.acceleration(self.param("acceleration_ratio"),
                                                              self.param("acceleration_limits")),
-                                  _scaling("velocity_scaling", request.velocity_scaling,
+                                  requested_scaling("velocity_scaling", request.velocity_scaling,
                                            self.param("velocity_scaling")),
-                                  _scaling("acceleration_scaling", request.acceleration_scaling,
+                                  requested_scaling("acceleration_scaling", request.acceleration_scaling,
                                            self.param("acceleration_scaling")))
         period = request.sample_period
         if not (math.isfinite(period) and period >= 0.0):
@@ -139,31 +133,6 @@ def path_from_msg(path: JointTrajectory) -> tuple[list[str], np.ndarray]:
                                hint="give one position per name in path.joint_names, in that order")
     # finite values, limits: checked by the generator (trajectory_generator.path)
     return names, np.array([point.positions for point in path.points], dtype=float).reshape(len(path.points), -1)
-
-
-def _scaling(name: str, requested: float, default: float) -> float:
-    """The request's scaling, or the parameter's when the request gives 0."""
-    if requested == 0.0:
-        return default
-    if not (math.isfinite(requested) and 0.0 < requested <= 1.0):
-        raise SarathiError(f"{name} {requested} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                           hint=f"give a fraction of the joint limits, e.g. 0.5, or 0 for the {name} parameter")
-    return float(requested)
-
-
-def trajectory_msg(trajectory: Trajectory, joint_names: list[str], frame_id: str, stamp) -> JointTrajectory:
-    """A JointTrajectory with positions, velocities, accelerations and times of `trajectory`."""
-    msg = JointTrajectory(joint_names=list(joint_names))
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    nanoseconds = np.rint(trajectory.times * 1e9).astype(np.int64)
-    msg.points = [
-        JointTrajectoryPoint(positions=q, velocities=v, accelerations=a,
-                             time_from_start=Duration(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000)))
-        for q, v, a, ns in zip(trajectory.positions.tolist(), trajectory.velocities.tolist(),
-                               trajectory.accelerations.tolist(), nanoseconds.tolist())
-    ]
-    return msg
 
 
 def main(args=None) -> int:

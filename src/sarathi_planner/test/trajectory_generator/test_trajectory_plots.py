@@ -8,7 +8,8 @@ import pytest
 from PIL import Image
 
 from sarathi_core.framework.errors import SarathiError
-from sarathi_planner.trajectory_generator import plots, reference
+from sarathi_core import plots
+from sarathi_planner.trajectory_generator import reference
 from sarathi_planner.trajectory_generator.spline_scaling import SplineScaling
 from sarathi_planner.trajectory_generator.time_optimal import Toppra
 from sarathi_robot_kuka.description import ACTIVE_JOINTS

@@ -1,16 +1,16 @@
-"""Robot plugins: the KUKA KR5 sixx R850 with a Schunk SDH hand, and any URDF arm.
+"""Robot plugins of the lab's arm server: the KUKA KR5 sixx R850 with a Schunk SDH hand, and
+any URDF arm behind the same server (the simulator serves any URDF).
 
-Both speak the arm-server protocol (`sarathi_robot_kuka.protocol`) over UDP; the
-KUKA plugin also talks to the hand server and presents arm + hand as one 13-DOF
-chain, 6 active and 7 passive joints (thesis 5.5.1).
+Both speak the arm-server protocol (`sarathi_robot_kuka.protocol`, docs/robots/kuka-protocol.md)
+over UDP; the KUKA plugin also talks to the hand server and presents arm + hand as one
+13-DOF chain, 6 active and 7 held joints (thesis 5.5.1). What is generic (a description
+from a URDF, the plugin interface) comes from `sarathi_core.robot`.
 """
 
 from __future__ import annotations
 
-import pathlib
 import sys
 import time
-import xml.etree.ElementTree as ElementTree
 
 import numpy as np
 
@@ -20,26 +20,11 @@ from sarathi_core.framework.plugins import PluginContext
 from sarathi_robot_kuka import description as kuka
 from sarathi_robot_kuka.links import ArmLink, HandLink
 from sarathi_robot_kuka.protocol import ArmState
-from sarathi_robot_kuka.robot.interface import RobotDescription, RobotPlugin, RobotReading
+from sarathi_core.robot.interface import RobotDescription, RobotPlugin, RobotReading
+from sarathi_core.robot.urdf import describe_urdf, read_urdf
 
 _LINK_HINT = ("start the simulator (config/sim.yaml starts it with the system) or the real arm server, "
               "check the robot's host_name and host_port, then call /sarathi/robot/reset")
-
-
-def movable_joints(urdf: str) -> tuple[tuple[str, ...], str]:
-    """(non-fixed, non-mimic joint names in document order, root link) of a URDF text."""
-    try:
-        root = ElementTree.fromstring(urdf)
-    except ElementTree.ParseError as exc:
-        raise SarathiError(f"the URDF is not valid XML: {exc}", hint="check the file",
-                           code=ErrorCode.INVALID_REQUEST) from exc
-    top = root.findall("joint")     # not the <joint> of <transmission> or <gazebo> blocks
-    joints = tuple(j.get("name") for j in top
-                   if j.get("type") not in ("fixed", "floating", "planar") and j.find("mimic") is None)
-    children = {j.find("child").get("link") for j in top if j.find("child") is not None}
-    links = [link.get("name") for link in root.findall("link")]
-    base = next((name for name in links if name not in children), links[0] if links else "base_link")
-    return joints, base
 
 
 class UdpArmRobot(RobotPlugin):
@@ -200,23 +185,5 @@ class UrdfGeneric(UdpArmRobot):
 
     def _describe(self, context: PluginContext) -> RobotDescription:
         path = context.parameters["urdf"]
-        if not path:
-            raise SarathiError("urdf_generic needs a URDF", code=ErrorCode.INVALID_PARAMETER,
-                               hint="set the robot's `urdf_generic.urdf` parameter to the file's path")
-        try:
-            urdf = pathlib.Path(path).expanduser().read_text()
-        except OSError as exc:
-            raise SarathiError(f"cannot read the URDF {path}: {exc.strerror}", code=ErrorCode.INVALID_PARAMETER,
-                               hint="set `urdf_generic.urdf` to an existing URDF file") from exc
-        joints, base = movable_joints(urdf)
-        if not joints:
-            raise SarathiError(f"{path} has no movable joints", code=ErrorCode.INVALID_PARAMETER,
-                               hint="give the URDF of an arm")
-        name = ElementTree.fromstring(urdf).get("name", pathlib.Path(path).stem)
-        root = ElementTree.fromstring(urdf)
-        links = [link.get("name") for link in root.findall("link")]
-        tip = context.parameters["tip_link"] or links[-1]
-        if tip not in links:
-            raise SarathiError(f"{path} has no link '{tip}'", code=ErrorCode.INVALID_LINK_NAME,
-                               hint=f"links: {', '.join(links)}")
-        return RobotDescription(name, urdf, joints, (), tip, base)
+        return describe_urdf(read_urdf(path, "urdf_generic.urdf"), source=path,
+                             tip_link=context.parameters["tip_link"])

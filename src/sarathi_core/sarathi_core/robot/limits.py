@@ -1,4 +1,4 @@
-"""The robot's joint limits, as the trajectory generator needs them for a path's joints.
+"""A robot's joint limits from its URDF, as timing and interpolation need them for a path's joints.
 
 Position and velocity limits come from the robot description (URDF). URDFs carry
 no acceleration limits; like the robot component (its ``acceleration_ratio``
@@ -16,7 +16,21 @@ from collections.abc import Sequence
 import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_planner.trajectory_generator.interface import TimingLimits
+
+
+@dataclasses.dataclass(frozen=True)
+class TimingLimits:
+    """Per-joint limits, shape (dof,) each.
+
+    velocity: rad/s and acceleration: rad/s^2, both > 0 and already scaled by the
+    request; position_lower/position_upper: rad, or None when the path's positions
+    need not be checked against position limits.
+    """
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    position_lower: np.ndarray | None = None
+    position_upper: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -42,7 +56,7 @@ class RobotLimits:
         """
         import xml.etree.ElementTree as ElementTree
 
-        from sarathi_robot_kuka.kinematics import Kinematics
+        from sarathi_core.robot.kinematics import Kinematics
 
         kinematics = Kinematics(urdf)
         try:

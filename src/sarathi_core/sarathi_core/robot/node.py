@@ -4,8 +4,9 @@ Interface: ``/sarathi/goto_position`` (GotoPosition), ``/sarathi/get_position``,
 ``/sarathi/stop``, ``/sarathi/solve_ik``, ``/sarathi/solve_fk``, ``~/reset``;
 ``/sarathi/robot/command`` (JointCommand, set-points checked by `safety`: PTP targets
 for the servo's trapezoid, or STREAM set-points for the next interpolation cycle);
-``/joint_states`` (at the arm server's rate) and ``/robot_description`` out.
-Kinematics come from the plugin's URDF (`sarathi_robot_kuka.kinematics`), the
+``/joint_states`` (at the robot's rate), ``/robot_description`` (URDF) and
+``/robot_description_semantic`` (the plugin's joint groups as SRDF, `semantic`) out.
+Kinematics come from the plugin's URDF (`sarathi_core.robot.kinematics`), the
 same for every robot; the plugin talks to the robot's servers.
 """
 
@@ -15,7 +16,6 @@ import time
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import Event, JointCommand
 from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
@@ -27,34 +27,34 @@ from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, Thinned, 
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.status import Activity
-from sarathi_robot_kuka.kinematics import Kinematics
-from sarathi_robot_kuka.robot import targets
-from sarathi_robot_kuka.robot.safety import (JointLimits, StreamEnded, StreamGuard, StreamOptions,
-                                             check_command)
-from sarathi_robot_kuka.robot.interface import RobotPlugin, RobotReading
-from sarathi_robot_kuka.robot.poses import matrix_to_pose, pose_to_matrix
+from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
+from sarathi_core.robot import targets
+from sarathi_core.robot.interface import RobotPlugin, RobotReading
+from sarathi_core.robot.kinematics import Kinematics
+from sarathi_core.ros.robot_model import DESCRIPTION_TOPIC, SEMANTIC_TOPIC
+from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
+from sarathi_core.robot.safety import JointLimits, StreamEnded, StreamGuard, StreamOptions, check_command
+from sarathi_core.robot.semantic import to_srdf
+from sarathi_core.ros.qos import LATCHED
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class Robot(Component):
     COMPONENT = "robot"
     INPUT_PRIORITY = 42         # the streamed commands (250 Hz) must reach the link within a cycle or two
     PLUGIN_INTERFACE = RobotPlugin
-    DEFAULT_PLUGIN = "kuka_kr5_sdh"
+    DEFAULT_PLUGIN = "mock"
     PARAMETERS = (
         ParameterSpec("robot_dof", 6, "Active joints, used for planning (given by the plugin).",
                       min_value=1, max_value=64),
-        ParameterSpec("gripper_dof", 7, "Passive joints (gripper), held during planning (given by the plugin).",
+        ParameterSpec("gripper_dof", 0, "Passive joints (gripper), held during planning (given by the plugin).",
                       min_value=0, max_value=64),
         ParameterSpec("host_name", "127.0.0.1", "Host of the robot (arm) server."),
         ParameterSpec("host_port", 49152, "UDP port of the arm server.", min_value=1, max_value=65535),
         ParameterSpec("position_tolerance", 0.002, "goto_position is done within this, rad.",
                       min_value=1e-5, max_value=0.5),
-        ParameterSpec("velocity_scaling", 0.3, "Default fraction of the joint velocity limits.",
-                      min_value=0.001, max_value=1.0),
-        ParameterSpec("acceleration_ratio", 2.0, "Acceleration limit per joint = this x its velocity "
-                      "limit, 1/s (URDFs carry no acceleration limits).", min_value=0.1, max_value=50.0),
+        velocity_scaling("robot"),
+        ACCELERATION_RATIO,
         ParameterSpec("goto_timeout_s", 60.0, "Longest goto_position when the goal gives none, s.",
                       min_value=0.1, max_value=3600.0),
         ParameterSpec("stream_cycle_s", 0.004, "Control period of STREAM commands, s: the shortest time "
@@ -71,7 +71,8 @@ class Robot(Component):
         super().__init__(**kwargs)
         self.kinematics: Kinematics | None = None
         self._joint_pub = self._slow_pub = None
-        self._description_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self._description_pub = self.create_publisher(String, DESCRIPTION_TOPIC, LATCHED)
+        self._semantic_pub = self.create_publisher(String, SEMANTIC_TOPIC, LATCHED)
         self._watchdog = None
         self._link_error = ""
         self.action_server(GotoPosition, "/sarathi/goto_position", self._goto_position)
@@ -108,6 +109,8 @@ class Robot(Component):
                                  self._int("gripper_dof", len(description.passive_joints))])
         finally:
             self._quiet_parameters = False
+        # the groups first: a component that hears of a new URDF before its SRDF plans all joints until then
+        self._semantic_pub.publish(String(data=to_srdf(description)))
         self._description_pub.publish(String(data=description.urdf))
         self.state.values.update(robot=description.name, tip_link=description.tip_link)
         self.plugin.on_reading = self._publish_reading
@@ -218,10 +221,7 @@ class Robot(Component):
         target = targets.resolve_key_point(goal.target, description, self.kinematics, reading.positions)
         n_active = len(description.active_joints)
         tolerance = goal.position_tolerance or self.param("position_tolerance")
-        scaling = goal.velocity_scaling or self.param("velocity_scaling")
-        if not 0.0 < scaling <= 1.0:
-            raise SarathiError(f"velocity_scaling {scaling} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                               hint="give a fraction of the joint velocity limits, e.g. 0.3")
+        scaling = requested_scaling("velocity_scaling", goal.velocity_scaling, self.param("velocity_scaling"))
         velocity = self.kinematics.velocity_limits_rad_s[:n_active] * scaling
         acceleration = self.kinematics.velocity_limits_rad_s[:n_active] * self.param("acceleration_ratio") * scaling
         timeout = goal.timeout or self.param("goto_timeout_s")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_robot_kuka.robot.safety import check_command
+from sarathi_core.robot.safety import check_command
 
 JOINTS = ("a1", "a2", "a3")
 LOWER, UPPER = np.full(3, -1.0), np.full(3, 1.0)

@@ -95,7 +95,7 @@ class RobotPlugin(Plugin):
         """
         raise NotAvailableError(f"the robot plugin {type(self).__name__} cannot stream set-points",
                                 hint="send PTP commands (JointCommand.PTP) or use goto_position, or load a "
-                                     "robot plugin that streams (kuka_kr5_sdh, urdf_generic)")
+                                     "robot plugin that streams (./sarathi plugins lists the robots)")
 
     @abc.abstractmethod
     def move_passive(self, target: np.ndarray) -> None:

@@ -28,7 +28,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_planner.trajectory_generator.interface import TimingLimits, Trajectory
+from sarathi_core.framework.trajectory import Trajectory
+from sarathi_core.robot.limits import TimingLimits
 
 logger = logging.getLogger(__name__)
 

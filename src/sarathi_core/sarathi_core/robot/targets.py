@@ -10,9 +10,9 @@ from sarathi_msgs.msg import KeyPoint
 from sensor_msgs.msg import JointState
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError, SarathiError
-from sarathi_robot_kuka.kinematics import Kinematics
-from sarathi_robot_kuka.robot.interface import RobotDescription
-from sarathi_robot_kuka.robot.poses import pose_to_matrix
+from sarathi_core.robot.kinematics import Kinematics
+from sarathi_core.robot.interface import RobotDescription
+from sarathi_core.robot.poses import pose_to_matrix
 
 
 def merge_joint_state(state: JointState, description: RobotDescription, base: np.ndarray) -> np.ndarray:
