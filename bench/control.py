@@ -65,6 +65,7 @@ processes:
 components:
   event_processor:
   robot:
+    plugin: kuka_kr5_sdh
     parameters: {{host_port: 49172, kuka_kr5_sdh.hand_port: 49173}}
   path_planner:
     parameters: {{scene_file: {scene}}}
