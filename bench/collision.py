@@ -26,10 +26,10 @@ import time
 
 import numpy as np
 
-from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 from sarathi_planner.collision.checker import CollisionChecker, keep_heap
 from sarathi_planner.collision.reference import FclReference
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
 TARGETS = {"single_state_us": 20.0, "batch_configs_per_s": 1_000_000.0}
 BASELINE_RESOLUTION_RAD = 0.05
@@ -126,9 +126,9 @@ def main() -> None:
         checker.counters.reset()
         ours = [checker.motion_valid(a, b) for a, b in edges]
         checks = checker.counters.edge_checks / len(edges)
-        ours_s = best_of(args.repeats, lambda: [checker.motion_valid(a, b) for a, b in edges])
+        ours_s = best_of(args.repeats, lambda edges=edges: [checker.motion_valid(a, b) for a, b in edges])
         theirs = [fcl_motion_valid(reference, a, b) for a, b in edges]
-        theirs_s = best_of(1, lambda: [fcl_motion_valid(reference, a, b) for a, b in edges])
+        theirs_s = best_of(1, lambda edges=edges: [fcl_motion_valid(reference, a, b) for a, b in edges])
         truth = [checker.certify([a, b], CERTIFY_RESOLUTION_RAD).ok for a, b in edges]
         results[name] = {
             "edges": len(edges),

@@ -40,18 +40,18 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "test"))
 
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-from robot_client import Client  # noqa: E402
-from sarathi_msgs.action import ExecutePath, GotoPosition, PlanPath  # noqa: E402
-from sarathi_msgs.msg import ErrorCode, KeyPoint  # noqa: E402
-from sarathi_msgs.srv import GetStatus  # noqa: E402
-from sarathi_system import System  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
+from robot_client import Client  # noqa: E402
+from sarathi_core.robot.kinematics import Kinematics  # noqa: E402
+from sarathi_msgs.action import ExecutePath, GotoPosition, PlanPath  # noqa: E402
+from sarathi_msgs.msg import ErrorCode, KeyPoint  # noqa: E402
+from sarathi_msgs.srv import GetStatus  # noqa: E402
 from sarathi_planner.collision.checker import CollisionChecker  # noqa: E402
 from sarathi_planner.scene.loaders import load_scene  # noqa: E402
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path  # noqa: E402
-from sarathi_core.robot.kinematics import Kinematics  # noqa: E402
+from sarathi_system import System  # noqa: E402
 
 SCENE = ROOT / "config" / "scenes" / "appendix_b" / "kuka_scene.iv"
 TARGETS = {"tcp_error_max_mm": 5.0, "period_error_p99_ms": 1.0}

@@ -22,8 +22,8 @@ import numpy as np
 import pinocchio as pin
 from scipy.optimize import least_squares
 
-from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path
 from sarathi_core.robot.kinematics import Kinematics, NoIkSolutionError
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path
 
 PTOL_M, OTOL_RAD = 1e-4, 1e-3
 TARGETS = {"success_rate": 0.99, "median_ms": 1.0, "max_position_error_mm": 0.1, "max_orientation_error_mrad": 1.0}

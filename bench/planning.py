@@ -41,6 +41,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 from peers import pyroboplan_venv  # noqa: E402
+
 from sarathi_core.framework.errors import SarathiError  # noqa: E402
 from sarathi_core.framework.plugins import PluginContext, load_plugin_class  # noqa: E402
 from sarathi_planner.collision.checker import CollisionChecker  # noqa: E402

@@ -52,19 +52,19 @@ os.environ["ROS_DOMAIN_ID"] = os.environ.setdefault("SARATHI_BENCH_DOMAIN", str(
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory  # noqa: E402
+
 from robot_client import Client  # noqa: E402
+from sarathi_core.cli.demo import BEHIND_CYLINDER, HOME  # noqa: E402
 from sarathi_msgs.action import ExecutePath, GotoPosition, MoveTo, PlanPath  # noqa: E402
 from sarathi_msgs.msg import ErrorCode, JointCommand, JointEstimate, KeyPoint, PayloadEstimate  # noqa: E402
 from sarathi_msgs.srv import GetPosition, GetStatus, InjectFault  # noqa: E402
+from sarathi_sim.ports import free_udp_ports  # noqa: E402
 from sarathi_system import System  # noqa: E402
-from sensor_msgs.msg import JointState  # noqa: E402
-from trajectory_msgs.msg import JointTrajectory  # noqa: E402
-from std_srvs.srv import Trigger  # noqa: E402
 from test_estimator import errors_from_truth, rms  # noqa: E402
 from test_parameter_estimator import MASS_KG, OFFSET_M, POSES, estimate_after  # noqa: E402
-from sarathi_sim.ports import free_udp_ports  # noqa: E402
-
-from sarathi_core.cli.demo import BEHIND_CYLINDER, HOME  # noqa: E402
 
 TARGETS = {"accept_p99_ms": 20.0, "first_command_median_ms": 150.0, "get_status_p99_ms": 50.0,
            "payload_error_pct": 5.0}

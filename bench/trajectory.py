@@ -112,7 +112,7 @@ def main() -> None:
     for name in GENERATORS:
         plugin = reference.generator(name)
         runs = args.runs if name == "toppra" else max(5, args.runs // 5)
-        times, trajectory = timed(lambda: plugin.generate(waypoints, limits, 0.004), runs)
+        times, trajectory = timed(lambda plugin=plugin: plugin.generate(waypoints, limits, 0.004), runs)
         fine = fines[name] = plugin.generate(waypoints, limits, plots.PLOT_PERIOD_S)
         jerk_limits[name] = reference.jerk_limits(plugin, limits)
         count, v_max, a_max = violations(fine.positions, fine.velocities, fine.accelerations, limits)

@@ -39,8 +39,8 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
 
 import numpy as np  # noqa: E402
-from sarathi_robot_kuka.protocol import ArmCommand, ArmState  # noqa: E402
 
+from sarathi_robot_kuka.protocol import ArmCommand, ArmState  # noqa: E402
 from sarathi_sim.ports import free_udp_ports  # noqa: E402
 from sarathi_sim.realtime import set_realtime_priority  # noqa: E402
 from sarathi_sim.simulator import default_urdf  # noqa: E402
@@ -84,7 +84,7 @@ def connect(arm: socket.socket, server: tuple[str, int], timeout_s: float = 30.0
         try:
             ArmState.decode(arm.recv(65536))
             return
-        except socket.timeout:
+        except TimeoutError:
             continue
     raise SystemExit("the simulator did not answer (see its log above)")
 

@@ -8,6 +8,7 @@ Run against a system brought up with ``./sarathi up`` (config/sim.yaml), from an
 """
 
 from home import BEHIND_CYLINDER, HOME, go_home
+
 from sarathi_core.client import Sarathi, joint, pose
 
 ON_THE_WAY = [0.6, -1.3, 1.6, 0.0, 0.9, 0.0]                      # rad; we pass its tcp pose

@@ -8,6 +8,7 @@ Run against a system brought up with ``./sarathi up`` (config/sim.yaml), from an
 """
 
 from home import BEHIND_CYLINDER, HOME, go_home
+
 from sarathi_core.client import Sarathi, joint
 
 with Sarathi() as sarathi:

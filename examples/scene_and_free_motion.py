@@ -11,6 +11,7 @@ Run against a system brought up with ``./sarathi up`` (config/sim.yaml), from an
 import time
 
 from home import HOME, go_home
+
 from sarathi_core.client import CancelledError, CollisionError, Sarathi, box, joint
 
 ASIDE = [1.2, -1.4, 1.6, 0.0, 1.4, 0.0]                         # rad; the straight line there is free

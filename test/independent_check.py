@@ -63,7 +63,7 @@ class FclScene:
         self.obstacles = [fcl.CollisionObject(shape, _transform(pose)) for shape, pose in obstacles]
 
     @classmethod
-    def appendix_b(cls, boxes=()) -> "FclScene":
+    def appendix_b(cls, boxes=()) -> FclScene:
         """The appendix B scene, and cubes `boxes`: (side m, centre xyz m in the world), axis-aligned."""
         cylinder = np.eye(4)   # Inventor: Rotation 1 0 0 -1.57 of a y-axis cylinder
         cylinder[:3, :3] = _rpy(-1.57, 0, 0) @ _rpy(-math.pi / 2, 0, 0)

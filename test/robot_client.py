@@ -6,8 +6,9 @@ import threading
 import time
 
 import rclpy
-from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import SingleThreadedExecutor
+
+from sarathi_core.ros.actions import ActionClient
 
 
 class Client:

@@ -21,14 +21,24 @@ import time
 
 import numpy as np
 import pytest
+from sensor_msgs.msg import JointState
+
+from sarathi_core.client import (
+    BusyError,
+    CancelledError,
+    CollisionError,
+    IKError,
+    InvalidRequestError,
+    NotReadyError,
+    PluginError,
+    Sarathi,
+    joint,
+    pose,
+)
 from sarathi_msgs.action import MoveTo
 from sarathi_msgs.msg import ErrorCode, KeyPoint
 from sarathi_msgs.srv import GetStatus
-from sensor_msgs.msg import JointState
 from sarathi_sim.ports import free_udp_ports
-
-from sarathi_core.client import (BusyError, CancelledError, CollisionError, InvalidRequestError, IKError,
-                                 NotReadyError, PluginError, Sarathi, joint, pose)
 from sarathi_system import cli
 from test_control import STREAM, arm_positions
 from test_move_to import home, moving
@@ -206,8 +216,9 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
         # ---- the scene replaced while a move_to runs: the robot stops short, the re-plan says why
         goal_tcp = tcp_in_world(BEHIND_CYLINDER)[:3, 3]
         blocked = tmp_path / "blocked.yaml"
-        blocked.write_text(SCENE_FILE.read_text() + "  - id: block\n    pose: {xyz: [%.4f, %.4f, %.4f]}\n"
-                           "    box: [0.15, 0.15, 0.15]\n" % tuple(goal_tcp))
+        x, y, z = goal_tcp
+        blocked.write_text(SCENE_FILE.read_text() + f"  - id: block\n    pose: {{xyz: [{x:.4f}, {y:.4f}, {z:.4f}]}}\n"
+                           "    box: [0.15, 0.15, 0.15]\n")
         samples = client.record(JointState, "/joint_states", STREAM)
         began = time.monotonic()
         replaced = sarathi.move_to(joint(BEHIND_CYLINDER), velocity_scaling=0.1, wait=False)   # time to react

@@ -9,11 +9,23 @@ import time
 
 import numpy as np
 import pytest
-from sarathi_sim.ports import free_udp_ports
 
-from sarathi_core.client import (CancelledError, CollisionError, ErrorCode, IKError, InvalidRequestError,
-                                 InvalidSceneError, LimitError, NotReadyError, ParameterError, Sarathi, box, joint,
-                                 pose)
+from sarathi_core.client import (
+    CancelledError,
+    CollisionError,
+    ErrorCode,
+    IKError,
+    InvalidRequestError,
+    InvalidSceneError,
+    LimitError,
+    NotReadyError,
+    ParameterError,
+    Sarathi,
+    box,
+    joint,
+    pose,
+)
+from sarathi_sim.ports import free_udp_ports
 from test_move_to import VIA, config
 from test_planning import BEHIND_CYLINDER, ROOT
 from test_robot import HOME

@@ -8,17 +8,16 @@ import time
 
 import numpy as np
 import pytest
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sarathi_msgs.action import ExecutePath, FreeMotion, GotoPosition, PlanPath
-from sarathi_msgs.msg import ErrorCode, JointCommand, KeyPoint
 from geometry_msgs.msg import Pose, Quaternion
-from sarathi_msgs.msg import SceneObject
-from sarathi_msgs.srv import GenerateTrajectory, InjectFault, SetScene
-from shape_msgs.msg import SolidPrimitive
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from shape_msgs.msg import SolidPrimitive
 from std_srvs.srv import Trigger
-from sarathi_sim.ports import free_udp_ports
 
+from sarathi_msgs.action import ExecutePath, FreeMotion, GotoPosition, PlanPath
+from sarathi_msgs.msg import ErrorCode, JointCommand, KeyPoint, SceneObject
+from sarathi_msgs.srv import GenerateTrajectory, InjectFault, SetScene
+from sarathi_sim.ports import free_udp_ports
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck
 from test_robot import HOME, joint_goal, recent_events, sim_config
 
@@ -99,10 +98,10 @@ def diagnose(q: np.ndarray, waypoints: np.ndarray) -> str:
     """What a colliding executed state touches, and how far it is from the planned path (rad)."""
     import pathlib
 
+    from sarathi_control.motion_controller.time_invariant import segment_distance
     from sarathi_planner.collision.checker import CollisionChecker
     from sarathi_planner.scene.loaders import load_scene
     from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path
-    from sarathi_control.motion_controller.time_invariant import segment_distance
 
     scene = load_scene(SCENE)
     checker = CollisionChecker(pathlib.Path(urdf_path()).read_text(), scene.robot_pose, scene, np.array(HOME_RAD),

@@ -11,12 +11,12 @@ import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sarathi_msgs.action import GotoPosition
-from sarathi_msgs.msg import ErrorCode, JointEstimate
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
-from sarathi_sim.ports import free_udp_ports
 
+from sarathi_msgs.action import GotoPosition
+from sarathi_msgs.msg import ErrorCode, JointEstimate
+from sarathi_sim.ports import free_udp_ports
 from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system

@@ -10,11 +10,11 @@ import time
 
 import numpy as np
 import pytest
+from sensor_msgs.msg import JointState
+
 from sarathi_msgs.action import MoveTo
 from sarathi_msgs.msg import ErrorCode
-from sensor_msgs.msg import JointState
 from sarathi_sim.ports import free_udp_ports
-
 from sarathi_system import children_of
 from test_control import STREAM
 from test_move_to import home, joint

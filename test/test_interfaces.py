@@ -6,8 +6,9 @@ import threading
 
 import pytest
 import rclpy
-from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import SingleThreadedExecutor
+
+from sarathi_core.ros.actions import ActionClient
 from sarathi_msgs.action import MoveTo, PlanPath
 from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import GetStatus, SetScene

@@ -8,13 +8,13 @@ import time
 
 import numpy as np
 import pytest
-from sarathi_msgs.msg import ErrorCode
-from sarathi_msgs.srv import GenerateTrajectory, Interpolate
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-from sarathi_sim.ports import free_udp_ports
 
 from sarathi_core.robot.limits import RobotLimits
+from sarathi_msgs.msg import ErrorCode
+from sarathi_msgs.srv import GenerateTrajectory, Interpolate
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
+from sarathi_sim.ports import free_udp_ports
 from test_robot import HOME, sim_config
 
 pytestmark = pytest.mark.system

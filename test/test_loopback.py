@@ -66,7 +66,7 @@ def test_no_dds_traffic_on_any_interface_but_loopback(system):
         while not stop.is_set():
             try:
                 frame = sock.recv(65535)
-            except socket.timeout:
+            except TimeoutError:
                 continue
             except OSError:       # the interface went down: nothing more to see there
                 return

@@ -8,14 +8,14 @@ import time
 import numpy as np
 import pytest
 from geometry_msgs.msg import Pose, Quaternion
-from sarathi_msgs.action import GotoPosition, MoveTo
-from sarathi_msgs.msg import ErrorCode, KeyPoint, SceneObject
-from sarathi_msgs.srv import SetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory
-from sarathi_sim.ports import free_udp_ports
 
+from sarathi_msgs.action import GotoPosition, MoveTo
+from sarathi_msgs.msg import ErrorCode, KeyPoint, SceneObject
+from sarathi_msgs.srv import SetScene
+from sarathi_sim.ports import free_udp_ports
 from test_control import STREAM, arm_positions
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck, tcp_in_world
 from test_robot import HOME, joint_goal, recent_events, sim_config

@@ -13,12 +13,12 @@ import time
 
 import numpy as np
 import pytest
+from std_srvs.srv import Trigger
+
 from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode, PayloadEstimate
 from sarathi_msgs.srv import InjectFault
-from std_srvs.srv import Trigger
 from sarathi_sim.ports import free_udp_ports
-
 from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system

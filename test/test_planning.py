@@ -9,16 +9,16 @@ import time
 
 import numpy as np
 import pytest
-from sarathi_msgs.action import GotoPosition, PlanPath
 from geometry_msgs.msg import Pose, PoseStamped, Quaternion
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.msg import ErrorCode, KeyPoint, SceneObject, SceneUpdate
-from sarathi_msgs.srv import GetScene, GetStatus, SetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory
-from sarathi_sim.ports import free_udp_ports
 
+from sarathi_msgs.action import GotoPosition, PlanPath
+from sarathi_msgs.msg import ErrorCode, KeyPoint, SceneObject, SceneUpdate
+from sarathi_msgs.srv import GetScene, GetStatus, SetScene
+from sarathi_sim.ports import free_udp_ports
 from test_robot import HOME, joint_goal, sim_config
 
 pytestmark = pytest.mark.system
@@ -58,8 +58,8 @@ def exact_recheck(waypoints: np.ndarray, resolution_rad: float = 0.002, boxes=()
 
 @functools.cache
 def _kinematics():
-    from sarathi_robot_kuka.description import urdf_path
     from sarathi_core.robot.kinematics import Kinematics
+    from sarathi_robot_kuka.description import urdf_path
 
     return Kinematics(pathlib.Path(urdf_path()).read_text())
 

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
+
 from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode
 from sarathi_msgs.srv import GetPosition
-from sensor_msgs.msg import JointState
-from visualization_msgs.msg import MarkerArray
 from sarathi_sim.ports import free_udp_ports
-
 from sarathi_system import cli, decode_bag
 from test_robot import joint_goal, sim_config
 

@@ -8,13 +8,13 @@ import time
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
 from sarathi_msgs.action import GotoPosition
 from sarathi_msgs.msg import ErrorCode, KeyPoint
 from sarathi_msgs.srv import GetPosition, InjectFault, SolveFK
 from sarathi_sim.ports import free_udp_ports
-from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
-
 
 pytestmark = pytest.mark.system
 

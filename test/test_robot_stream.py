@@ -8,11 +8,11 @@ import time
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
 from sarathi_msgs.msg import ErrorCode, JointCommand
 from sarathi_msgs.srv import GetPosition
-from sensor_msgs.msg import JointState
 from sarathi_sim.ports import free_udp_ports
-
 from test_robot import recent_events, sim_config
 
 pytestmark = pytest.mark.system

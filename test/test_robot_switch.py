@@ -7,13 +7,13 @@ import sys
 
 import numpy as np
 import pytest
-from sarathi_msgs.action import GotoPosition
-from sarathi_msgs.msg import ErrorCode
+from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from rclpy.qos import DurabilityPolicy, QoSProfile
-from sarathi_sim.ports import free_udp_ports
 
+from sarathi_msgs.action import GotoPosition
+from sarathi_msgs.msg import ErrorCode
+from sarathi_sim.ports import free_udp_ports
 from sarathi_system import alive
 from test_robot import HOME, joint_goal
 

@@ -16,12 +16,12 @@ import time
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from sarathi_msgs.srv import InjectFault
-from sarathi_sim.ports import free_udp_ports
-from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, degrees_list_to_rad, hand_request,
-                                         parse_hand_reply)
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
+
+from sarathi_msgs.srv import InjectFault
+from sarathi_robot_kuka.protocol import ArmCommand, ArmState, degrees_list_to_rad, hand_request, parse_hand_reply
+from sarathi_sim.ports import free_udp_ports
 
 pytestmark = pytest.mark.system
 
@@ -116,7 +116,7 @@ def test_simulator_node_moves_arm_and_hand_and_publishes_ground_truth(simulator,
             arm.sendto(ArmCommand("hello").encode(), arm_server)
             try:
                 state = ArmState.decode(arm.recv(65536))
-            except socket.timeout:
+            except TimeoutError:
                 pass
         assert state.mode == "idle" and len(state.position) == 6
 
@@ -135,7 +135,7 @@ def test_simulator_node_moves_arm_and_hand_and_publishes_ground_truth(simulator,
         while time.monotonic() < deadline:
             try:
                 last = ArmState.decode(arm.recv(65536))
-            except socket.timeout:
+            except TimeoutError:
                 continue
             ipocs.append(last.ipoc)
             command = ArmCommand("none", last.ipoc)

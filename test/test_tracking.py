@@ -10,13 +10,13 @@ import time
 import numpy as np
 import pytest
 from geometry_msgs.msg import Pose, Quaternion
+from sensor_msgs.msg import JointState
+from shape_msgs.msg import SolidPrimitive
+
 from sarathi_msgs.action import ExecutePath
 from sarathi_msgs.msg import ErrorCode, SceneObject, Tracking
 from sarathi_msgs.srv import GenerateTrajectory, InjectFault, SetScene
-from sensor_msgs.msg import JointState
-from shape_msgs.msg import SolidPrimitive
 from sarathi_sim.ports import free_udp_ports
-
 from test_control import STREAM, arm_positions, planned_path
 from test_planning import BEHIND_CYLINDER, SCENE, exact_recheck, tcp_in_world
 from test_robot import recent_events, sim_config

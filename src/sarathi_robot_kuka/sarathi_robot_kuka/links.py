@@ -24,8 +24,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, ProtocolError, degrees_list_to_rad,
-                                         hand_request, parse_hand_reply)
+from sarathi_robot_kuka.protocol import (
+    ArmCommand,
+    ArmState,
+    ProtocolError,
+    degrees_list_to_rad,
+    hand_request,
+    parse_hand_reply,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -56,7 +62,7 @@ def _datagrams(sock: socket.socket, closing: threading.Event, size: int):
     while not closing.is_set():
         try:
             data, _ = sock.recvfrom(size)
-        except socket.timeout:
+        except TimeoutError:
             yield None
             continue
         except OSError:

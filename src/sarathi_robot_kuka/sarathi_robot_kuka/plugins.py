@@ -17,11 +17,11 @@ import numpy as np
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import PluginContext
+from sarathi_core.robot.interface import RobotDescription, RobotPlugin, RobotReading
+from sarathi_core.robot.urdf import describe_urdf, read_urdf
 from sarathi_robot_kuka import description as kuka
 from sarathi_robot_kuka.links import ArmLink, HandLink
 from sarathi_robot_kuka.protocol import ArmState
-from sarathi_core.robot.interface import RobotDescription, RobotPlugin, RobotReading
-from sarathi_core.robot.urdf import describe_urdf, read_urdf
 
 _LINK_HINT = ("start the simulator (config/sim.yaml starts it with the system) or the real arm server, "
               "check the robot's host_name and host_port, then call /sarathi/robot/reset")

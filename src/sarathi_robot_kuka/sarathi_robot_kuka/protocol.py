@@ -70,7 +70,7 @@ class ArmState:
         }, separators=(",", ":")).encode()
 
     @classmethod
-    def decode(cls, data: bytes) -> "ArmState":
+    def decode(cls, data: bytes) -> ArmState:
         obj = _json(data)
         try:
             return cls(int(obj["ipoc"]), float(obj["t"]), str(obj["mode"]), _floats(obj["q"]),
@@ -100,7 +100,7 @@ class ArmCommand:
         return json.dumps(obj, separators=(",", ":")).encode()
 
     @classmethod
-    def decode(cls, data: bytes, dof: int | None = None) -> "ArmCommand":
+    def decode(cls, data: bytes, dof: int | None = None) -> ArmCommand:
         obj = _json(data)
         cmd = obj.get("cmd")
         if cmd not in ARM_COMMANDS:

@@ -7,8 +7,8 @@ import pinocchio as pin
 import pytest
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, JOINT_NAMES, PASSIVE_JOINTS, urdf_path
 from sarathi_core.robot.kinematics import IkResult, Kinematics
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, JOINT_NAMES, PASSIVE_JOINTS, urdf_path
 
 PTOL, OTOL = 1e-4, 1e-3  # m, rad
 

@@ -1,23 +1,12 @@
 """The UDP links against a scripted server socket in the test (no simulator)."""
 
-import socket
 import time
 
 import numpy as np
 import pytest
 
 from sarathi_robot_kuka.links import ArmLink, HandLink
-from sarathi_robot_kuka.protocol import (ArmCommand, ArmState, ProtocolError, hand_reply,
-                                         parse_hand_request)
-
-
-@pytest.fixture
-def server():
-    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    sock.bind(("127.0.0.1", 0))
-    sock.settimeout(1.0)
-    yield sock
-    sock.close()
+from sarathi_robot_kuka.protocol import ArmCommand, ArmState, ProtocolError, hand_reply, parse_hand_request
 
 
 def state(ipoc, q=(0.0, 0.0), error=""):

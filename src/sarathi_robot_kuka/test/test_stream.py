@@ -9,13 +9,11 @@ import numpy as np
 import pytest
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from sarathi_robot_kuka.links import ArmLink
-from sarathi_robot_kuka.protocol import ArmCommand, ArmState, ProtocolError
 from sarathi_core.robot.interface import RobotPlugin
+from sarathi_core.robot.safety import JointLimits, StreamEnded, StreamGuard, StreamOptions, check_stream
+from sarathi_robot_kuka.links import ArmLink
 from sarathi_robot_kuka.plugins import UdpArmRobot
-from sarathi_core.robot.safety import (JointLimits, StreamEnded, StreamGuard, StreamOptions,
-                                             check_stream)
-from test_links import server  # noqa: F401 (the scripted arm server's socket, a fixture)
+from sarathi_robot_kuka.protocol import ArmCommand, ArmState, ProtocolError
 
 JOINTS = ("a1", "a2", "a3")
 LIMITS = JointLimits(JOINTS, np.full(3, -1.0), np.full(3, 1.0), np.array([2.0, 2.0, 4.0]), np.full(3, 8.0))

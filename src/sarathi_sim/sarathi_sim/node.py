@@ -26,12 +26,12 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sarathi_core.component import descriptor_for
-from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_msgs.srv import InjectFault
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
+from sarathi_core.component import descriptor_for
+from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_msgs.srv import InjectFault
 from sarathi_sim.realtime import RealtimeLoop, set_realtime_priority
 from sarathi_sim.simulator import FaultError, Simulator, SimulatorOptions, default_urdf
 

@@ -62,6 +62,12 @@ class JointInfo:
     mimic: tuple[str, float, float] | None = None    # (source joint, multiplier, offset)
 
 
+def _limit_value(limit: ET.Element | None, key: str, default: float) -> float:
+    """Attribute `key` of a URDF ``<limit>`` element as a number; `default` where it is absent."""
+    value = None if limit is None else limit.get(key)
+    return default if value is None else float(value)
+
+
 def read_urdf_joints(urdf_text: str) -> list[JointInfo]:
     """The movable joints of a URDF, in document order (mimic joints included)."""
     root = ET.fromstring(urdf_text)
@@ -71,20 +77,14 @@ def read_urdf_joints(urdf_text: str) -> list[JointInfo]:
         if kind not in _MOVABLE or element.find("parent") is None:   # skip fixed and transmission joints
             continue
         limit = element.find("limit")
-
-        def number(key: str, default: float) -> float:
-            if limit is None or limit.get(key) is None:
-                return default
-            return float(limit.get(key))
-
-        lower, upper = (-math.inf, math.inf) if kind == "continuous" else (number("lower", -math.inf),
-                                                                          number("upper", math.inf))
-        velocity = number("velocity", math.inf) or math.inf
+        lower, upper = (-math.inf, math.inf) if kind == "continuous" else (_limit_value(limit, "lower", -math.inf),
+                                                                          _limit_value(limit, "upper", math.inf))
+        velocity = _limit_value(limit, "velocity", math.inf) or math.inf
         mimic = element.find("mimic")
         joints.append(JointInfo(
             name=element.get("name", ""), type=kind,
             parent=element.find("parent").get("link", ""), child=element.find("child").get("link", ""),
-            lower=lower, upper=upper, velocity=velocity, effort=number("effort", math.inf) or math.inf,
+            lower=lower, upper=upper, velocity=velocity, effort=_limit_value(limit, "effort", math.inf) or math.inf,
             mimic=None if mimic is None else (mimic.get("joint", ""), float(mimic.get("multiplier", 1.0)),
                                               float(mimic.get("offset", 0.0)))))
     return joints

@@ -54,9 +54,19 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from sarathi_sim.profile import PtpProfile
-from sarathi_sim.wire import (ArmState, HandRequest, WireError, decode_arm_command, decode_hand_request,
-                              encode_arm_state, hand_reply_duration, hand_reply_error, hand_reply_text,
-                              hand_reply_values, might_be_ping)
+from sarathi_sim.wire import (
+    ArmState,
+    HandRequest,
+    WireError,
+    decode_arm_command,
+    decode_hand_request,
+    encode_arm_state,
+    hand_reply_duration,
+    hand_reply_error,
+    hand_reply_text,
+    hand_reply_values,
+    might_be_ping,
+)
 
 logger = logging.getLogger(__name__)
 

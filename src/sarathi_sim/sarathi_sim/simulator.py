@@ -26,8 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sarathi_sim.physics import Physics, PhysicsOptions, read_urdf_joints
-from sarathi_sim.servers import (HAND_JOINTS, ArmServer, ArmServerOptions, HandServer, HandServerOptions,
-                                 LinkOptions)
+from sarathi_sim.servers import HAND_JOINTS, ArmServer, ArmServerOptions, HandServer, HandServerOptions, LinkOptions
 
 FAULTS = ("drop_link", "delay_link", "freeze_joint", "push", "attach_payload", "clear")
 
@@ -250,7 +249,7 @@ class Simulator:
         if hasattr(self, "_selector"):
             self._selector.close()
 
-    def __enter__(self) -> "Simulator":
+    def __enter__(self) -> Simulator:
         return self
 
     def __exit__(self, *exc: object) -> None:

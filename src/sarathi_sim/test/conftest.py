@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from sim_testing import TEST_URDF, UdpClient
 
 from sarathi_sim.simulator import Simulator, SimulatorOptions
+from sim_testing import TEST_URDF, UdpClient
 
 
 @pytest.fixture

@@ -7,8 +7,8 @@ import pathlib
 import socket
 
 import pytest
-from sarathi_robot_kuka.protocol import ArmCommand, ArmState
 
+from sarathi_robot_kuka.protocol import ArmCommand, ArmState
 
 #: A simplified KR5 sixx R850 with an SDH hand: the joint names of the real description.
 TEST_URDF = pathlib.Path(__file__).parent / "data" / "kr5_sdh_test.urdf"
@@ -46,7 +46,7 @@ class UdpClient:
     def receive(self) -> bytes | None:
         try:
             return self.socket.recv(65536)
-        except (TimeoutError, socket.timeout):
+        except TimeoutError:
             return None
 
     def state(self) -> ArmState | None:

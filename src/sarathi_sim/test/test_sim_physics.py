@@ -6,10 +6,10 @@ import dataclasses
 
 import numpy as np
 import pytest
-from sim_testing import HOME_RAD, TEST_URDF, example_robot
 
 from sarathi_sim.physics import Physics, read_urdf_joints, strip_meshes
 from sarathi_sim.profile import PtpProfile
+from sim_testing import HOME_RAD, TEST_URDF, example_robot
 
 HAND_ZERO = (0.0,) * 7
 

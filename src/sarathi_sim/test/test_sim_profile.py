@@ -91,7 +91,7 @@ def test_retarget_mid_motion_is_continuous_and_within_limits():
         profile.set_target(rng.uniform(-2, 2, 6), vmax, amax)
         second = rng.uniform(-2, 2, 6)
         at = int(rng.integers(5, 150))
-        positions, velocities = run(profile, events={at: lambda p: p.set_target(second, vmax, amax)})
+        positions, velocities = run(profile, events={at: lambda p, second=second, vmax=vmax, amax=amax: p.set_target(second, vmax, amax)})
         np.testing.assert_array_equal(positions[-1], np.clip(second, -np.inf, np.inf))
         assert np.all(np.abs(velocities) <= vmax + TOLERANCE), trial
         assert np.all(np.abs(np.diff(velocities, axis=0)) / DT <= amax + 1e-6), trial   # no velocity jump

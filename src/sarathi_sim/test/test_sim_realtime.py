@@ -7,11 +7,11 @@ import os
 import time
 
 import pytest
-from sim_testing import TEST_URDF
 
 from sarathi_sim import realtime
 from sarathi_sim.ports import free_udp_ports
 from sarathi_sim.realtime import RealtimeLoop
+from sim_testing import TEST_URDF
 
 
 def test_loop_keeps_its_period_and_sleeps_every_cycle():
@@ -49,9 +49,9 @@ def test_a_refused_real_time_priority_says_how_to_allow_it(monkeypatch):
 def test_node_in_process_declares_parameters_and_serves_faults_and_timing():
     rclpy = pytest.importorskip("rclpy")
     from rclpy.parameter import Parameter
-    from sarathi_msgs.srv import InjectFault
     from std_srvs.srv import Trigger
 
+    from sarathi_msgs.srv import InjectFault
     from sarathi_sim.node import SimulatorNode
 
     context = rclpy.Context()

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from sarathi_robot_kuka.protocol import (ArmState, degrees_list_to_rad, hand_request, parse_hand_reply)
-from sim_testing import TEST_URDF, example_robot
 
+from sarathi_robot_kuka.protocol import ArmState, degrees_list_to_rad, hand_request, parse_hand_reply
 from sarathi_sim.simulator import FaultError, Simulator, SimulatorOptions
+from sim_testing import TEST_URDF, example_robot
 
 TARGET = (0.4, -0.3, 0.5, 0.2, -0.6, 1.0)
 VELOCITY = (1.0,) * 6

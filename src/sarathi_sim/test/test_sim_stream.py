@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sim_testing import UdpClient
-from test_sim_servers import TARGET, VELOCITY, exchange, registered
 
 from sarathi_sim.profile import PtpProfile
 from sarathi_sim.simulator import Simulator
+from sim_testing import UdpClient
+from test_sim_servers import TARGET, VELOCITY, exchange, registered
 
 DT = 0.004
 VMAX = np.array([2.0, 2.0, 4.0])

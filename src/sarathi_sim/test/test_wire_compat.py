@@ -32,8 +32,8 @@ import pathlib
 import re
 
 import pytest
-from sarathi_robot_kuka import protocol as robot
 
+from sarathi_robot_kuka import protocol as robot
 from sarathi_sim import wire as sim
 
 DOF = 6
@@ -223,7 +223,7 @@ def test_ping_is_a_none_without_ipoc_and_nothing_else():
 
 # ----------------------------------------------------------------- hand, both ways
 def hand_requests():
-    for name, values in HAND_VECTORS.items():
+    for values in HAND_VECTORS.values():
         yield "p", values
         yield "v", tuple(abs(v) or 1e-3 for v in values)
         yield "a", tuple(abs(v) or 1e-3 for v in values)

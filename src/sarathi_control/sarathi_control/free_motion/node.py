@@ -11,15 +11,15 @@ that touch). Limits always apply: the robot component checks the target.
 from __future__ import annotations
 
 from rclpy.callback_groups import ReentrantCallbackGroup
-from sarathi_msgs.action import FreeMotion as FreeMotionAction
-from sarathi_msgs.action import GotoPosition, PlanPath
-from sarathi_msgs.msg import KeyPoint
 
 from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
-from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.motion_parameters import requested_scaling, velocity_scaling
+from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.ros.actions import ActionClient, result_of
+from sarathi_msgs.action import FreeMotion as FreeMotionAction
+from sarathi_msgs.action import GotoPosition, PlanPath
+from sarathi_msgs.msg import KeyPoint
 
 
 class FreeMotion(Component):

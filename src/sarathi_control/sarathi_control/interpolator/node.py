@@ -16,19 +16,19 @@ import math
 import time
 
 import numpy as np
-from sarathi_msgs.msg import Event
-from sarathi_msgs.srv import Interpolate
 from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_control.interpolator.interface import InterpolatorPlugin, JointLimits, TimedTrajectory
 from sarathi_core.component import Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
-from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.motion_parameters import ACCELERATION_LIMITS, ACCELERATION_RATIO
-from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.robot.limits import RobotLimits
 from sarathi_core.robot.semantic import JointGroups
 from sarathi_core.ros.messages import trajectory_msg
-from sarathi_core.robot.limits import RobotLimits
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_msgs.msg import Event
+from sarathi_msgs.srv import Interpolate
 
 
 class Interpolator(Component):

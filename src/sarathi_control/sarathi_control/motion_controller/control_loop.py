@@ -22,8 +22,15 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
-                                                         ControlStep, RobotSample, SetPoint, Trajectory)
+from sarathi_control.motion_controller.interface import (
+    ControllerPlugin,
+    ControlLimits,
+    ControlStatus,
+    ControlStep,
+    RobotSample,
+    SetPoint,
+    Trajectory,
+)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.realtime import Pacer, normal_priority, set_realtime_priority, spin_time_s
 
@@ -210,12 +217,12 @@ class Feedback:
     stamp_s: float
 
     @classmethod
-    def of_joint_state(cls, msg: Any) -> "Feedback":
+    def of_joint_state(cls, msg: Any) -> Feedback:
         """A sensor_msgs/JointState, received now."""
         return cls(list(msg.name), np.asarray(msg.position, float), None, time.monotonic(), stamp_s(msg.header))
 
     @classmethod
-    def of_estimate(cls, msg: Any) -> "Feedback | None":
+    def of_estimate(cls, msg: Any) -> Feedback | None:
         """A sarathi_msgs/JointEstimate, received now; None unless it has a velocity for every position."""
         if not len(msg.velocity) == len(msg.position) == len(msg.name):
             return None

@@ -20,8 +20,16 @@ import threading
 import time
 from typing import Any
 
-from sarathi_control.motion_controller.control_loop import (Feedback, Job, Outcome, active_sample, feedback,
-                                                            plugin_class, run, stamp_s)
+from sarathi_control.motion_controller.control_loop import (
+    Feedback,
+    Job,
+    Outcome,
+    active_sample,
+    feedback,
+    plugin_class,
+    run,
+    stamp_s,
+)
 from sarathi_control.motion_controller.interface import ControlStep, RobotSample, SetPoint
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.ros.fast_input import FastInput
@@ -90,8 +98,9 @@ class _RosIO:
     def __init__(self, conn: Any, state_source: str) -> None:
         import rclpy
         from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from sarathi_msgs.msg import ComponentStatus, Event, JointCommand, JointEstimate, Tracking
         from sensor_msgs.msg import JointState
+
+        from sarathi_msgs.msg import ComponentStatus, Event, JointCommand, JointEstimate, Tracking
 
         self._conn, self._state_source = conn, state_source
         self._JointCommand, self._Tracking = JointCommand, Tracking

@@ -34,26 +34,26 @@ import time
 
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
-from sarathi_msgs.action import ExecutePath
-from sarathi_msgs.msg import ComponentStatus, JointEstimate
-from sarathi_msgs.srv import Abort, CheckPath, GenerateTrajectory, Interpolate, SetPath, SetSpeed
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_control.motion_controller.control_loop import Feedback, Job, active_sample, feedback
-from sarathi_control.motion_controller.interface import ControlLimits, ControllerPlugin, RobotSample, Trajectory
+from sarathi_control.motion_controller.interface import ControllerPlugin, ControlLimits, RobotSample, Trajectory
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
-from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
+from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.robot.kinematics import Kinematics
+from sarathi_core.robot.semantic import JointGroups
 from sarathi_core.ros.actions import answer_of
 from sarathi_core.ros.messages import check_path_request
-from sarathi_core.robot.kinematics import Kinematics
-from sarathi_core.ros.robot_model import RobotModelFollower
-from sarathi_core.robot.semantic import JointGroups
 from sarathi_core.ros.qos import LATCHED
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_msgs.action import ExecutePath
+from sarathi_msgs.msg import ComponentStatus, JointEstimate
+from sarathi_msgs.srv import Abort, CheckPath, GenerateTrajectory, Interpolate, SetPath, SetSpeed
 
 #: the path planner's answers to a re-check that mean the path collides (the others: it could not check)
 #: what a re-check answers for a path the scene blocks

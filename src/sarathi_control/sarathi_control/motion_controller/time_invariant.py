@@ -30,8 +30,15 @@ import math
 
 import numpy as np
 
-from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
-                                                         ControlStep, RobotSample, SetPoint, check_gripper)
+from sarathi_control.motion_controller.interface import (
+    ControllerPlugin,
+    ControlLimits,
+    ControlStatus,
+    ControlStep,
+    RobotSample,
+    SetPoint,
+    check_gripper,
+)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 

@@ -33,9 +33,16 @@ import time
 
 import numpy as np
 
-from sarathi_control.motion_controller.interface import (ControlLimits, ControllerPlugin, ControlStatus,
-                                                         ControlStep, RobotSample, SetPoint, Trajectory,
-                                                         check_gripper)
+from sarathi_control.motion_controller.interface import (
+    ControllerPlugin,
+    ControlLimits,
+    ControlStatus,
+    ControlStep,
+    RobotSample,
+    SetPoint,
+    Trajectory,
+    check_gripper,
+)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 

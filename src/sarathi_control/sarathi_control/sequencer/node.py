@@ -20,18 +20,25 @@ import time
 
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
-from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg, Event, Tracking
-from sarathi_msgs.srv import Abort, CheckPath, SetSpeed
 from trajectory_msgs.msg import JointTrajectory
 
-from sarathi_control.sequencer.monitor import (Action, Decision, MonitorSettings, TrackingMonitor, remaining_path,
-                                               still_running)
+from sarathi_control.sequencer.monitor import (
+    Action,
+    Decision,
+    MonitorSettings,
+    TrackingMonitor,
+    remaining_path,
+    still_running,
+)
 from sarathi_core.component import Component
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.ros.actions import answer_of
 from sarathi_core.ros.messages import check_path_request
 from sarathi_core.ros.qos import LATCHED
+from sarathi_msgs.msg import ComponentStatus, Event, Tracking
+from sarathi_msgs.msg import ErrorCode as ErrorCodeMsg
+from sarathi_msgs.srv import Abort, CheckPath, SetSpeed
 
 CONTROLLER = "/sarathi/motion_controller"
 #: a motion counts as running while its tracking samples are at most this old, s

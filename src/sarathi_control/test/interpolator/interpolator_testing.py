@@ -11,8 +11,8 @@ import numpy as np
 
 from sarathi_control.interpolator.interface import JointLimits, SetPoints, TimedTrajectory
 from sarathi_core.framework.plugins import PluginContext
-from sarathi_planner.trajectory_generator.jerk_limited import Ruckig as RuckigTiming
 from sarathi_core.robot.limits import RobotLimits
+from sarathi_planner.trajectory_generator.jerk_limited import Ruckig as RuckigTiming
 from sarathi_planner.trajectory_generator.spline_scaling import SplineScaling
 from sarathi_planner.trajectory_generator.time_optimal import Toppra
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path

@@ -11,16 +11,16 @@ import pytest
 import rclpy
 from builtin_interfaces.msg import Duration, Time
 from rclpy.parameter import Parameter
-from sarathi_msgs.msg import ErrorCode
-from sarathi_msgs.srv import Interpolate
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from interpolator_testing import arm_limits, check_set_points, timed
 from sarathi_control.interpolator.interface import SetPoints
 from sarathi_control.interpolator.node import Interpolator
-from sarathi_core.ros.messages import trajectory_msg
 from sarathi_core.robot.semantic import JointGroups
+from sarathi_core.ros.messages import trajectory_msg
+from sarathi_msgs.msg import ErrorCode
+from sarathi_msgs.srv import Interpolate
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, PASSIVE_JOINTS, urdf_path
-from interpolator_testing import arm_limits, check_set_points, timed
 
 LIMITS = arm_limits()
 

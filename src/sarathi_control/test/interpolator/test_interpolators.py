@@ -9,13 +9,13 @@ import math
 import numpy as np
 import pytest
 
+from interpolator_testing import arm_limits, check_set_points, path, plugin, timed
 from sarathi_control.interpolator.cubic import Cubic, cubic_extents, cubic_peaks, cubic_through
 from sarathi_control.interpolator.interface import JointLimits, TimedTrajectory
 from sarathi_control.interpolator.jerk_limited import Ruckig
 from sarathi_control.interpolator.sampling import check_request
 from sarathi_control.interpolator.trapezoidal import LspbMotion, Trapezoidal, lspb_durations
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from interpolator_testing import arm_limits, check_set_points, path, plugin, timed
 
 PLUGINS = {"cubic": Cubic, "trapezoidal": Trapezoidal, "ruckig": Ruckig}
 LIMITS = arm_limits()

@@ -6,12 +6,11 @@ import time
 import numpy as np
 import pytest
 
+from controller_testing import PERIOD, limits
 from sarathi_control.motion_controller import control_loop
 from sarathi_control.motion_controller.control_loop import Job, run
 from sarathi_control.motion_controller.interface import RobotSample
 from sarathi_core.framework.errors import ErrorCode
-
-from controller_testing import PERIOD, limits
 
 DOF = 2
 JOINTS = ("j1", "j2")
@@ -123,9 +122,8 @@ def test_the_estimate_is_fed_only_while_it_estimates_the_newest_measurement():
 def test_only_the_robots_own_refusals_during_the_motion_end_it():
     import threading
 
-    from sarathi_msgs.msg import Event
-
     from sarathi_control.motion_controller.loop_process import _RosIO
+    from sarathi_msgs.msg import Event
 
     io = object.__new__(_RosIO)               # its input side only: no rclpy context
     io._lock, io._refusals, io._since_s = threading.Lock(), [], 5.0

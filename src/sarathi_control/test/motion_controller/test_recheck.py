@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from sarathi_msgs.msg import ErrorCode as ErrorCodeMsg
 
 from sarathi_control.motion_controller.node import recheck_refusal
 from sarathi_core.framework.errors import ErrorCode
+from sarathi_msgs.msg import ErrorCode as ErrorCodeMsg
 
 
 def answer(code: ErrorCode, message: str = "", hint: str = "") -> ErrorCodeMsg:

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from controller_testing import PERIOD, configured, limits
 from sarathi_control.motion_controller.interface import ControlStatus, RobotSample
 from sarathi_control.motion_controller.time_invariant import TimeInvariant, sample_segments, segment_distance
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from controller_testing import PERIOD, configured, limits
 
 DOF = 3
 LIMITS = limits(DOF)

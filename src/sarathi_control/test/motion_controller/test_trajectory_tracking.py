@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from controller_testing import PERIOD, configured, limits
 from sarathi_control.motion_controller.interface import ControlStatus, RobotSample, Trajectory
 from sarathi_control.motion_controller.trajectory_tracking import TrajectoryTracking
 from sarathi_core.framework.errors import ErrorCode, SarathiError
-from controller_testing import PERIOD, configured, limits
 
 DOF = 2
 LIMITS = limits(DOF)
@@ -73,6 +73,16 @@ def test_follows_the_trajectory_and_finishes_at_the_goal_within_tolerance():
     assert np.max(np.abs(np.diff(commands, axis=0))) <= LIMITS.velocity[0] * PERIOD * 1.01
 
 
+def recording_lag(servo, controller, lags):
+    """`servo`'s step, appending to `lags` the servo's distance from the trajectory at the trajectory time."""
+    step_servo = servo.step
+
+    def step(dt):
+        lags.append(np.max(np.abs(servo.q - controller.sample(controller._t)[0])))
+        step_servo(dt)
+    return step
+
+
 def test_feedback_reduces_the_lag_and_is_bounded():
     trajectory = cosine_move([0.0, 0.0], [1.0, 1.0], 2.0)
     errors = {}
@@ -80,12 +90,7 @@ def test_feedback_reduces_the_lag_and_is_bounded():
         controller = make(feedback_gain=gain, feedback_delay_s=0.0)
         controller.set_trajectory(trajectory, LIMITS, 0.002)
         servo, lags = LaggingServo([0.0, 0.0], tau=0.03), []
-        step_servo = servo.step
-
-        def step(dt):                        # the servo's distance from the trajectory at the trajectory time
-            lags.append(np.max(np.abs(servo.q - controller.sample(controller._t)[0])))
-            step_servo(dt)
-        servo.step = step
+        servo.step = recording_lag(servo, controller, lags)
         run(controller, servo)
         errors[gain] = np.mean(lags)
     assert errors[0.5] < 0.8 * errors[0.0]

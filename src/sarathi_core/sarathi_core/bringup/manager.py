@@ -231,10 +231,10 @@ class Bringup:
         if self.graph is None or not child.components:
             return
         from diagnostic_msgs.msg import KeyValue
-        from sarathi_msgs.msg import Event
 
         from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC
         from sarathi_core.ros.messages import error_msg
+        from sarathi_msgs.msg import Event
 
         if self._events_pub is None:
             self._events_pub = self.graph.node.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
@@ -280,7 +280,7 @@ class Bringup:
                 child.process.kill()
                 child.process.wait()
 
-    def __enter__(self) -> "Bringup":
+    def __enter__(self) -> Bringup:
         return self
 
     def __exit__(self, *exc: object) -> None:

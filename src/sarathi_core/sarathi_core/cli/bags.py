@@ -189,9 +189,9 @@ class _Replayed:
 
 def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
     """Re-issue the bag's requests against the live system; print what each returned."""
-    from sarathi_core.ros.actions import ActionClient
     from rclpy.serialization import deserialize_message
 
+    from sarathi_core.ros.actions import ActionClient
     from sarathi_core.ros.graph import GraphClient
     from sarathi_core.ros.recorder import message_class
 
@@ -224,7 +224,7 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
                                  hint="start the recording, then make the requests to re-issue later")
         raise RecordingError(f"{bag.path} holds no requests{which}", code=ErrorCode.INVALID_REQUEST,
                              hint="requests are recorded with the reporter's record_requests (default true) "
-                                  "or by 'sarathi record'" + (f"; --topics names the services and actions "
+                                  "or by 'sarathi record'" + ("; --topics names the services and actions "
                                                               "(e.g. /sarathi/move_to)" if args.topics else ""))
     steps = request_log.schedule(requests, args.rate)
     stop = _stop_on_signals()

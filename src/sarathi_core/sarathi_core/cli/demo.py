@@ -78,10 +78,11 @@ SCALING = 0.5
 def move_behind_the_cylinder(graph) -> Any | None:
     """Home, then move_to through a Cartesian and a joint key point to a tcp pose behind the cylinder;
     the MoveTo result, or None if a step failed (what failed is printed)."""
+    from sensor_msgs.msg import JointState
+
     from sarathi_msgs.action import GotoPosition, MoveTo
     from sarathi_msgs.msg import KeyPoint
     from sarathi_msgs.srv import SolveFK
-    from sensor_msgs.msg import JointState
 
     goal = GotoPosition.Goal(velocity_scaling=SCALING, timeout=60.0)
     goal.target.type, goal.target.positions = KeyPoint.JOINT, HOME

@@ -69,9 +69,8 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
     The event processor's /sarathi/get_status knows every component that has
     published a status; components it has not seen are asked directly.
     """
-    from sarathi_msgs.srv import GetStatus
-
     from sarathi_core.ros.graph import NAMESPACE, GraphError
+    from sarathi_msgs.srv import GetStatus
 
     if only is not None:
         return [graph.status(graph.resolve(only))]
@@ -98,9 +97,8 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
 
 
 def _unreachable(node: str, exc: SarathiError):
-    from sarathi_msgs.msg import ComponentStatus
-
     from sarathi_core.ros.messages import error_msg
+    from sarathi_msgs.msg import ComponentStatus
 
     status = ComponentStatus(name=node.rsplit("/", 1)[-1], node=node, activity=ComponentStatus.ERROR)
     status.lifecycle_state.label = "?"

@@ -24,6 +24,7 @@ from sarathi_core.cli.main import USAGE_ERROR, fail
 from sarathi_core.client import types as t
 from sarathi_core.framework.errors import CancelledError, InvalidRequestError, SarathiError
 
+
 # ------------------------------------------------------------------ values
 def numbers(text: str, what: str) -> list[float]:
     """``"0,-1.57,1.57"`` -> [0.0, -1.57, 1.57]; refuses anything that is not a list of numbers."""
@@ -170,7 +171,7 @@ def _usage(exc: SarathiError) -> int:
 
 
 def _connect() -> Any:
-    from sarathi_core.client import Sarathi         # rclpy only once a command runs
+    from sarathi_core.client import Sarathi  # rclpy only once a command runs
 
     return Sarathi(name="sarathi_cli")
 

@@ -16,15 +16,52 @@ from __future__ import annotations
 
 from typing import Any
 
-from sarathi_core.client.types import (ComponentInfo, ErrorInfo, ExecuteResult, Feedback, FreeMotionResult,
-                                       IKResult, JointKeyPoint, LinkPose, MoveResult, Obstacle, Part, PlanResult,
-                                       PoseKeyPoint, Position, Scene, SceneChange, SystemStatus, Trajectory, box,
-                                       cylinder, joint, pose, sphere)
-from sarathi_core.framework.errors import (BusyError, CancelledError, CollisionError, CommunicationError,
-                                           ControlError, ErrorCode, FaultActiveError, IKError, InvalidRequestError,
-                                           InvalidSceneError, LimitError, NotAvailableError, NotReadyError,
-                                           ParameterError, PlanningError, PluginError, SarathiError, SarathiTimeout,
-                                           TrajectoryError)
+from sarathi_core.client.types import (
+    ComponentInfo,
+    ErrorInfo,
+    ExecuteResult,
+    Feedback,
+    FreeMotionResult,
+    IKResult,
+    JointKeyPoint,
+    LinkPose,
+    MoveResult,
+    Obstacle,
+    Part,
+    PlanResult,
+    PoseKeyPoint,
+    Position,
+    Scene,
+    SceneChange,
+    SystemStatus,
+    Trajectory,
+    box,
+    cylinder,
+    joint,
+    pose,
+    sphere,
+)
+from sarathi_core.framework.errors import (
+    BusyError,
+    CancelledError,
+    CollisionError,
+    CommunicationError,
+    ControlError,
+    ErrorCode,
+    FaultActiveError,
+    IKError,
+    InvalidRequestError,
+    InvalidSceneError,
+    LimitError,
+    NotAvailableError,
+    NotReadyError,
+    ParameterError,
+    PlanningError,
+    PluginError,
+    SarathiError,
+    SarathiTimeout,
+    TrajectoryError,
+)
 
 __all__ = [
     "Sarathi", "ActionHandle", "joint", "pose", "box", "sphere", "cylinder",

@@ -8,15 +8,26 @@ from typing import Any
 import numpy as np
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Point, Pose, PoseStamped
-from sarathi_msgs.msg import ComponentStatus, KeyPoint as KeyPointMsg, SceneObject
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import Mesh, MeshTriangle, SolidPrimitive
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from sarathi_core.client.types import (ComponentInfo, ErrorInfo, Feedback, JointKeyPoint, KeyPoint, LinkPose,
-                                       Obstacle, Part, Trajectory, frozen)
+from sarathi_core.client.types import (
+    ComponentInfo,
+    ErrorInfo,
+    Feedback,
+    JointKeyPoint,
+    KeyPoint,
+    LinkPose,
+    Obstacle,
+    Part,
+    Trajectory,
+    frozen,
+)
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.ros.messages import ACTIVITY_NAMES
+from sarathi_msgs.msg import ComponentStatus, SceneObject
+from sarathi_msgs.msg import KeyPoint as KeyPointMsg
 
 _PRIMITIVES = {"box": SolidPrimitive.BOX, "sphere": SolidPrimitive.SPHERE, "cylinder": SolidPrimitive.CYLINDER}
 

@@ -22,18 +22,26 @@ from typing import Any
 import numpy as np
 import yaml
 from action_msgs.msg import GoalStatus
-from sarathi_core.ros.actions import ActionClient
-from sarathi_msgs.action import ExecutePath, FreeMotion, MoveTo, PlanPath
-from sarathi_msgs.srv import GetPosition, GetScene, GetStatus, SetScene, SolveFK, SolveIK
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from sarathi_core.client import messages as m
 from sarathi_core.client import types as t
-from sarathi_core.framework.errors import (ERROR_CLASSES, CommunicationError, ErrorCode, InvalidRequestError,
-                                           InvalidSceneError, NotReadyError, SarathiError, SarathiTimeout,
-                                           error_for)
+from sarathi_core.framework.errors import (
+    ERROR_CLASSES,
+    CommunicationError,
+    ErrorCode,
+    InvalidRequestError,
+    InvalidSceneError,
+    NotReadyError,
+    SarathiError,
+    SarathiTimeout,
+    error_for,
+)
+from sarathi_core.ros.actions import ActionClient
 from sarathi_core.ros.graph import NAMESPACE, GraphClient
+from sarathi_msgs.action import ExecutePath, FreeMotion, MoveTo, PlanPath
+from sarathi_msgs.srv import GetPosition, GetScene, GetStatus, SetScene, SolveFK, SolveIK
 
 #: what to do when nothing runs
 START_HINT = "start it with './sarathi up' (config/sim.yaml) or './sarathi demo'"
@@ -220,7 +228,7 @@ class Sarathi:
             client.destroy()
         self._graph.close()
 
-    def __enter__(self) -> "Sarathi":
+    def __enter__(self) -> Sarathi:
         return self
 
     def __exit__(self, *exc: Any) -> None:

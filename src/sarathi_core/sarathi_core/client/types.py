@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -133,7 +133,7 @@ class PoseKeyPoint:
     orientation_tolerance: float = 0.0
 
 
-KeyPoint = Union[JointKeyPoint, PoseKeyPoint]
+KeyPoint = JointKeyPoint | PoseKeyPoint
 
 
 def joint(positions: Sequence[float], names: Sequence[str] = (), tolerance: float = 0.0) -> JointKeyPoint:

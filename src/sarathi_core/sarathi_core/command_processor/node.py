@@ -32,9 +32,6 @@ import time
 import numpy as np
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.action import ExecutePath, MoveTo, PlanPath
-from sarathi_msgs.msg import ComponentStatus, Event
-from sarathi_msgs.srv import GenerateTrajectory, GetPosition
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
@@ -45,6 +42,9 @@ from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import registered_class
 from sarathi_core.ros.actions import ActionClient, answer_of
 from sarathi_core.ros.messages import error_msg
+from sarathi_msgs.action import ExecutePath, MoveTo, PlanPath
+from sarathi_msgs.msg import ComponentStatus, Event
+from sarathi_msgs.srv import GenerateTrajectory, GetPosition
 
 #: every component's latest status (latched), room for a burst from all of them
 STATUSES = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -154,7 +154,7 @@ class CommandProcessor(Component):
             result.planning_time += plan.planning_time
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_TIMING, 0.0)
-            timing = Timing(lambda: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
+            timing = Timing(lambda plan=plan: self._time(plan.path, goal.trajectory_generator, scaling, acceleration))
             follows_path = not goal.plan_only and self._takes_path(goal.controller)
             if not follows_path:
                 timed = timing.run()

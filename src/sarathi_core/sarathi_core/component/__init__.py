@@ -11,8 +11,15 @@ The pure halves they build on are in `sarathi_core.framework`.
 from sarathi_core.component.base import Component
 from sarathi_core.component.interface import service_handler
 from sarathi_core.component.parameters import descriptor_for
-from sarathi_core.component.topics import (EVENTS_TOPIC, NAMESPACE, SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC,
-                                           SLOW_RATE_HZ, STATUS_TOPIC, Thinned)
+from sarathi_core.component.topics import (
+                                           EVENTS_TOPIC,
+                                           NAMESPACE,
+                                           SLOW_ESTIMATE_TOPIC,
+                                           SLOW_JOINT_STATES_TOPIC,
+                                           SLOW_RATE_HZ,
+                                           STATUS_TOPIC,
+                                           Thinned,
+)
 from sarathi_core.ros.qos import EVENTS_QOS, STATUS_QOS
 
 __all__ = [

@@ -28,8 +28,6 @@ from typing import Any, ClassVar
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from sarathi_msgs.msg import ComponentStatus, Event
-from sarathi_msgs.srv import GetStatus
 from std_srvs.srv import Trigger
 
 from sarathi_core.component.interface import InterfaceMixin
@@ -43,6 +41,8 @@ from sarathi_core.framework.plugins import Plugin, discover
 from sarathi_core.framework.settings import SettingsStore
 from sarathi_core.framework.status import Activity, ComponentState
 from sarathi_core.ros.qos import EVENTS_QOS, STATUS_QOS
+from sarathi_msgs.msg import ComponentStatus, Event
+from sarathi_msgs.srv import GetStatus
 
 _TRANSITION_OK = TransitionCallbackReturn.SUCCESS
 _UNCONFIGURED, _INACTIVE, _ACTIVE, _FINALIZED = (1, "unconfigured"), (2, "inactive"), (3, "active"), \

@@ -10,10 +10,9 @@ import traceback
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
-from sarathi_msgs.msg import Event
-
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.ros.messages import error_from_exception, error_msg
+from sarathi_msgs.msg import Event
 
 if TYPE_CHECKING:
     from sarathi_core.component.base import Component

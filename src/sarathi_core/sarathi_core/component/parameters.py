@@ -8,17 +8,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
-from sarathi_msgs.msg import Event
 from std_srvs.srv import Trigger
 
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import discover
 from sarathi_core.framework.status import LastError
+from sarathi_msgs.msg import Event
 
 
 def _parameter_type(value: Any) -> Parameter.Type:

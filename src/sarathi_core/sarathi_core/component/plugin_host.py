@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import traceback
 
-from sarathi_msgs.msg import Event
-
 from sarathi_core.component.status import plugin_logger
 from sarathi_core.framework.errors import NotReadyError, PluginError, SarathiError
 from sarathi_core.framework.plugins import Plugin, PluginContext, discover, load_plugin_class
 from sarathi_core.framework.settings import state_dir
 from sarathi_core.framework.status import Activity
+from sarathi_msgs.msg import Event
 
 
 class PluginHostMixin:

@@ -9,12 +9,12 @@ from collections.abc import Iterator, Mapping
 from typing import TYPE_CHECKING
 
 from diagnostic_msgs.msg import DiagnosticArray, KeyValue
-from sarathi_msgs.msg import ComponentStatus, Event
-from sarathi_msgs.srv import GetStatus
 
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.status import Activity
 from sarathi_core.ros.messages import diagnostic_status, error_msg, status_msg
+from sarathi_msgs.msg import ComponentStatus, Event
+from sarathi_msgs.srv import GetStatus
 
 if TYPE_CHECKING:
     from sarathi_core.component.base import Component

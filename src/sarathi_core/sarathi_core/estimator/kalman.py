@@ -43,8 +43,13 @@ import time
 
 import numpy as np
 
-from sarathi_core.estimator.interface import (SAMPLES_DROPPED_MAX, EstimatorPlugin, JointSample, JointStateEstimate,
-                                              RejectedSample)
+from sarathi_core.estimator.interface import (
+    SAMPLES_DROPPED_MAX,
+    EstimatorPlugin,
+    JointSample,
+    JointStateEstimate,
+    RejectedSample,
+)
 from sarathi_core.framework.errors import ParameterError
 from sarathi_core.framework.parameters import ParameterSpec
 

@@ -19,14 +19,19 @@ import threading
 import traceback
 
 import numpy as np
-from sarathi_msgs.msg import JointEstimate
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, Component, Thinned
-from sarathi_core.estimator.interface import (SAMPLES_DROPPED_MAX, EstimatorPlugin, JointSample, JointStateEstimate,
-                                              RejectedSample)
+from sarathi_core.estimator.interface import (
+    SAMPLES_DROPPED_MAX,
+    EstimatorPlugin,
+    JointSample,
+    JointStateEstimate,
+    RejectedSample,
+)
 from sarathi_core.framework.errors import SarathiError
+from sarathi_msgs.msg import JointEstimate
 
 
 class Estimator(Component):

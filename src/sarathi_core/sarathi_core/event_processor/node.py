@@ -16,17 +16,16 @@ from __future__ import annotations
 import time
 
 from rclpy.callback_groups import ReentrantCallbackGroup
-from sarathi_msgs.msg import ComponentStatus, Event
-from sarathi_msgs.srv import Abort, GetStatus
 from std_srvs.srv import Trigger
 
-from sarathi_core.component import (EVENTS_QOS, EVENTS_TOPIC, STATUS_QOS, STATUS_TOPIC, Component,
-                                    service_handler)
+from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_QOS, STATUS_TOPIC, Component, service_handler
 from sarathi_core.event_processor.log import EventLog, Fault, fault_from, stale
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.status import Activity
 from sarathi_core.ros.messages import error_msg
+from sarathi_msgs.msg import ComponentStatus, Event
+from sarathi_msgs.srv import Abort, GetStatus
 
 
 class EventProcessor(Component):

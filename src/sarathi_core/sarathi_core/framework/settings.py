@@ -41,7 +41,7 @@ class SettingsStore:
         self._load()
 
     @classmethod
-    def for_component(cls, name: str) -> "SettingsStore":
+    def for_component(cls, name: str) -> SettingsStore:
         return cls(state_dir() / "settings" / f"{name}.yaml")
 
     def _load(self) -> None:

@@ -24,7 +24,7 @@ class LastError:
     hint: str = ""
 
     @classmethod
-    def from_exception(cls, exc: SarathiError) -> "LastError":
+    def from_exception(cls, exc: SarathiError) -> LastError:
         return cls(exc.code, exc.message, exc.hint)
 
 

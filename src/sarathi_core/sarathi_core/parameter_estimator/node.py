@@ -17,7 +17,6 @@ from __future__ import annotations
 import threading
 import traceback
 
-from sarathi_msgs.msg import Event, PayloadEstimate
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -25,9 +24,10 @@ from std_srvs.srv import Trigger
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component
 from sarathi_core.framework.errors import NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.parameter_estimator.payload import (PayloadEstimate as Estimate, PayloadModel, PayloadWindow,
-                                                      RejectedSample)
+from sarathi_core.parameter_estimator.payload import PayloadEstimate as Estimate
+from sarathi_core.parameter_estimator.payload import PayloadModel, PayloadWindow, RejectedSample
 from sarathi_core.ros.qos import LATCHED
+from sarathi_msgs.msg import Event, PayloadEstimate
 
 TOPIC = "/sarathi/payload_estimate"
 _WINDOW_PARAMETERS = ("window_s", "min_samples", "rest_speed_rad_s", "rest_time_s")

@@ -23,15 +23,19 @@ import threading
 
 import rclpy
 from builtin_interfaces.msg import Time
-from sarathi_msgs.msg import ComponentStatus, Event, JointEstimate, Report
-from sarathi_msgs.srv import GetScene
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from sarathi_core.component import (NAMESPACE, SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, STATUS_QOS, STATUS_TOPIC,
-                                    Component)
+from sarathi_core.component import (
+    NAMESPACE,
+    SLOW_ESTIMATE_TOPIC,
+    SLOW_JOINT_STATES_TOPIC,
+    STATUS_QOS,
+    STATUS_TOPIC,
+    Component,
+)
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.settings import state_dir
@@ -40,8 +44,10 @@ from sarathi_core.reporter.recording import BagFormat, Recording, check_writable
 from sarathi_core.reporter.tcp import TcpModel, TcpTrail
 from sarathi_core.ros import markers
 from sarathi_core.ros.fast_input import FastInput
-from sarathi_core.ros.recorder import DEFAULT_TOPICS, TopicRecorder
 from sarathi_core.ros.qos import LATCHED
+from sarathi_core.ros.recorder import DEFAULT_TOPICS, TopicRecorder
+from sarathi_msgs.msg import ComponentStatus, Event, JointEstimate, Report
+from sarathi_msgs.srv import GetScene
 
 #: How often a recording looks for topics that appeared, s.
 DISCOVERY_PERIOD_S = 0.5

@@ -142,8 +142,7 @@ def check_writable(directory: str | os.PathLike[str], create: bool = True) -> pa
 
 
 def _rosbags_qos(settings: QosSettings) -> Any:
-    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
-                                    QosTime)
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     zero = QosTime(0, 0)
     return Qos(QosHistory.KEEP_LAST if settings.depth else QosHistory.UNKNOWN, settings.depth,

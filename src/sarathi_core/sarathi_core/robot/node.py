@@ -16,27 +16,26 @@ import time
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped
-from sarathi_msgs.action import GotoPosition
-from sarathi_msgs.msg import Event, JointCommand
-from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, Thinned, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
+from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.status import Activity
-from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
 from sarathi_core.robot import targets
 from sarathi_core.robot.interface import RobotPlugin, RobotReading
 from sarathi_core.robot.kinematics import Kinematics
-from sarathi_core.ros.robot_model import DESCRIPTION_TOPIC, SEMANTIC_TOPIC
 from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
 from sarathi_core.robot.safety import JointLimits, StreamEnded, StreamGuard, StreamOptions, check_command
 from sarathi_core.robot.semantic import to_srdf
 from sarathi_core.ros.qos import LATCHED
-
+from sarathi_core.ros.robot_model import DESCRIPTION_TOPIC, SEMANTIC_TOPIC
+from sarathi_msgs.action import GotoPosition
+from sarathi_msgs.msg import Event, JointCommand
+from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
 
 
 class Robot(Component):

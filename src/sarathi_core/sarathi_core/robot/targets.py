@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 from geometry_msgs.msg import Pose, PoseStamped
-from sarathi_msgs.msg import KeyPoint
 from sensor_msgs.msg import JointState
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError, SarathiError
-from sarathi_core.robot.kinematics import Kinematics
 from sarathi_core.robot.interface import RobotDescription
+from sarathi_core.robot.kinematics import Kinematics
 from sarathi_core.robot.poses import pose_to_matrix
+from sarathi_msgs.msg import KeyPoint
 
 
 def merge_joint_state(state: JointState, description: RobotDescription, base: np.ndarray) -> np.ndarray:

@@ -68,7 +68,7 @@ def answer_of(client: Any, request: Any, timeout_s: float, attempts: int = 1) ->
     for _attempt in range(attempts):
         done = threading.Event()
         future = client.call_async(request)
-        future.add_done_callback(lambda _f: done.set())
+        future.add_done_callback(lambda _f, done=done: done.set())
         if done.wait(timeout_s / attempts):
             return future.result()
         future.cancel()

@@ -23,7 +23,8 @@ from __future__ import annotations
 import contextlib
 import threading
 import traceback
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import rclpy
 from rclpy.exceptions import InvalidHandle

@@ -20,10 +20,10 @@ from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
-from sarathi_msgs.msg import ComponentStatus
-from sarathi_msgs.srv import GetStatus
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_msgs.msg import ComponentStatus
+from sarathi_msgs.srv import GetStatus
 
 NAMESPACE = "/sarathi"
 #: Nodes of Sarathi's own tools (CLI, lifecycle manager, client library), not components.
@@ -82,7 +82,7 @@ class GraphClient:
         rclpy.try_shutdown(context=self._context)
         self._thread.join(timeout=2.0)
 
-    def __enter__(self) -> "GraphClient":
+    def __enter__(self) -> GraphClient:
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -167,7 +167,7 @@ class GraphClient:
         for _attempt in range(attempts):
             done = threading.Event()
             future = client.call_async(request)
-            future.add_done_callback(lambda _f: done.set())
+            future.add_done_callback(lambda _f, done=done: done.set())
             if done.wait(timeout_s / attempts):
                 break
             future.cancel()

@@ -6,13 +6,14 @@ import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from lifecycle_msgs.msg import State
-from sarathi_msgs.msg import ComponentStatus, ErrorCode as ErrorCodeMsg
-from sarathi_msgs.srv import CheckPath
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.status import Activity, ComponentState, LastError
 from sarathi_core.framework.trajectory import Trajectory
+from sarathi_msgs.msg import ComponentStatus
+from sarathi_msgs.msg import ErrorCode as ErrorCodeMsg
+from sarathi_msgs.srv import CheckPath
 
 
 def check_path_request(joint_names, points) -> CheckPath.Request:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from sarathi_msgs.msg import KeyPoint as KeyPointMsg
 from shape_msgs.msg import SolidPrimitive
 
 from sarathi_core.client import messages as m
 from sarathi_core.client import types as t
+from sarathi_msgs.msg import KeyPoint as KeyPointMsg
 
 
 def test_key_points_become_joint_and_cartesian_messages():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from sarathi_core.estimator.interface import JointSample, RejectedSample
-from sarathi_core.estimator.kalman import (JointKalmanFilter, KalmanEstimator, KalmanOptions, SampleOutcome)
+from sarathi_core.estimator.kalman import JointKalmanFilter, KalmanEstimator, KalmanOptions, SampleOutcome
 from sarathi_core.framework.errors import ParameterError
 from sarathi_core.framework.plugins import PluginContext
 

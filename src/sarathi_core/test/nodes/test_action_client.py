@@ -8,9 +8,9 @@ import rclpy
 import rclpy.action
 from rclpy.action import ActionServer
 from rclpy.executors import SingleThreadedExecutor
-from sarathi_msgs.action import PlanPath
 
 from sarathi_core.ros.actions import ActionClient
+from sarathi_msgs.action import PlanPath
 
 
 class SlowToFile:

@@ -10,11 +10,8 @@ import time
 
 import pytest
 import rclpy
-from sarathi_core.ros.actions import ActionClient
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.parameter import Parameter
-from sarathi_msgs.action import MoveTo
-from sarathi_msgs.msg import ComponentStatus, Event
 
 from plugin_dists import make_distribution
 from sarathi_core.command_processor.node import CommandProcessor
@@ -23,6 +20,9 @@ from sarathi_core.estimator.node import Estimator
 from sarathi_core.event_processor.node import EventProcessor
 from sarathi_core.framework.errors import ErrorCode, NotReadyError
 from sarathi_core.framework.status import Activity
+from sarathi_core.ros.actions import ActionClient
+from sarathi_msgs.action import MoveTo
+from sarathi_msgs.msg import ComponentStatus, Event
 
 GROUP = "sarathi.estimators"
 

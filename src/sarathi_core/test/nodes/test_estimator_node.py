@@ -11,11 +11,11 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from sarathi_msgs.msg import JointEstimate
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from sarathi_core.estimator.node import Estimator
+from sarathi_msgs.msg import JointEstimate
 
 NAMES = ["a1", "a2", "a3"]
 

@@ -16,13 +16,13 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.msg import PayloadEstimate
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC
 from sarathi_core.parameter_estimator.node import ParameterEstimator
+from sarathi_msgs.msg import PayloadEstimate
 from sarathi_robot_kuka.description import JOINT_NAMES, urdf_path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "parameter_estimator"))

@@ -15,8 +15,6 @@ from geometry_msgs.msg import Point, Pose
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sarathi_msgs.msg import ComponentStatus, SceneObject
-from sarathi_msgs.srv import GetScene
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import Mesh, MeshTriangle, SolidPrimitive
 from std_msgs.msg import String
@@ -26,6 +24,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, STATUS_QOS, STATUS_TOPIC
 from sarathi_core.reporter.node import Reporter
 from sarathi_core.reporter.recording import Bag
+from sarathi_msgs.msg import ComponentStatus, SceneObject
+from sarathi_msgs.srv import GetScene
 
 kinematics = pytest.importorskip("sarathi_core.robot.kinematics")
 from sarathi_robot_kuka.description import urdf_path  # noqa: E402

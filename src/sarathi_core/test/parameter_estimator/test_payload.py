@@ -13,8 +13,15 @@ import pinocchio as pin
 import pytest
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError, NotReadyError
-from sarathi_core.parameter_estimator.payload import (NotObservableError, PayloadModel, PayloadWindow,
-                                                      RejectedSample, estimate_payload, pose_groups, rest_mask)
+from sarathi_core.parameter_estimator.payload import (
+    NotObservableError,
+    PayloadModel,
+    PayloadWindow,
+    RejectedSample,
+    estimate_payload,
+    pose_groups,
+    rest_mask,
+)
 from sarathi_robot_kuka.description import HOME_RAD, JOINT_NAMES, urdf_path
 
 MASS_KG = 2.0

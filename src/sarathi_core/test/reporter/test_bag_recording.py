@@ -17,16 +17,25 @@ import yaml
 from action_msgs.msg import GoalInfo, GoalStatus, GoalStatusArray
 from action_msgs.srv import CancelGoal
 from rclpy.serialization import deserialize_message, serialize_message
-from sarathi_msgs.action import GotoPosition
-from sarathi_msgs.msg import ComponentStatus, KeyPoint, Report, SceneObject
-from sarathi_msgs.srv import SetScene
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.reporter.definitions import DefinitionError, MessageDefinitions, field_types, split_type_name
-from sarathi_core.reporter.recording import (STARTED_KEY, Bag, BagFormat, QosSettings, Recording, RecordingError,
-                                             check_writable, new_bag_path, rosbags_types)
+from sarathi_core.reporter.recording import (
+    STARTED_KEY,
+    Bag,
+    BagFormat,
+    QosSettings,
+    Recording,
+    RecordingError,
+    check_writable,
+    new_bag_path,
+    rosbags_types,
+)
+from sarathi_msgs.action import GotoPosition
+from sarathi_msgs.msg import ComponentStatus, KeyPoint, Report, SceneObject
+from sarathi_msgs.srv import SetScene
 
 DEFINITIONS = MessageDefinitions()
 EVENT = "sarathi_msgs/action/GotoPosition_SendGoal_Event"
@@ -157,7 +166,7 @@ def check_with_rosbags(path: pathlib.Path, written: dict) -> None:
         read = list(bag.messages())
         assert [s for _t, s, _d in read] == sorted(s for m in written.values() for s, _d in m)   # in time order
         by_topic: dict[str, list] = {}
-        for topic, stamp, data in read:
+        for topic, _stamp, data in read:
             by_topic.setdefault(topic, []).append(store.deserialize_cdr(data, topics[topic].type_name))
         assert [list(m.position) for m in by_topic["/joint_states"]] == \
             [pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)]

@@ -6,12 +6,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from action_msgs.srv import CancelGoal
+
+from sarathi_core.reporter.request_log import (
+    RequestKind,
+    Step,
+    collect,
+    describe,
+    outcome,
+    request_topic,
+    schedule,
+    send_time,
+)
 from sarathi_msgs.action import GotoPosition, PlanPath
 from sarathi_msgs.msg import ErrorCode as ErrorCodeMsg
 from sarathi_msgs.srv import SetScene
-
-from sarathi_core.reporter.request_log import (RequestKind, Step, collect, describe, outcome, request_topic,
-                                               schedule, send_time)
 
 S = 1_000_000_000
 T0 = 1_700_000_000 * S
@@ -159,6 +167,7 @@ class _Bag:
 
     def __init__(self, events, started_ns: int) -> None:
         from rclpy.serialization import serialize_message
+
         from sarathi_core.reporter.recording import BagTopic
 
         self.path, self.started_ns = "/tmp/a-bag", started_ns

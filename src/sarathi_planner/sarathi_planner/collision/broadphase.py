@@ -60,7 +60,7 @@ class Shapes:
     solid: np.ndarray
 
     @staticmethod
-    def of(solids: list) -> "Shapes":
+    def of(solids: list) -> Shapes:
         return Shapes(
             np.array([s.half_extents for s in solids], dtype=float).T.copy(),
             np.array([s.disc_radius for s in solids], dtype=float),
@@ -68,7 +68,7 @@ class Shapes:
             np.array([s.solid for s in solids], dtype=bool),
         )
 
-    def take(self, index: np.ndarray) -> "Shapes":
+    def take(self, index: np.ndarray) -> Shapes:
         return Shapes(self.half[:, index], self.disc[index], self.rounding[index], self.solid[index])
 
 
@@ -80,7 +80,7 @@ class Side:
     axes: np.ndarray
     shape: Shapes
 
-    def take(self, index: np.ndarray) -> "Side":
+    def take(self, index: np.ndarray) -> Side:
         return Side(self.centre[:, index], self.axes[:, :, index], self.shape.take(index))
 
 

@@ -38,7 +38,6 @@ import numpy as np
 import pinocchio as pin
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError
-
 from sarathi_planner.collision import batch as batch_module
 from sarathi_planner.collision.geometry import RobotModel
 from sarathi_planner.collision.pairs import DisabledPair, exact_requests, select_pairs

@@ -41,7 +41,6 @@ import numpy as np
 import pinocchio as pin
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError
-
 from sarathi_planner.scene.model import Scene, Shape, ShapeKind
 
 logger = logging.getLogger(__name__)

@@ -43,7 +43,6 @@ import numpy as np
 import pinocchio as pin
 
 from sarathi_core.framework.errors import ErrorCode, InvalidRequestError
-
 from sarathi_planner.collision.geometry import RobotModel
 
 logger = logging.getLogger(__name__)

@@ -16,21 +16,26 @@ import threading
 import time
 
 import numpy as np
-from sarathi_msgs.action import PlanPath
-from sarathi_msgs.msg import Event, KeyPoint, SceneUpdate
-from sarathi_msgs.srv import CheckPath, GetScene, SetScene
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.ros.robot_model import RobotModelFollower
 from sarathi_core.robot.semantic import JointGroups
 from sarathi_core.ros.qos import LATCHED
+from sarathi_core.ros.robot_model import RobotModelFollower
+from sarathi_msgs.action import PlanPath
+from sarathi_msgs.msg import Event, KeyPoint, SceneUpdate
+from sarathi_msgs.srv import CheckPath, GetScene, SetScene
 from sarathi_planner.path_planner import scene_messages
-from sarathi_planner.path_planner.interface import (PathBlocked, PlannerPlugin, PlanningProblem, check_endpoints,
-                                                    check_path)
+from sarathi_planner.path_planner.interface import (
+    PathBlocked,
+    PlannerPlugin,
+    PlanningProblem,
+    check_endpoints,
+    check_path,
+)
 from sarathi_planner.path_planner.world import PlanningWorld
 from sarathi_planner.scene.loaders import load_scene
 

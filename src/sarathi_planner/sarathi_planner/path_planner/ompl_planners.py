@@ -23,8 +23,14 @@ import numpy as np
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_planner.path_planner.interface import (PlannedPath, PlannerPlugin, PlanningProblem, Validity,
-                                                    check_cancelled, check_endpoints)
+from sarathi_planner.path_planner.interface import (
+    PlannedPath,
+    PlannerPlugin,
+    PlanningProblem,
+    Validity,
+    check_cancelled,
+    check_endpoints,
+)
 from sarathi_planner.path_planner.simplify import Remembered, simplify
 
 

@@ -10,16 +10,17 @@ from __future__ import annotations
 import pathlib
 
 import numpy as np
-from sarathi_msgs.msg import SceneObject, SceneUpdate as SceneUpdateMsg
-from sarathi_msgs.srv import SetScene
-from shape_msgs.msg import Mesh, MeshTriangle, SolidPrimitive
 from geometry_msgs.msg import Point
+from shape_msgs.msg import Mesh, MeshTriangle, SolidPrimitive
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
+from sarathi_msgs.msg import SceneObject
+from sarathi_msgs.msg import SceneUpdate as SceneUpdateMsg
+from sarathi_msgs.srv import SetScene
 from sarathi_planner.scene.loaders import load_scene
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape, ShapeKind
 from sarathi_planner.scene.updates import SceneUpdate
-from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
 
 
 def _bad(message: str, hint: str) -> SarathiError:

@@ -18,7 +18,6 @@ from sarathi_planner.scene.loaders import load_scene
 from sarathi_planner.scene.model import Scene
 from sarathi_planner.scene.updates import apply_update
 
-
 #: a held (passive) joint must move more than this for the checker to be rebuilt: encoder
 #: noise must not cost a rebuild (~0.5 s) per request; 2 mrad is 0.2 mm at an SDH fingertip
 HELD_TOLERANCE_RAD = 2e-3

@@ -40,19 +40,19 @@ class Shape:
     triangles: np.ndarray | None = None
 
     @staticmethod
-    def box(x: float, y: float, z: float) -> "Shape":
+    def box(x: float, y: float, z: float) -> Shape:
         return Shape(ShapeKind.BOX, (float(x), float(y), float(z)))
 
     @staticmethod
-    def cylinder(radius: float, height: float) -> "Shape":
+    def cylinder(radius: float, height: float) -> Shape:
         return Shape(ShapeKind.CYLINDER, (float(radius), float(height)))
 
     @staticmethod
-    def sphere(radius: float) -> "Shape":
+    def sphere(radius: float) -> Shape:
         return Shape(ShapeKind.SPHERE, (float(radius),))
 
     @staticmethod
-    def mesh(vertices: np.ndarray, triangles: np.ndarray) -> "Shape":
+    def mesh(vertices: np.ndarray, triangles: np.ndarray) -> Shape:
         return Shape(ShapeKind.MESH, (), np.asarray(vertices, dtype=float), np.asarray(triangles, dtype=np.int64))
 
 
@@ -94,11 +94,11 @@ class Scene:
     def obstacle(self, obstacle_id: str) -> Obstacle | None:
         return next((o for o in self.obstacles if o.id == obstacle_id), None)
 
-    def with_obstacle(self, obstacle: Obstacle) -> "Scene":
+    def with_obstacle(self, obstacle: Obstacle) -> Scene:
         """A new scene with `obstacle` added, or replacing the one with its id."""
         kept = tuple(o for o in self.obstacles if o.id != obstacle.id)
         return dataclasses.replace(self, obstacles=kept + (obstacle,), revision=self.revision + 1)
 
-    def without(self, obstacle_id: str) -> "Scene":
+    def without(self, obstacle_id: str) -> Scene:
         kept = tuple(o for o in self.obstacles if o.id != obstacle_id)
         return dataclasses.replace(self, obstacles=kept, revision=self.revision + 1)

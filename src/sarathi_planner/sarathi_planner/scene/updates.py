@@ -50,20 +50,20 @@ class SceneUpdate:
     transform: np.ndarray | None = None
 
     @staticmethod
-    def add(obstacle: Obstacle) -> "SceneUpdate":
+    def add(obstacle: Obstacle) -> SceneUpdate:
         return SceneUpdate(UpdateOperation.ADD, obstacle.id, obstacle=obstacle)
 
     @staticmethod
     def move(obstacle_id: str, pose: np.ndarray | None = None,
-             transform: np.ndarray | None = None) -> "SceneUpdate":
+             transform: np.ndarray | None = None) -> SceneUpdate:
         return SceneUpdate(UpdateOperation.MOVE, obstacle_id, pose=pose, transform=transform)
 
     @staticmethod
-    def remove(obstacle_id: str) -> "SceneUpdate":
+    def remove(obstacle_id: str) -> SceneUpdate:
         return SceneUpdate(UpdateOperation.REMOVE, obstacle_id)
 
     @staticmethod
-    def clear() -> "SceneUpdate":
+    def clear() -> SceneUpdate:
         return SceneUpdate(UpdateOperation.CLEAR)
 
 

@@ -16,21 +16,25 @@ import threading
 import time
 
 import numpy as np
-from sarathi_msgs.msg import Event
-from sarathi_msgs.srv import GenerateTrajectory
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
 from sarathi_core.component import Component, service_handler
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
+from sarathi_core.framework.motion_parameters import (
+    ACCELERATION_LIMITS,
+    ACCELERATION_RATIO,
+    requested_scaling,
+    velocity_scaling,
+)
 from sarathi_core.framework.parameters import ParameterSpec
-from sarathi_core.framework.motion_parameters import (ACCELERATION_LIMITS, ACCELERATION_RATIO, requested_scaling,
-                                                   velocity_scaling)
+from sarathi_core.robot.limits import RobotLimits
 from sarathi_core.ros.messages import trajectory_msg
 from sarathi_core.ros.qos import LATCHED
-from sarathi_planner.trajectory_generator.path import refine
+from sarathi_msgs.msg import Event
+from sarathi_msgs.srv import GenerateTrajectory
 from sarathi_planner.trajectory_generator.interface import TrajectoryGeneratorPlugin
-from sarathi_core.robot.limits import RobotLimits
+from sarathi_planner.trajectory_generator.path import refine
 
 
 class TrajectoryGenerator(Component):

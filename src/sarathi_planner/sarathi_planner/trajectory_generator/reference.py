@@ -20,10 +20,11 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from sarathi_core.framework.errors import ErrorCode, PluginError
-from sarathi_core.framework.plugins import configured_plugin, discover
-from sarathi_planner.trajectory_generator.interface import TimingLimits, TrajectoryGeneratorPlugin
 from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO
+from sarathi_core.framework.plugins import configured_plugin, discover
 from sarathi_core.robot.limits import RobotLimits
+from sarathi_planner.trajectory_generator.interface import TimingLimits, TrajectoryGeneratorPlugin
+
 #: the reference path: seed and number of waypoints
 REFERENCE_SEED = 850
 REFERENCE_POINTS = 50

@@ -183,7 +183,7 @@ class TimingLawPlugin(TrajectoryGeneratorPlugin):
         if spec is not None:
             setattr(self, name, type(spec.default)(value))
 
-    def time_path(self, request: "PathRequest") -> TimedPath:
+    def time_path(self, request: PathRequest) -> TimedPath:
         raise NotImplementedError
 
     def generate(self, waypoints: np.ndarray, limits: TimingLimits,

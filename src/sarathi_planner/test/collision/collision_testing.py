@@ -8,9 +8,9 @@ import logging
 
 import numpy as np
 
-from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 from sarathi_planner.collision.checker import CollisionChecker
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape
+from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
 #: every joint of the KR5 + SDH model: arm at zero, hand open and straight
 Q_HELD = np.zeros(13)

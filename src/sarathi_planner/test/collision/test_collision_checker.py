@@ -177,8 +177,8 @@ def test_counters_count(scene_b, random_states):
 
 def test_mesh_obstacle_and_urdf_text():
     # a tetrahedron mesh in front of the arm, the URDF given as text
-    from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
     from sarathi_planner.collision.checker import CollisionChecker
+    from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
     vertices = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.3, 0.0], [0.0, 0.0, 0.3]])
     triangles = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])

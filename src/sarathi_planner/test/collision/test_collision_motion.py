@@ -7,8 +7,8 @@ import numpy as np
 import pinocchio as pin
 
 from collision_testing import make_checker
-from sarathi_robot_kuka.description import urdf_path
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape
+from sarathi_robot_kuka.description import urdf_path
 
 
 def _edges(checker, states, rng, count, lengths):

@@ -7,9 +7,9 @@ import pathlib
 
 import numpy as np
 import pytest
-from sarathi_msgs.msg import KeyPoint
 
 from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_msgs.msg import KeyPoint
 from sarathi_planner.path_planner.world import PlanningWorld
 from sarathi_robot_kuka.description import PASSIVE_JOINTS, urdf_path
 

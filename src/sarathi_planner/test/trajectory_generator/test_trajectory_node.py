@@ -7,11 +7,11 @@ import math
 
 import pytest
 from rclpy.parameter import Parameter
-from sarathi_msgs.msg import ErrorCode
-from sarathi_msgs.srv import GenerateTrajectory
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from sarathi_msgs.msg import ErrorCode
+from sarathi_msgs.srv import GenerateTrajectory
 from sarathi_planner.trajectory_generator.node import TrajectoryGenerator
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 from trajectory_testing import smooth_path

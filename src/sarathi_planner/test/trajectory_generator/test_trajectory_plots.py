@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from sarathi_core.framework.errors import SarathiError
 from sarathi_core import plots
+from sarathi_core.framework.errors import SarathiError
 from sarathi_planner.trajectory_generator import reference
 from sarathi_planner.trajectory_generator.spline_scaling import SplineScaling
 from sarathi_planner.trajectory_generator.time_optimal import Toppra

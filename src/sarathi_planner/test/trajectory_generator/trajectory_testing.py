@@ -9,8 +9,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from sarathi_core.framework.plugins import PluginContext
-from sarathi_planner.trajectory_generator.interface import TimingLimits
 from sarathi_core.robot.limits import RobotLimits
+from sarathi_planner.trajectory_generator.interface import TimingLimits
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
 

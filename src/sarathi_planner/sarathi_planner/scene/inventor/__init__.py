@@ -57,15 +57,34 @@ tokens, the header check), `parser` (tokens to a syntax tree of `Node`), `evalua
 """
 
 from sarathi_planner.scene.inventor.evaluator import (
-    ROBOT_FILE_ORIGINS, TRIANGULATE, UNSUPPORTED_SHAPES, InventorOptions, evaluate)
-from sarathi_planner.scene.inventor.geometry import (
-    CYLINDER_Z_TO_Y, axis_angle_matrix, scale_matrix, translation_matrix)
-from sarathi_planner.scene.inventor.lexer import (
-    HEADER_HINT, NUMBER_HINT, Token, TokenKind, check_header, tokenize)
+    ROBOT_FILE_ORIGINS,
+    TRIANGULATE,
+    UNSUPPORTED_SHAPES,
+    InventorOptions,
+    evaluate,
+)
+from sarathi_planner.scene.inventor.geometry import CYLINDER_Z_TO_Y, axis_angle_matrix, scale_matrix, translation_matrix
+from sarathi_planner.scene.inventor.lexer import HEADER_HINT, NUMBER_HINT, Token, TokenKind, check_header, tokenize
 from sarathi_planner.scene.inventor.loader import InventorLoader
 from sarathi_planner.scene.inventor.parser import (
-    BITMASK, BOOL, ENUM, FLOAT, INT, MATRIX, MF_INT, MF_VEC3, NODE_TYPES, ROTATION, STRING, VEC3, Field,
-    Location, Node, NodeSpec, parse)
+    BITMASK,
+    BOOL,
+    ENUM,
+    FLOAT,
+    INT,
+    MATRIX,
+    MF_INT,
+    MF_VEC3,
+    NODE_TYPES,
+    ROTATION,
+    STRING,
+    VEC3,
+    Field,
+    Location,
+    Node,
+    NodeSpec,
+    parse,
+)
 
 __all__ = [
     "BITMASK", "BOOL", "CYLINDER_Z_TO_Y", "ENUM", "FLOAT", "HEADER_HINT", "INT", "MATRIX", "MF_INT",

@@ -12,17 +12,24 @@ import collections
 import dataclasses
 import logging
 import pathlib
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
 from sarathi_planner.scene.errors import SceneError, format_location
 from sarathi_planner.scene.inventor.geometry import (
-    BOX_TRIANGLES, CYLINDER_Z_TO_Y, axis_angle_matrix, mesh_part, orthogonal_columns, pose_matrix,
-    rotation_of, scale_matrix, translation_matrix)
+    BOX_TRIANGLES,
+    CYLINDER_Z_TO_Y,
+    axis_angle_matrix,
+    mesh_part,
+    orthogonal_columns,
+    pose_matrix,
+    rotation_of,
+    scale_matrix,
+    translation_matrix,
+)
 from sarathi_planner.scene.inventor.parser import Field, Location, Node, parse
 from sarathi_planner.scene.model import Obstacle, Part, Scene, Shape
-
 
 #: Where the origin of a thesis-era MPK robot model lies in Sarathi's URDF base frame.
 #: MPK's kuka.rob has its origin inside the base, 185 mm above its underside (thesis
@@ -61,9 +68,9 @@ class _State:
 
     matrix: np.ndarray
     coordinates: np.ndarray | None = None
-    obstacle: "_ObstacleBuilder | None" = None
+    obstacle: _ObstacleBuilder | None = None
 
-    def copy(self) -> "_State":
+    def copy(self) -> _State:
         return _State(self.matrix.copy(), self.coordinates, self.obstacle)
 
 

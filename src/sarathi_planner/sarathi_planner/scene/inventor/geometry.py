@@ -12,7 +12,6 @@ import numpy as np
 
 from sarathi_planner.scene.model import Part, Shape
 
-
 #: Sarathi's cylinder axis (z) onto Inventor's (y): a -90 degree turn about x, exact.
 CYLINDER_Z_TO_Y = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
 

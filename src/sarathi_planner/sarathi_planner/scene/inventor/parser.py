@@ -51,7 +51,7 @@ class Node:
     location: Location
     def_name: str | None = None
     fields: dict[str, Field] = dataclasses.field(default_factory=dict)
-    children: list["Node"] = dataclasses.field(default_factory=list)
+    children: list[Node] = dataclasses.field(default_factory=list)
     known: bool = True
 
     def value(self, name: str, default: tuple) -> tuple:
