@@ -17,7 +17,7 @@ import statistics
 import tempfile
 
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)   # never meet a system that is running
+os.environ["ROS_DOMAIN_ID"] = str(150 + os.getpid() % 50)  # never meet a system that is running
 os.environ.setdefault("SARATHI_STATE_DIR", tempfile.mkdtemp(prefix="sarathi-bench-"))
 
 from sarathi_core.bringup.config import load_config  # noqa: E402
@@ -52,12 +52,20 @@ def main() -> None:
     print(f"{'one process per component':<28}{statistics.median(separate):>10.2f}{max(separate):>10.2f}")
     print(f"{'composed (baseline)':<28}{statistics.median(composed):>10.2f}{max(composed):>10.2f}")
     print("\ntarget: whole graph active in under 10 s")
-    print(json.dumps({
-        "components": n, "runs": args.runs,
-        "separate_median_s": round(statistics.median(separate), 3), "separate_max_s": round(max(separate), 3),
-        "composed_median_s": round(statistics.median(composed), 3), "composed_max_s": round(max(composed), 3),
-        "target_s": 10.0, "meets_target": max(separate) < 10.0,
-    }))
+    print(
+        json.dumps(
+            {
+                "components": n,
+                "runs": args.runs,
+                "separate_median_s": round(statistics.median(separate), 3),
+                "separate_max_s": round(max(separate), 3),
+                "composed_median_s": round(statistics.median(composed), 3),
+                "composed_max_s": round(max(composed), 3),
+                "target_s": 10.0,
+                "meets_target": max(separate) < 10.0,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

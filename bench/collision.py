@@ -175,10 +175,14 @@ def main() -> None:
     figures["meets_single_state_target"] = figures["single_state_us"] <= TARGETS["single_state_us"]
     figures["meets_batch_target"] = figures["batch_configs_per_s"] >= TARGETS["batch_configs_per_s"]
 
-    print(f"Collision checking, KR5 sixx R850 + SDH in the appendix B scene: {len(states)} random states "
-          f"(seed {args.seed}), {figures['colliding_fraction'] * 100:.1f}% colliding")
-    print(f"{len(checker.tested_pairs)} pairs tested, {len(checker.disabled_pairs)} left out; checker built in "
-          f"{build_ms:.0f} ms; best of {args.repeats} runs\n")
+    print(
+        f"Collision checking, KR5 sixx R850 + SDH in the appendix B scene: {len(states)} random states "
+        f"(seed {args.seed}), {figures['colliding_fraction'] * 100:.1f}% colliding"
+    )
+    print(
+        f"{len(checker.tested_pairs)} pairs tested, {len(checker.disabled_pairs)} left out; checker built in "
+        f"{build_ms:.0f} ms; best of {args.repeats} runs\n"
+    )
     print(f"{'figure':<44}{'sarathi':>14}{'python-fcl':>14}")
     table = [
         ("one state, mean us (all / free / colliding)",
@@ -201,12 +205,18 @@ def main() -> None:
     for name, ours, theirs in table:
         print(f"{name:<44}{ours:>14}{theirs:>14}")
     for name, r in results.items():
-        print(f"  {name} edges: {r['edges']}, accepted {r['accepted']} (baseline {r['baseline_accepted']}), "
-              f"free at 0.001 rad but rejected {r['free_rejected']}")
-    print(f"exact state results: python-fcl disagrees on {disagreements} of {base_n}; "
-          f"check_batch differs from is_valid on {batch_mismatch}")
-    print(f"targets: one state <= 20 us {'met' if figures['meets_single_state_target'] else 'NOT met'}; "
-          f">= 1,000,000 configurations/s {'met' if figures['meets_batch_target'] else 'NOT met'}")
+        print(
+            f"  {name} edges: {r['edges']}, accepted {r['accepted']} (baseline {r['baseline_accepted']}), "
+            f"free at 0.001 rad but rejected {r['free_rejected']}"
+        )
+    print(
+        f"exact state results: python-fcl disagrees on {disagreements} of {base_n}; "
+        f"check_batch differs from is_valid on {batch_mismatch}"
+    )
+    print(
+        f"targets: one state <= 20 us {'met' if figures['meets_single_state_target'] else 'NOT met'}; "
+        f">= 1,000,000 configurations/s {'met' if figures['meets_batch_target'] else 'NOT met'}"
+    )
     print(json.dumps(figures))
 
 

@@ -78,10 +78,11 @@ components:
 def goals(count: int, seed: int) -> list[np.ndarray]:
     """Seeded collision-free configurations of the appendix B scene, at least 1 rad apart."""
     scene = load_scene(SCENE)
-    checker = CollisionChecker(pathlib.Path(urdf_path()).read_text(), scene.robot_pose, scene, np.array(HOME_RAD),
-                               ACTIVE_JOINTS)
+    checker = CollisionChecker(
+        pathlib.Path(urdf_path()).read_text(), scene.robot_pose, scene, np.array(HOME_RAD), ACTIVE_JOINTS
+    )
     rng = np.random.default_rng(seed)
-    lower, upper = checker.lower_limits * 0.8, checker.upper_limits * 0.8     # stay clear of A6's wind-up
+    lower, upper = checker.lower_limits * 0.8, checker.upper_limits * 0.8  # stay clear of A6's wind-up
     found, previous = [], np.array(HOME_RAD[:6])
     while len(found) < count:
         q = rng.uniform(lower, upper)
@@ -129,15 +130,18 @@ def goto(client, q, scaling=0.5):
 def keep_planning(client, stop: threading.Event, counter: list) -> None:
     """Plan home -> behind the cylinder over and over (the planner's CPU load), from a fixed start."""
     start = JointState(name=list(ACTIVE_JOINTS), position=list(HOME_RAD[:6]))
-    goal = PlanPath.Goal(key_points=[KeyPoint(type=KeyPoint.JOINT, positions=[-0.173, 0.392, -0.284, 0.041,
-                                                                                -1.492, 0.0])], start_state=start)
+    goal = PlanPath.Goal(
+        key_points=[KeyPoint(type=KeyPoint.JOINT, positions=[-0.173, 0.392, -0.284, 0.041, -1.492, 0.0])],
+        start_state=start,
+    )
     while not stop.is_set():
         client.send_goal(PlanPath, "/sarathi/plan_path", goal)
         counter[0] += 1
 
 
-def execute_and_measure(client, samples, path, error, into: dict, periods: list, load=None,
-                        controller: str = "") -> None:
+def execute_and_measure(
+    client, samples, path, error, into: dict, periods: list, load=None, controller: str = ""
+) -> None:
     """Execute `path` (with `controller`, "" the default) while `load` = (client, counter) keeps the
     planner planning; append the tcp's largest distance from the path (m), the final joint error and the
     execution time to `into`, and the loop's period figures to `periods`."""
@@ -147,8 +151,9 @@ def execute_and_measure(client, samples, path, error, into: dict, periods: list,
         planner.start()
     began = time.monotonic()
     try:
-        result = client.send_goal(ExecutePath, "/sarathi/execute_path",
-                                  ExecutePath.Goal(path=path, controller=controller), timeout=120.0)[1].result
+        result = client.send_goal(
+            ExecutePath, "/sarathi/execute_path", ExecutePath.Goal(path=path, controller=controller), timeout=120.0
+        )[1].result
     finally:
         stop.set()
         if planner is not None:
@@ -161,8 +166,14 @@ def execute_and_measure(client, samples, path, error, into: dict, periods: list,
     into["time"].append(result.execution_time)
     status = client.call(GetStatus, "/sarathi/motion_controller/get_status", GetStatus.Request())
     values = {kv.key: kv.value for kv in status.components[0].values}
-    periods.append((float(values["period_error_p99_ms"]), float(values["period_error_max_ms"]),
-                    int(values["control_cycles"]), values["scheduling"]))
+    periods.append(
+        (
+            float(values["period_error_p99_ms"]),
+            float(values["period_error_max_ms"]),
+            int(values["control_cycles"]),
+            values["scheduling"],
+        )
+    )
 
 
 def main() -> None:
@@ -187,7 +198,7 @@ def main() -> None:
         for target in targets:
             path = plan(client, target)
             waypoints = np.array([p.positions for p in path.points])
-            start_q = waypoints[0]      # where the planner saw the robot (our own recording may lag behind)
+            start_q = waypoints[0]  # where the planner saw the robot (our own recording may lag behind)
             error = TcpError(kinematics, waypoints)
             loaded = None if args.no_load else (loader, plans)
             execute_and_measure(client, samples, path, error, ours, periods, loaded)
@@ -204,24 +215,41 @@ def main() -> None:
             # trajectory tracking: back to the start, the same path timed (toppra) and streamed
             goto(client, start_q)
             execute_and_measure(client, samples, path, error, streamed, periods, loaded, "trajectory_tracking")
-            rows.append((len(waypoints), ours["tcp"][-1] * 1e3, ours["time"][-1], base["tcp"][-1] * 1e3,
-                         base["time"][-1], streamed["tcp"][-1] * 1e3, streamed["time"][-1],
-                         max(periods[-1][0], periods[-2][0])))
+            rows.append(
+                (
+                    len(waypoints),
+                    ours["tcp"][-1] * 1e3,
+                    ours["time"][-1],
+                    base["tcp"][-1] * 1e3,
+                    base["time"][-1],
+                    streamed["tcp"][-1] * 1e3,
+                    streamed["time"][-1],
+                    max(periods[-1][0], periods[-2][0]),
+                )
+            )
         client.close()
         loader.close()
     finally:
         system.stop()
 
-    print(f"\n{args.motions} planned motions in the appendix B scene, simulator at 4 ms"
-          f"{'' if args.no_load else f', the planner planning meanwhile ({plans[0]} plans)'}")
-    print(f"{'waypoints':>9}  {'time_invariant tcp max mm':>25}  {'time s':>6}  {'baseline tcp max mm':>19}  "
-          f"{'time s':>6}  {'tracking tcp max mm':>19}  {'time s':>6}  {'period p99 ms':>13}")
+    print(
+        f"\n{args.motions} planned motions in the appendix B scene, simulator at 4 ms"
+        f"{'' if args.no_load else f', the planner planning meanwhile ({plans[0]} plans)'}"
+    )
+    print(
+        f"{'waypoints':>9}  {'time_invariant tcp max mm':>25}  {'time s':>6}  {'baseline tcp max mm':>19}  "
+        f"{'time s':>6}  {'tracking tcp max mm':>19}  {'time s':>6}  {'period p99 ms':>13}"
+    )
     for row in rows:
-        print(f"{row[0]:>9}  {row[1]:>25.2f}  {row[2]:>6.2f}  {row[3]:>19.2f}  {row[4]:>6.2f}  {row[5]:>19.2f}  "
-              f"{row[6]:>6.2f}  {row[7]:>13.3f}")
+        print(
+            f"{row[0]:>9}  {row[1]:>25.2f}  {row[2]:>6.2f}  {row[3]:>19.2f}  {row[4]:>6.2f}  {row[5]:>19.2f}  "
+            f"{row[6]:>6.2f}  {row[7]:>13.3f}"
+        )
     figures |= {
-        "tcp_error_max_mm": max(ours["tcp"]) * 1e3, "tcp_error_median_mm": float(np.median(ours["tcp"])) * 1e3,
-        "final_joint_error_max_mrad": max(ours["final"]) * 1e3, "execution_s_total": sum(ours["time"]),
+        "tcp_error_max_mm": max(ours["tcp"]) * 1e3,
+        "tcp_error_median_mm": float(np.median(ours["tcp"])) * 1e3,
+        "final_joint_error_max_mrad": max(ours["final"]) * 1e3,
+        "execution_s_total": sum(ours["time"]),
         "baseline_tcp_error_max_mm": max(base["tcp"]) * 1e3,
         "baseline_final_joint_error_max_mrad": max(base["final"]) * 1e3,
         "baseline_execution_s_total": sum(base["time"]),
@@ -230,16 +258,21 @@ def main() -> None:
         "tracking_tcp_error_median_mm": float(np.median(streamed["tcp"])) * 1e3,
         "tracking_final_joint_error_max_mrad": max(streamed["final"]) * 1e3,
         "tracking_execution_s_total": sum(streamed["time"]),
-        "period_error_p99_ms": max(p[0] for p in periods), "period_error_max_ms": max(p[1] for p in periods),
-        "control_cycles": sum(p[2] for p in periods), "scheduling": periods[0][3], "plans_meanwhile": plans[0],
+        "period_error_p99_ms": max(p[0] for p in periods),
+        "period_error_max_ms": max(p[1] for p in periods),
+        "control_cycles": sum(p[2] for p in periods),
+        "scheduling": periods[0][3],
+        "plans_meanwhile": plans[0],
         "targets": TARGETS,
     }
-    print(f"\ntcp off the planned path: max {figures['tcp_error_max_mm']:.2f} mm (target <= 5 mm); final joint "
-          f"error max {figures['final_joint_error_max_mrad']:.2f} mrad; {figures['speedup_vs_baseline']:.2f}x "
-          f"faster than stop-and-go; trajectory tracking: tcp max {figures['tracking_tcp_error_max_mm']:.2f} mm, "
-          f"final {figures['tracking_final_joint_error_max_mrad']:.2f} mrad, {figures['tracking_execution_s_total']:.2f} s "
-          f"in all; control period error p99 {figures['period_error_p99_ms']:.3f} ms, max "
-          f"{figures['period_error_max_ms']:.3f} ms ({figures['scheduling']})")
+    print(
+        f"\ntcp off the planned path: max {figures['tcp_error_max_mm']:.2f} mm (target <= 5 mm); final joint "
+        f"error max {figures['final_joint_error_max_mrad']:.2f} mrad; {figures['speedup_vs_baseline']:.2f}x "
+        f"faster than stop-and-go; trajectory tracking: tcp max {figures['tracking_tcp_error_max_mm']:.2f} mm, "
+        f"final {figures['tracking_final_joint_error_max_mrad']:.2f} mrad, {figures['tracking_execution_s_total']:.2f} s "
+        f"in all; control period error p99 {figures['period_error_p99_ms']:.3f} ms, max "
+        f"{figures['period_error_max_ms']:.3f} ms ({figures['scheduling']})"
+    )
     print(json.dumps(figures, sort_keys=True))
 
 

@@ -149,8 +149,10 @@ def main() -> None:
         print(f"{name:<34}{s['success_rate'] * 100:>8.1f}%{s['median_ms']:>11.3f}{s['p99_ms']:>9.2f}"
               f"{s['median_position_error_mm']:>9.4f}/{s['max_position_error_mm']:<8.4f}"
               f"{s['median_orientation_error_mrad']:>10.4f}/{s['max_orientation_error_mrad']:<8.4f}")  # fmt: skip
-    print(f"\nsarathi: {statistics.mean(seeds_tried):.2f} seeds per solve on average, "
-          f"{sum(1 for n in seeds_tried if n == 1) / len(seeds_tried) * 100:.0f}% solved from the given seed")
+    print(
+        f"\nsarathi: {statistics.mean(seeds_tried):.2f} seeds per solve on average, "
+        f"{sum(1 for n in seeds_tried if n == 1) / len(seeds_tried) * 100:.0f}% solved from the given seed"
+    )
     meets = (ours["success_rate"] >= TARGETS["success_rate"] and ours["median_ms"] <= TARGETS["median_ms"]
              and ours["max_position_error_mm"] <= TARGETS["max_position_error_mm"]
              and ours["max_orientation_error_mrad"] <= TARGETS["max_orientation_error_mrad"])  # fmt: skip

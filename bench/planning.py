@@ -57,8 +57,14 @@ SCENES = {
     "cage": ROOT / "config" / "scenes" / "cage.yaml",
     "shelf": ROOT / "config" / "scenes" / "shelf.yaml",
 }
-TARGETS = {"success_rate": 0.99, "appendix_b_median_ms": 10.0, "speedup": 5.0, "colliding_paths": 0,
-           "batch_configs_per_s": 1_000_000.0, "single_state_us": 20.0}
+TARGETS = {
+    "success_rate": 0.99,
+    "appendix_b_median_ms": 10.0,
+    "speedup": 5.0,
+    "colliding_paths": 0,
+    "batch_configs_per_s": 1_000_000.0,
+    "single_state_us": 20.0,
+}
 RECHECK_RAD = 0.002
 URDF = pathlib.Path(urdf_path()).read_text()
 
@@ -100,16 +106,27 @@ class Outcome:
         ms = np.array(self.times) * 1e3
         colliding = sum(1 for p in self.paths if p is not None and not checker.certify(p, RECHECK_RAD).ok)
         lengths = [path_length(p) for p in self.paths if p is not None]
-        return {"success_rate": float(np.mean(solved)), "median_ms": float(np.median(ms)),
-                "p95_ms": float(np.percentile(ms, 95)), "path_length_rad": float(np.median(lengths)) if lengths else 0.0,
-                "colliding_paths": colliding, "returned_paths": len(lengths)}
+        return {
+            "success_rate": float(np.mean(solved)),
+            "median_ms": float(np.median(ms)),
+            "p95_ms": float(np.percentile(ms, 95)),
+            "path_length_rad": float(np.median(lengths)) if lengths else 0.0,
+            "colliding_paths": colliding,
+            "returned_paths": len(lengths),
+        }
 
 
 def run_sarathi(plugin: str, checker: CollisionChecker, pairs, time_limit_s: float) -> Outcome:
     cls, _ = load_plugin_class("sarathi.planners", plugin, PlannerPlugin)
     planner = cls()
-    planner.configure(PluginContext("path_planner", {s.name: s.default for s in cls.parameters},
-                                    pathlib.Path(tempfile.gettempdir()), logging.getLogger("bench")))
+    planner.configure(
+        PluginContext(
+            "path_planner",
+            {s.name: s.default for s in cls.parameters},
+            pathlib.Path(tempfile.gettempdir()),
+            logging.getLogger("bench"),
+        )
+    )
     planner.activate()
     outcome = Outcome(f"sarathi {plugin}")
     lower, upper = checker.lower_limits, checker.upper_limits
@@ -171,20 +188,31 @@ def run_pyroboplan(scene: Scene, checker: CollisionChecker, pairs, time_limit_s:
         if not obstacle.check_collision:
             continue
         for k, part in enumerate(obstacle.parts):
-            entry = {"name": f"{obstacle.id}/{k}", "kind": part.shape.kind.value,
-                     "dimensions": list(part.shape.dimensions), "pose": (inverse @ part.pose).tolist()}
+            entry = {
+                "name": f"{obstacle.id}/{k}",
+                "kind": part.shape.kind.value,
+                "dimensions": list(part.shape.dimensions),
+                "pose": (inverse @ part.pose).tolist(),
+            }
             if part.shape.vertices is not None:
                 entry |= {"vertices": part.shape.vertices.tolist(), "triangles": part.shape.triangles.tolist()}
             obstacles.append(entry)
-    request = {"urdf": URDF, "joint_values": dict(zip(JOINT_NAMES, HOME_RAD)), "active_joints": list(ACTIVE_JOINTS),
-               "obstacles": obstacles, "tested_pairs": [list(p) for p in checker.tested_solid_pairs],
-               "problems": [{"start": a.tolist(), "goal": b.tolist()} for a, b in pairs],
-               "time_limit_s": time_limit_s, "seed": seed}
+    request = {
+        "urdf": URDF,
+        "joint_values": dict(zip(JOINT_NAMES, HOME_RAD)),
+        "active_joints": list(ACTIVE_JOINTS),
+        "obstacles": obstacles,
+        "tested_pairs": [list(p) for p in checker.tested_solid_pairs],
+        "problems": [{"start": a.tolist(), "goal": b.tolist()} for a, b in pairs],
+        "time_limit_s": time_limit_s,
+        "seed": seed,
+    }
     with tempfile.TemporaryDirectory(prefix="sarathi-bench-") as folder:
         problem_file = pathlib.Path(folder) / "problem.json"
         problem_file.write_text(json.dumps(request))
-        answer = pyroboplan_venv.run_peer(ROOT, problem_file, pathlib.Path(folder) / "result.json",
-                                          timeout_s=60.0 + 3.0 * time_limit_s * len(pairs))
+        answer = pyroboplan_venv.run_peer(
+            ROOT, problem_file, pathlib.Path(folder) / "result.json", timeout_s=60.0 + 3.0 * time_limit_s * len(pairs)
+        )
     outcome = Outcome("pyroboplan")
     for result in answer["results"]:
         outcome.add(result["planning_time_s"], np.array(result["path"]) if result["solved"] else None)
@@ -192,8 +220,9 @@ def run_pyroboplan(scene: Scene, checker: CollisionChecker, pairs, time_limit_s:
 
 
 # ---------------------------------------------------------------- scaling
-def with_cubes(scene: Scene, count: int, seed: int, within_m: tuple[float, float], z_m: tuple[float, float],
-               prefix: str = "cube") -> Scene:
+def with_cubes(
+    scene: Scene, count: int, seed: int, within_m: tuple[float, float], z_m: tuple[float, float], prefix: str = "cube"
+) -> Scene:
     """`scene` plus `count` 3 cm cubes, uniform in angle, at a distance from the A1 axis in
     `within_m` and a height in `z_m` (m).
 
@@ -219,7 +248,7 @@ def with_mesh_cylinder(scene: Scene, triangles: int) -> tuple[Scene, int]:
     part = cylinder.parts[0]
     radius, height = part.shape.dimensions
     mesh = trimesh.creation.cylinder(radius=radius, height=height, sections=max(8, triangles // 16))
-    mesh = mesh.subdivide()          # 4 faces each: about `triangles`
+    mesh = mesh.subdivide()  # 4 faces each: about `triangles`
     shape = Shape.mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
     kept = tuple(o for o in scene.obstacles if o is not cylinder)
     return Scene(kept + (Obstacle("cyl_mesh", (Part(shape, part.pose),)),), scene.robot_pose), len(mesh.faces)
@@ -228,7 +257,7 @@ def with_mesh_cylinder(scene: Scene, triangles: int) -> tuple[Scene, int]:
 def throughput(checker: CollisionChecker, seed: int) -> dict:
     rng = np.random.default_rng(seed)
     states = rng.uniform(checker.lower_limits, checker.upper_limits, size=(200_000, checker.dof))
-    checker.check_batch(states[:2048])            # warm up
+    checker.check_batch(states[:2048])  # warm up
     best_batch = min(_timed(lambda: checker.check_batch(states)) for _ in range(3))
     single = states[:5000]
     best_single = min(_timed(lambda: [checker.is_valid(q) for q in single]) for _ in range(3))
@@ -264,8 +293,9 @@ def plot(path: pathlib.Path, results: dict, scaling: list[tuple[int, float]]) ->
         p95 = [results[s][name]["p95_ms"] for s in scenes]
         x = np.arange(len(scenes)) + k * width
         left.bar(x, medians, width, label=name)
-        left.errorbar(x, medians, yerr=[np.zeros(len(scenes)), np.subtract(p95, medians)], fmt="none", ecolor="k",
-                      capsize=3)
+        left.errorbar(
+            x, medians, yerr=[np.zeros(len(scenes)), np.subtract(p95, medians)], fmt="none", ecolor="k", capsize=3
+        )
     left.set_xticks(np.arange(len(scenes)) + width * (len(names) - 1) / 2, scenes)
     left.set_yscale("log")
     left.set_ylabel("ms, solve + simplify (median; line: p95)")
@@ -295,25 +325,42 @@ def main() -> None:
     parser.add_argument("--plot", type=pathlib.Path, default=None, help="write a PNG of the results here")
     args = parser.parse_args()
     logging.getLogger("bench").setLevel(logging.WARNING)
-    logging.getLogger("sarathi_planner").setLevel(logging.ERROR)   # "not checking base_link against table" each time
+    logging.getLogger("sarathi_planner").setLevel(logging.ERROR)  # "not checking base_link against table" each time
 
-    figures: dict = {"pairs_per_scene": args.pairs, "time_limit_s": args.time_limit, "recheck_resolution_rad": RECHECK_RAD}
+    figures: dict = {
+        "pairs_per_scene": args.pairs,
+        "time_limit_s": args.time_limit,
+        "recheck_resolution_rad": RECHECK_RAD,
+    }
     results: dict = {}
     for name in args.scenes.split(","):
         scene = load_scene(SCENES[name])
         checker = checker_for(scene)
         pairs, skipped = problems(checker, args.pairs, args.seed)
-        outcomes = [run_sarathi(args.planner, checker, pairs, args.time_limit),
-                    run_fcl_baseline(checker, pairs, args.time_limit)]
+        outcomes = [
+            run_sarathi(args.planner, checker, pairs, args.time_limit),
+            run_fcl_baseline(checker, pairs, args.time_limit),
+        ]
         if not args.no_pyroboplan:
             outcomes.append(run_pyroboplan(scene, checker, pairs, args.time_limit, args.seed))
         results[name] = {o.name: o.summary(checker, args.time_limit) for o in outcomes}
-        rows = [[o, f"{r['success_rate']:.0%}", f"{r['median_ms']:.1f}", f"{r['p95_ms']:.1f}",
-                 f"{r['path_length_rad']:.2f}", f"{r['colliding_paths']}/{r['returned_paths']}"]
-                for o, r in results[name].items()]
-        table(f"{name}: {len(pairs)} blocked pairs ({skipped} trivially free pairs skipped, "
-              f"{skipped / (skipped + len(pairs)):.0%})",
-              ["planner", "solved", "median ms", "p95 ms", "length rad", "colliding (2 mrad re-check)"], rows)
+        rows = [
+            [
+                o,
+                f"{r['success_rate']:.0%}",
+                f"{r['median_ms']:.1f}",
+                f"{r['p95_ms']:.1f}",
+                f"{r['path_length_rad']:.2f}",
+                f"{r['colliding_paths']}/{r['returned_paths']}",
+            ]
+            for o, r in results[name].items()
+        ]
+        table(
+            f"{name}: {len(pairs)} blocked pairs ({skipped} trivially free pairs skipped, "
+            f"{skipped / (skipped + len(pairs)):.0%})",
+            ["planner", "solved", "median ms", "p95 ms", "length rad", "colliding (2 mrad re-check)"],
+            rows,
+        )
         ours = results[name][f"sarathi {args.planner}"]
         figures[f"{name}_success_rate"] = ours["success_rate"]
         figures[f"{name}_median_ms"] = ours["median_ms"]
@@ -332,8 +379,11 @@ def main() -> None:
 
     appendix = load_scene(SCENES["appendix_b"])
     figures |= throughput(checker_for(appendix), args.seed)
-    table("collision checks (appendix B)", ["batched configs/s", "single state µs"],
-          [[f"{figures['batch_configs_per_s']:,.0f}", f"{figures['single_state_us']:.1f}"]])
+    table(
+        "collision checks (appendix B)",
+        ["batched configs/s", "single state µs"],
+        [[f"{figures['batch_configs_per_s']:,.0f}", f"{figures['single_state_us']:.1f}"]],
+    )
 
     scaling, rows = [], []
     for count in (0, 10, 100, 1000):
@@ -345,8 +395,15 @@ def main() -> None:
         scaling.append((obstacles, summary["median_ms"]))
         figures[f"obstacles_{obstacles}_median_ms"] = summary["median_ms"]
         figures[f"obstacles_{obstacles}_success_rate"] = summary["success_rate"]
-        rows.append([f"{obstacles} (out of reach)", f"{summary['success_rate']:.0%}", f"{summary['median_ms']:.1f}",
-                     f"{summary['p95_ms']:.1f}", summary["colliding_paths"]])
+        rows.append(
+            [
+                f"{obstacles} (out of reach)",
+                f"{summary['success_rate']:.0%}",
+                f"{summary['median_ms']:.1f}",
+                f"{summary['p95_ms']:.1f}",
+                summary["colliding_paths"],
+            ]
+        )
     for count in (10, 30, 100):
         scene = with_cubes(appendix, count, args.seed, (0.25, 0.9), (0.05, 1.2), "clutter")
         checker = checker_for(scene)
@@ -354,18 +411,39 @@ def main() -> None:
         summary = run_sarathi(args.planner, checker, pairs, args.time_limit).summary(checker, args.time_limit)
         figures[f"clutter_{count}_median_ms"] = summary["median_ms"]
         figures[f"clutter_{count}_success_rate"] = summary["success_rate"]
-        rows.append([f"3 + {count} in the workspace", f"{summary['success_rate']:.0%}", f"{summary['median_ms']:.1f}",
-                     f"{summary['p95_ms']:.1f}", summary["colliding_paths"]])
+        rows.append(
+            [
+                f"3 + {count} in the workspace",
+                f"{summary['success_rate']:.0%}",
+                f"{summary['median_ms']:.1f}",
+                f"{summary['p95_ms']:.1f}",
+                summary["colliding_paths"],
+            ]
+        )
     mesh_scene, faces = with_mesh_cylinder(appendix, 100_000)
     checker = checker_for(mesh_scene)
     pairs, _ = problems(checker, args.scaling_pairs, args.seed + 7)
     summary = run_sarathi(args.planner, checker, pairs, args.time_limit).summary(checker, args.time_limit)
-    figures |= {"mesh_triangles": faces, "mesh_median_ms": summary["median_ms"],
-                "mesh_success_rate": summary["success_rate"], "mesh_colliding_paths": summary["colliding_paths"]}
-    rows.append([f"cylinder as {faces:,} triangles", f"{summary['success_rate']:.0%}", f"{summary['median_ms']:.1f}",
-                 f"{summary['p95_ms']:.1f}", summary["colliding_paths"]])
-    table(f"scaling, sarathi {args.planner} ({args.scaling_pairs} blocked pairs each)",
-          ["obstacles", "solved", "median ms", "p95 ms", "colliding"], rows)
+    figures |= {
+        "mesh_triangles": faces,
+        "mesh_median_ms": summary["median_ms"],
+        "mesh_success_rate": summary["success_rate"],
+        "mesh_colliding_paths": summary["colliding_paths"],
+    }
+    rows.append(
+        [
+            f"cylinder as {faces:,} triangles",
+            f"{summary['success_rate']:.0%}",
+            f"{summary['median_ms']:.1f}",
+            f"{summary['p95_ms']:.1f}",
+            summary["colliding_paths"],
+        ]
+    )
+    table(
+        f"scaling, sarathi {args.planner} ({args.scaling_pairs} blocked pairs each)",
+        ["obstacles", "solved", "median ms", "p95 ms", "colliding"],
+        rows,
+    )
 
     if args.plot:
         plot(args.plot, results, scaling)

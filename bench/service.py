@@ -66,8 +66,7 @@ from sarathi_system import System  # noqa: E402
 from test_estimator import errors_from_truth, rms  # noqa: E402
 from test_parameter_estimator import MASS_KG, OFFSET_M, POSES, estimate_after  # noqa: E402
 
-TARGETS = {"accept_p99_ms": 20.0, "first_command_median_ms": 150.0, "get_status_p99_ms": 50.0,
-           "payload_error_pct": 5.0}
+TARGETS = {"accept_p99_ms": 20.0, "first_command_median_ms": 150.0, "get_status_p99_ms": 50.0, "payload_error_pct": 5.0}
 STREAM = QoSProfile(depth=20000, reliability=ReliabilityPolicy.BEST_EFFORT)
 NOISE_RAD = 0.001
 
@@ -76,10 +75,14 @@ def config() -> str:
     """config/sim.yaml on free ports, with encoder noise and a long payload window."""
     arm, hand = free_udp_ports(2)
     text = (ROOT / "config" / "sim.yaml").read_text()
-    for old, new in (("49152", str(arm)), ("49153", str(hand)), ("config/scenes/", f"{ROOT}/config/scenes/"),
-                     ("  estimator:\n", f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"),
-                     ("max_late_cycles:=100,", f"max_late_cycles:=100, -p, encoder_noise_rad:={NOISE_RAD},"),
-                     ("  parameter_estimator:\n", "  parameter_estimator:\n    parameters: {window_s: 30.0}\n")):
+    for old, new in (
+        ("49152", str(arm)),
+        ("49153", str(hand)),
+        ("config/scenes/", f"{ROOT}/config/scenes/"),
+        ("  estimator:\n", f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"),
+        ("max_late_cycles:=100,", f"max_late_cycles:=100, -p, encoder_noise_rad:={NOISE_RAD},"),
+        ("  parameter_estimator:\n", "  parameter_estimator:\n    parameters: {window_s: 30.0}\n"),
+    ):
         assert old in text, f"config/sim.yaml changed: no {old!r}"
         text = text.replace(old, new)
     return text.replace("name: sim", "name: bench-service")
@@ -103,7 +106,7 @@ def accept_times(client, goal) -> tuple[float, float, object]:
     """(sent -> acceptance received, sent -> the server's acceptance stamp) in ms, and the goal handle."""
     action = client.action_client(MoveTo, "/sarathi/move_to")
     done, holder = threading.Event(), {}
-    sent_wall = time.time()              # the server stamps its acceptance with the system clock
+    sent_wall = time.time()  # the server stamps its acceptance with the system clock
     began = time.perf_counter()
     future = action.send_goal_async(goal)
     future.add_done_callback(lambda f: (holder.update(handle=f.result(), t=time.perf_counter()), done.set()))
@@ -129,8 +132,10 @@ def first_command_ms(commands: list, sent: float, timeout_s: float = 10.0) -> fl
 
 def stage_ms(stages: dict, sent: float) -> dict:
     """ms from `sent` to the first message after it on each recorded stage topic (NaN if none)."""
-    return {name: next((1e3 * (t - sent) for t, _ in list(messages) if t >= sent), float("nan"))
-            for name, messages in stages.items()}
+    return {
+        name: next((1e3 * (t - sent) for t, _ in list(messages) if t >= sent), float("nan"))
+        for name, messages in stages.items()
+    }
 
 
 def check(result, what: str) -> None:
@@ -181,13 +186,13 @@ class StatusPoller:
 
     def close(self) -> None:
         if not self._process.is_alive() and self._process.exitcode is None:
-            return                                  # never started
+            return  # never started
         self._stop.set()
         deadline = time.monotonic() + 15.0
         while time.monotonic() < deadline:
             try:
                 item = self._out.get(timeout=1.0)
-            except Exception:   # queue.Empty: the process may have died
+            except Exception:  # queue.Empty: the process may have died
                 if not self._process.is_alive():
                     break
                 continue
@@ -219,9 +224,9 @@ def main() -> None:
         check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto home")
 
         # acceptance, next to a plain service round trip
-        ping, own = [], []            # the robot's get_position; the command processor's own get_status
-        client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())     # the clients made and
-        client.call(GetStatus, "/sarathi/command_processor/get_status", GetStatus.Request())   # matched first
+        ping, own = [], []  # the robot's get_position; the command processor's own get_status
+        client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())  # the clients made and
+        client.call(GetStatus, "/sarathi/command_processor/get_status", GetStatus.Request())  # matched first
         for _ in range(args.calls):
             t0 = time.perf_counter()
             client.call(GetPosition, "/sarathi/get_position", GetPosition.Request())
@@ -232,7 +237,8 @@ def main() -> None:
         accepts, stamped = [], []
         for _ in range(args.calls):
             latency, at_server, handle = accept_times(
-                client, MoveTo.Goal(key_points=[joint_goal(BEHIND_CYLINDER)], plan_only=True))
+                client, MoveTo.Goal(key_points=[joint_goal(BEHIND_CYLINDER)], plan_only=True)
+            )
             accepts.append(latency)
             stamped.append(at_server)
             check(client.result(handle), "move_to plan-only")
@@ -244,12 +250,14 @@ def main() -> None:
         payloads = client.record(PayloadEstimate, "/sarathi/payload_estimate")
         # where the time to the first command goes: the path planned, the trajectory timed, the motion
         # controller's re-checked path (active), the first command
-        stages = {"planned": client.record(JointTrajectory, "/sarathi/planned_path", 100),
-                  "timed": client.record(JointTrajectory, "/sarathi/trajectory", 100),
-                  "active": client.record(JointTrajectory, "/sarathi/active_trajectory", 100)}
+        stages = {
+            "planned": client.record(JointTrajectory, "/sarathi/planned_path", 100),
+            "timed": client.record(JointTrajectory, "/sarathi/trajectory", 100),
+            "active": client.record(JointTrajectory, "/sarathi/active_trajectory", 100),
+        }
         breakdown: list[dict] = []
         poller.start()
-        time.sleep(1.0)                          # the recordings matched; idle samples
+        time.sleep(1.0)  # the recordings matched; idle samples
 
         # goal -> first command: move_to, next to the hand-wired plan_path + execute_path
         ours, wired, planning_s = [], [], []
@@ -264,19 +272,22 @@ def main() -> None:
             poller.stage = "moving"
             result = client.result(handle, timeout=120.0)
             check(result, "move_to")
-            breakdown.append(stage_ms(stages, sent))      # after: a path controller's trajectory comes later
+            breakdown.append(stage_ms(stages, sent))  # after: a path controller's trajectory comes later
             planning_s.append(result.planning_time)
             poller.stage = "idle"
-            back = HOME if k % 2 == 0 else BEHIND_CYLINDER          # the same motion, by hand
+            back = HOME if k % 2 == 0 else BEHIND_CYLINDER  # the same motion, by hand
             goto.target = joint_goal(back)
             check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto")
             sent = time.monotonic()
-            planned = client.send_goal(PlanPath, "/sarathi/plan_path",
-                                       PlanPath.Goal(key_points=[joint_goal(target)]))[1].result
+            planned = client.send_goal(PlanPath, "/sarathi/plan_path", PlanPath.Goal(key_points=[joint_goal(target)]))[
+                1
+            ].result
             check(planned, "plan_path")
-            handle = client.start_goal(ExecutePath, "/sarathi/execute_path",
-                                       ExecutePath.Goal(path=planned.path, velocity_scaling=0.5,
-                                                        acceleration_scaling=0.5))
+            handle = client.start_goal(
+                ExecutePath,
+                "/sarathi/execute_path",
+                ExecutePath.Goal(path=planned.path, velocity_scaling=0.5, acceleration_scaling=0.5),
+            )
             wired.append(first_command_ms(commands, sent))
             check(client.result(handle, timeout=120.0), "execute_path")
         estimate_until = time.monotonic()
@@ -291,15 +302,19 @@ def main() -> None:
 
         # the payload: attached, held still in a few poses (encoder noise as a real arm's, 0.02 mrad: at
         # 1 mrad no sample counts as at rest)
-        noise = Parameter(name="encoder_noise_rad",
-                          value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2e-5))
+        noise = Parameter(
+            name="encoder_noise_rad", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=2e-5)
+        )
         client.call(SetParameters, "/sarathi_sim/simulator/set_parameters", SetParameters.Request(parameters=[noise]))
-        attached = client.call(InjectFault, "/sarathi_sim/inject_fault",
-                               InjectFault.Request(fault="attach_payload", value=MASS_KG, vector=OFFSET_M))
+        attached = client.call(
+            InjectFault,
+            "/sarathi_sim/inject_fault",
+            InjectFault.Request(fault="attach_payload", value=MASS_KG, vector=OFFSET_M),
+        )
         if not attached.success:
             raise RuntimeError(f"attach_payload failed: {attached.message}")
         client.call(Trigger, "/sarathi/parameter_estimator/reset", Trigger.Request())
-        now = lambda: client.node.get_clock().now().nanoseconds * 1e-9      # noqa: E731
+        now = lambda: client.node.get_clock().now().nanoseconds * 1e-9  # noqa: E731
         for target in POSES:
             goto.target = joint_goal(target)
             check(client.send_goal(GotoPosition, "/sarathi/goto_position", goto)[1].result, "goto pose")
@@ -313,27 +328,36 @@ def main() -> None:
             client.close()
         system.stop()
 
-    figures.update({
-        "service_call_median_ms": round(percentile(ping, 50), 2), "service_call_p99_ms": round(percentile(ping, 99), 2),
-        "processor_service_median_ms": round(percentile(own, 50), 2),
-        "processor_service_p99_ms": round(percentile(own, 99), 2),
-        "accept_median_ms": round(percentile(accepts, 50), 2), "accept_p99_ms": round(percentile(accepts, 99), 2),
-        "accept_max_ms": round(max(accepts), 2),
-        "accept_server_median_ms": round(percentile(stamped, 50), 2),
-        "accept_server_p99_ms": round(percentile(stamped, 99), 2),
-        "first_command_median_ms": round(percentile(ours, 50), 1), "first_command_max_ms": round(max(ours), 1),
-        "wired_first_command_median_ms": round(percentile(wired, 50), 1),
-        "wired_first_command_max_ms": round(max(wired), 1),
-        "planning_median_ms": round(1e3 * percentile(planning_s, 50), 1),
-        **{f"{name}_after_median_ms": round(percentile([b[name] for b in breakdown], 50), 1)
-           for name in ("planned", "timed", "active")},
-        "payload_mass_kg": round(payload.mass, 4), "payload_error_pct": round(payload_error_pct, 2),
-        "estimate_rms_mrad": round(1e3 * rms(estimate_error), 3), "raw_rms_mrad": round(1e3 * rms(raw_error), 3),
-        "estimate_rest_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed < 0.01]), 3),
-        "raw_rest_rms_mrad": round(1e3 * rms(raw_error[raw_speed < 0.01]), 3),
-        "estimate_moving_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed >= 0.01]), 3),
-        "raw_moving_rms_mrad": round(1e3 * rms(raw_error[raw_speed >= 0.01]), 3),
-    })
+    figures.update(
+        {
+            "service_call_median_ms": round(percentile(ping, 50), 2),
+            "service_call_p99_ms": round(percentile(ping, 99), 2),
+            "processor_service_median_ms": round(percentile(own, 50), 2),
+            "processor_service_p99_ms": round(percentile(own, 99), 2),
+            "accept_median_ms": round(percentile(accepts, 50), 2),
+            "accept_p99_ms": round(percentile(accepts, 99), 2),
+            "accept_max_ms": round(max(accepts), 2),
+            "accept_server_median_ms": round(percentile(stamped, 50), 2),
+            "accept_server_p99_ms": round(percentile(stamped, 99), 2),
+            "first_command_median_ms": round(percentile(ours, 50), 1),
+            "first_command_max_ms": round(max(ours), 1),
+            "wired_first_command_median_ms": round(percentile(wired, 50), 1),
+            "wired_first_command_max_ms": round(max(wired), 1),
+            "planning_median_ms": round(1e3 * percentile(planning_s, 50), 1),
+            **{
+                f"{name}_after_median_ms": round(percentile([b[name] for b in breakdown], 50), 1)
+                for name in ("planned", "timed", "active")
+            },
+            "payload_mass_kg": round(payload.mass, 4),
+            "payload_error_pct": round(payload_error_pct, 2),
+            "estimate_rms_mrad": round(1e3 * rms(estimate_error), 3),
+            "raw_rms_mrad": round(1e3 * rms(raw_error), 3),
+            "estimate_rest_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed < 0.01]), 3),
+            "raw_rest_rms_mrad": round(1e3 * rms(raw_error[raw_speed < 0.01]), 3),
+            "estimate_moving_rms_mrad": round(1e3 * rms(estimate_error[estimate_speed >= 0.01]), 3),
+            "raw_moving_rms_mrad": round(1e3 * rms(raw_error[raw_speed >= 0.01]), 3),
+        }
+    )
     for stage, values in poller_latencies.items():
         figures[f"get_status_{stage}_median_ms"] = round(percentile(values, 50), 2)
         figures[f"get_status_{stage}_p99_ms"] = round(percentile(values, 99), 2)
@@ -342,28 +366,55 @@ def main() -> None:
     figures["get_status_p99_ms"] = round(percentile(busy, 99), 2)
 
     print(f"\nSarathi as a service: config/sim.yaml, {args.motions} motions each way, {args.calls} calls\n")
-    rows = [("start-up, config -> all active", f"{figures['startup_s']:.2f} s", "", "< 10 s"),
-            ("goal acceptance (move_to) median / p99", f"{figures['accept_median_ms']:.1f} / {figures['accept_p99_ms']:.1f} ms",
-             f"{figures['service_call_median_ms']:.1f} / {figures['service_call_p99_ms']:.1f} ms (service call)", "<= 20 ms"),
-            ("  accepted at the server median / p99",
-             f"{figures['accept_server_median_ms']:.1f} / {figures['accept_server_p99_ms']:.1f} ms",
-             f"{figures['processor_service_median_ms']:.1f} / {figures['processor_service_p99_ms']:.1f} ms "
-             "(its get_status)", ""),
-            ("goal -> first command median / max", f"{figures['first_command_median_ms']:.0f} / {figures['first_command_max_ms']:.0f} ms",
-             f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
-             "<= 150 ms"),
-            ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),
-            ("  path / trajectory / active out after",
-             f"{figures['planned_after_median_ms']:.0f} / {figures['timed_after_median_ms']:.0f} / "
-             f"{figures['active_after_median_ms']:.0f} ms", "(medians)", ""),
-            ("get_status p99: planning / moving",
-             f"{figures['get_status_planning_p99_ms']:.1f} / {figures['get_status_moving_p99_ms']:.1f} ms",
-             f"{figures['get_status_idle_p99_ms']:.1f} ms (idle)", "<= 50 ms"),
-            ("joint position RMS vs ground truth", f"{figures['estimate_rms_mrad']:.3f} mrad (estimate)",
-             f"{figures['raw_rms_mrad']:.3f} mrad (raw /joint_states)", "estimate < raw"),
-            ("  at rest / in motion", f"{figures['estimate_rest_rms_mrad']:.3f} / {figures['estimate_moving_rms_mrad']:.3f} mrad",
-             f"{figures['raw_rest_rms_mrad']:.3f} / {figures['raw_moving_rms_mrad']:.3f} mrad", ""),
-            ("payload 2 kg: mass error", f"{figures['payload_error_pct']:.2f} %", "", "<= 5 %")]
+    rows = [
+        ("start-up, config -> all active", f"{figures['startup_s']:.2f} s", "", "< 10 s"),
+        (
+            "goal acceptance (move_to) median / p99",
+            f"{figures['accept_median_ms']:.1f} / {figures['accept_p99_ms']:.1f} ms",
+            f"{figures['service_call_median_ms']:.1f} / {figures['service_call_p99_ms']:.1f} ms (service call)",
+            "<= 20 ms",
+        ),
+        (
+            "  accepted at the server median / p99",
+            f"{figures['accept_server_median_ms']:.1f} / {figures['accept_server_p99_ms']:.1f} ms",
+            f"{figures['processor_service_median_ms']:.1f} / {figures['processor_service_p99_ms']:.1f} ms "
+            "(its get_status)",
+            "",
+        ),
+        (
+            "goal -> first command median / max",
+            f"{figures['first_command_median_ms']:.0f} / {figures['first_command_max_ms']:.0f} ms",
+            f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
+            "<= 150 ms",
+        ),
+        ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),
+        (
+            "  path / trajectory / active out after",
+            f"{figures['planned_after_median_ms']:.0f} / {figures['timed_after_median_ms']:.0f} / "
+            f"{figures['active_after_median_ms']:.0f} ms",
+            "(medians)",
+            "",
+        ),
+        (
+            "get_status p99: planning / moving",
+            f"{figures['get_status_planning_p99_ms']:.1f} / {figures['get_status_moving_p99_ms']:.1f} ms",
+            f"{figures['get_status_idle_p99_ms']:.1f} ms (idle)",
+            "<= 50 ms",
+        ),
+        (
+            "joint position RMS vs ground truth",
+            f"{figures['estimate_rms_mrad']:.3f} mrad (estimate)",
+            f"{figures['raw_rms_mrad']:.3f} mrad (raw /joint_states)",
+            "estimate < raw",
+        ),
+        (
+            "  at rest / in motion",
+            f"{figures['estimate_rest_rms_mrad']:.3f} / {figures['estimate_moving_rms_mrad']:.3f} mrad",
+            f"{figures['raw_rest_rms_mrad']:.3f} / {figures['raw_moving_rms_mrad']:.3f} mrad",
+            "",
+        ),
+        ("payload 2 kg: mass error", f"{figures['payload_error_pct']:.2f} %", "", "<= 5 %"),
+    ]
     print(f"{'figure':<42}{'sarathi':<26}{'baseline':<36}{'target'}")
     for row in rows:
         print(f"{row[0]:<42}{row[1]:<26}{row[2]:<36}{row[3]}")
@@ -372,7 +423,8 @@ def main() -> None:
         and figures["first_command_median_ms"] <= TARGETS["first_command_median_ms"]
         and figures["get_status_p99_ms"] <= TARGETS["get_status_p99_ms"]
         and figures["estimate_rms_mrad"] < figures["raw_rms_mrad"]
-        and figures["payload_error_pct"] <= TARGETS["payload_error_pct"])
+        and figures["payload_error_pct"] <= TARGETS["payload_error_pct"]
+    )
     print(json.dumps(figures))
 
 

@@ -66,8 +66,13 @@ class NaiveToppra:
 
         s = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))))
         path = toppra.SplineInterpolator(s, waypoints)
-        instance = toppra.algorithm.TOPPRA([toppra.constraint.JointVelocityConstraint(velocity),
-                                            toppra.constraint.JointAccelerationConstraint(acceleration)], path)
+        instance = toppra.algorithm.TOPPRA(
+            [
+                toppra.constraint.JointVelocityConstraint(velocity),
+                toppra.constraint.JointAccelerationConstraint(acceleration),
+            ],
+            path,
+        )
         trajectory = instance.compute_trajectory(0.0, 0.0)
         times = np.append(np.arange(0.0, trajectory.duration, period_s), trajectory.duration)
         return times, trajectory(times), trajectory(times, 1), trajectory(times, 2)
@@ -83,7 +88,7 @@ def violations(positions, velocities, accelerations, limits) -> tuple[int, float
 
 
 def timed(call, runs: int) -> tuple[list[float], object]:
-    result = call()                                     # warm-up (imports, caches)
+    result = call()  # warm-up (imports, caches)
     times = []
     for _ in range(runs):
         start = time.perf_counter()
@@ -116,58 +121,106 @@ def main() -> None:
         fine = fines[name] = plugin.generate(waypoints, limits, plots.PLOT_PERIOD_S)
         jerk_limits[name] = reference.jerk_limits(plugin, limits)
         count, v_max, a_max = violations(fine.positions, fine.velocities, fine.accelerations, limits)
-        rows[name] = {"runs": runs, "median_ms": statistics.median(times) * 1e3,
-                      "p90_ms": float(np.percentile(times, 90)) * 1e3, "duration_s": trajectory.duration,
-                      "violations": count, "samples": len(fine.times), "max_velocity_ratio": v_max,
-                      "max_acceleration_ratio": a_max}
+        rows[name] = {
+            "runs": runs,
+            "median_ms": statistics.median(times) * 1e3,
+            "p90_ms": float(np.percentile(times, 90)) * 1e3,
+            "duration_s": trajectory.duration,
+            "violations": count,
+            "samples": len(fine.times),
+            "max_velocity_ratio": v_max,
+            "max_acceleration_ratio": a_max,
+        }
         if name == "ruckig":
             jerk = np.abs(np.diff(fine.accelerations, axis=0)) / plots.PLOT_PERIOD_S / jerk_limits[name]
             rows[name]["max_jerk_ratio"] = float(jerk.max())
     naive = NaiveToppra()
-    times, (t, q, qd, qdd) = timed(lambda: naive.generate(waypoints, limits.velocity, limits.acceleration, 0.004),
-                                   args.runs)
+    times, (t, q, qd, qdd) = timed(
+        lambda: naive.generate(waypoints, limits.velocity, limits.acceleration, 0.004), args.runs
+    )
     _, fq, fqd, fqdd = naive.generate(waypoints, limits.velocity, limits.acceleration, 0.001)
     count, v_max, a_max = violations(fq, fqd, fqdd, limits)
-    rows["baseline"] = {"runs": args.runs, "median_ms": statistics.median(times) * 1e3,
-                        "p90_ms": float(np.percentile(times, 90)) * 1e3, "duration_s": float(t[-1]),
-                        "violations": count, "samples": len(fq), "max_velocity_ratio": v_max,
-                        "max_acceleration_ratio": a_max}
+    rows["baseline"] = {
+        "runs": args.runs,
+        "median_ms": statistics.median(times) * 1e3,
+        "p90_ms": float(np.percentile(times, 90)) * 1e3,
+        "duration_s": float(t[-1]),
+        "violations": count,
+        "samples": len(fq),
+        "max_velocity_ratio": v_max,
+        "max_acceleration_ratio": a_max,
+    }
     for row in rows.values():
         row["ratio_to_bound"] = row["duration_s"] / bound
 
     shape = f", rough {args.rough} rad" if args.rough else ""
-    print(f"Timing a {args.points}-point path of the KR5's 6 arm joints (seed {args.seed}{shape}); chord length "
-          f"{path.length:.2f} rad")
-    print(f"limits: URDF velocities, accelerations 2 /s x velocity; time-optimal bound {bound:.4f} s "
-          f"(phase-plane integration, 200,000 points, {bound_s:.1f} s)\n")
-    header = (f"{'generator':<34}{'median ms':>10}{'p90 ms':>9}{'duration s':>12}{'/ bound':>9}"
-              f"{'violations @1kHz':>18}{'max |v|/v':>11}{'max |a|/a':>11}")
+    print(
+        f"Timing a {args.points}-point path of the KR5's 6 arm joints (seed {args.seed}{shape}); chord length "
+        f"{path.length:.2f} rad"
+    )
+    print(
+        f"limits: URDF velocities, accelerations 2 /s x velocity; time-optimal bound {bound:.4f} s "
+        f"(phase-plane integration, 200,000 points, {bound_s:.1f} s)\n"
+    )
+    header = (
+        f"{'generator':<34}{'median ms':>10}{'p90 ms':>9}{'duration s':>12}{'/ bound':>9}"
+        f"{'violations @1kHz':>18}{'max |v|/v':>11}{'max |a|/a':>11}"
+    )
     print(header)
-    labels = {"toppra": "sarathi toppra (TOPP-RA, C2 spline)", "spline_scaling": "sarathi spline_scaling (thesis)",
-              "ruckig": "sarathi ruckig (jerk-limited)", "baseline": "baseline: toppra, defaults, naive"}
+    labels = {
+        "toppra": "sarathi toppra (TOPP-RA, C2 spline)",
+        "spline_scaling": "sarathi spline_scaling (thesis)",
+        "ruckig": "sarathi ruckig (jerk-limited)",
+        "baseline": "baseline: toppra, defaults, naive",
+    }
     for name, row in rows.items():
-        print(f"{labels[name]:<34}{row['median_ms']:>10.2f}{row['p90_ms']:>9.2f}{row['duration_s']:>12.4f}"
-              f"{row['ratio_to_bound']:>9.4f}{row['violations']:>11d}/{row['samples']:<6d}"
-              f"{row['max_velocity_ratio']:>11.6f}{row['max_acceleration_ratio']:>11.6f}")
-    print(f"\nruckig: max |jerk| / limit {rows['ruckig']['max_jerk_ratio']:.6f} (finite differences at 1 kHz); "
-          f"medians of spline_scaling and ruckig over {rows['ruckig']['runs']} runs")
-    meets = (rows["toppra"]["median_ms"] <= TARGETS["toppra_median_ms"]
-             and rows["toppra"]["ratio_to_bound"] <= TARGETS["toppra_ratio_to_bound"]
-             and all(rows[n]["violations"] == 0 for n in GENERATORS))
-    print("targets: toppra median <= 20 ms, toppra within 1 % of the bound, no violations:",
-          "met" if meets else "NOT met")
-    written = plots.write_plots(fines, limits, ACTIVE_JOINTS, PLOT_DIR, jerk_limits,
-                                f"{args.points}-point path (seed {args.seed}{shape}), KR5 sixx R850 limits")
+        print(
+            f"{labels[name]:<34}{row['median_ms']:>10.2f}{row['p90_ms']:>9.2f}{row['duration_s']:>12.4f}"
+            f"{row['ratio_to_bound']:>9.4f}{row['violations']:>11d}/{row['samples']:<6d}"
+            f"{row['max_velocity_ratio']:>11.6f}{row['max_acceleration_ratio']:>11.6f}"
+        )
+    print(
+        f"\nruckig: max |jerk| / limit {rows['ruckig']['max_jerk_ratio']:.6f} (finite differences at 1 kHz); "
+        f"medians of spline_scaling and ruckig over {rows['ruckig']['runs']} runs"
+    )
+    meets = (
+        rows["toppra"]["median_ms"] <= TARGETS["toppra_median_ms"]
+        and rows["toppra"]["ratio_to_bound"] <= TARGETS["toppra_ratio_to_bound"]
+        and all(rows[n]["violations"] == 0 for n in GENERATORS)
+    )
+    print(
+        "targets: toppra median <= 20 ms, toppra within 1 % of the bound, no violations:", "met" if meets else "NOT met"
+    )
+    written = plots.write_plots(
+        fines,
+        limits,
+        ACTIVE_JOINTS,
+        PLOT_DIR,
+        jerk_limits,
+        f"{args.points}-point path (seed {args.seed}{shape}), KR5 sixx R850 limits",
+    )
     print("plots:", *written, sep="\n  ")
-    figures = {"points": args.points, "dof": 6, "seed": args.seed, "rough_rad": args.rough,
-               "path_length_rad": round(path.length, 4), "bound_duration_s": round(bound, 6)}
+    figures = {
+        "points": args.points,
+        "dof": 6,
+        "seed": args.seed,
+        "rough_rad": args.rough,
+        "path_length_rad": round(path.length, 4),
+        "bound_duration_s": round(bound, 6),
+    }
     for name, row in rows.items():
-        figures.update({f"{name}_median_ms": round(row["median_ms"], 3), f"{name}_p90_ms": round(row["p90_ms"], 3),
-                        f"{name}_runs": row["runs"], f"{name}_duration_s": round(row["duration_s"], 6),
-                        f"{name}_ratio_to_bound": round(row["ratio_to_bound"], 6),
-                        f"{name}_violations_1khz": row["violations"],
-                        f"{name}_max_velocity_ratio": round(row["max_velocity_ratio"], 9),
-                        f"{name}_max_acceleration_ratio": round(row["max_acceleration_ratio"], 9)})
+        figures.update(
+            {
+                f"{name}_median_ms": round(row["median_ms"], 3),
+                f"{name}_p90_ms": round(row["p90_ms"], 3),
+                f"{name}_runs": row["runs"],
+                f"{name}_duration_s": round(row["duration_s"], 6),
+                f"{name}_ratio_to_bound": round(row["ratio_to_bound"], 6),
+                f"{name}_violations_1khz": row["violations"],
+                f"{name}_max_velocity_ratio": round(row["max_velocity_ratio"], 9),
+                f"{name}_max_acceleration_ratio": round(row["max_acceleration_ratio"], 9),
+            }
+        )
     figures["ruckig_max_jerk_ratio"] = round(rows["ruckig"]["max_jerk_ratio"], 9)
     figures["baseline"] = "toppra 0.6.10 defaults: SplineInterpolator, automatic gridpoints, ParametrizeSpline"
     figures["meets_targets"] = meets

@@ -99,7 +99,7 @@ def measure_cycles(arm: socket.socket, server: tuple[str, int], cycles: int) -> 
         state = ArmState.decode(data)
         arm.sendto(ArmCommand("none", state.ipoc).encode(), server)
         if ipocs and state.ipoc <= ipocs[-1]:
-            continue                                     # stale
+            continue  # stale
         stamps.append(now)
         ipocs.append(state.ipoc)
         late = max(late, state.late_cycles)
@@ -107,8 +107,9 @@ def measure_cycles(arm: socket.socket, server: tuple[str, int], cycles: int) -> 
     return list(np.diff(stamps)), missing, late
 
 
-def measure_pings(target: tuple[str, int], count: int, arm: socket.socket | None = None,
-                  server: tuple[str, int] | None = None) -> list[float]:
+def measure_pings(
+    target: tuple[str, int], count: int, arm: socket.socket | None = None, server: tuple[str, int] | None = None
+) -> list[float]:
     """Round trips of `count` pings sent at random moments; keeps answering `arm`'s states meanwhile."""
     pinger = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     pinger.bind(("127.0.0.1", 0))
@@ -135,7 +136,7 @@ def measure_pings(target: tuple[str, int], count: int, arm: socket.socket | None
                     if sent_at is not None:
                         times.append(time.perf_counter() - sent_at)
                         sent_at = None
-                        next_ping = time.perf_counter() + rng.uniform(0.0005, 0.0045)   # any phase of the cycle
+                        next_ping = time.perf_counter() + rng.uniform(0.0005, 0.0045)  # any phase of the cycle
                 else:
                     while True:
                         try:
@@ -144,7 +145,7 @@ def measure_pings(target: tuple[str, int], count: int, arm: socket.socket | None
                             break
                         arm.sendto(ArmCommand("none", state.ipoc).encode(), server)
             if sent_at is not None and time.perf_counter() - sent_at > 0.5:
-                sent_at = None                               # lost (should not happen on loopback)
+                sent_at = None  # lost (should not happen on loopback)
     finally:
         selector.close()
         pinger.close()
@@ -156,6 +157,7 @@ def measure_pings(target: tuple[str, int], count: int, arm: socket.socket | None
 def server_timing(timeout_s: float = 15.0) -> dict:
     import rclpy
     from std_srvs.srv import Trigger
+
     rclpy.init()
     node = rclpy.create_node("bench_udp")
     try:
@@ -175,8 +177,9 @@ def main() -> None:
     parser.add_argument("--cycles", type=int, default=2600, help="states to time (>= 2500)")
     parser.add_argument("--pings", type=int, default=2000)
     parser.add_argument("--urdf", default="", help="robot description (default: the KR5 + SDH, else the test robot)")
-    parser.add_argument("--client-priority", type=int, default=40,
-                        help="SCHED_FIFO priority of this client (0: normal scheduling)")
+    parser.add_argument(
+        "--client-priority", type=int, default=40, help="SCHED_FIFO priority of this client (0: normal scheduling)"
+    )
     args = parser.parse_args()
     urdf = pathlib.Path(args.urdf) if args.urdf else default_urdf()
     if not urdf.is_file():
@@ -191,9 +194,25 @@ def main() -> None:
             client_scheduling = "normal scheduling"
     log = tempfile.NamedTemporaryFile("w+", prefix="sarathi-bench-udp-", suffix=".log")
     simulator = subprocess.Popen(
-        [sys.executable, "-m", "sarathi_sim.node", "--ros-args", "-p", f"urdf:={urdf}", "-p", f"arm_port:={arm_port}",
-         "-p", f"hand_port:={hand_port}", "-p", f"cycle_s:={CYCLE_S}", "-p", "realtime:=true"],
-        stdout=log, stderr=subprocess.STDOUT)
+        [
+            sys.executable,
+            "-m",
+            "sarathi_sim.node",
+            "--ros-args",
+            "-p",
+            f"urdf:={urdf}",
+            "-p",
+            f"arm_port:={arm_port}",
+            "-p",
+            f"hand_port:={hand_port}",
+            "-p",
+            f"cycle_s:={CYCLE_S}",
+            "-p",
+            "realtime:=true",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
     echo = subprocess.Popen([sys.executable, "-c", ECHO_SERVER], stdout=subprocess.PIPE, text=True)
     arm = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
@@ -223,30 +242,46 @@ def main() -> None:
     err_p50, err_p99, err_max = percentiles(errors)
     print(f"simulator: {urdf.name}, cycle {CYCLE_S * 1e3:g} ms, server {scheduling}; client {client_scheduling}\n")
     print(f"{'(a) UDP round trip on loopback':<44}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'n':>7}")
-    print(f"{'arm server ping (answered between cycles)':<44}{rtt_p50:>9.3f}{rtt_p99:>9.3f}{rtt_max:>9.3f}"
-          f"{len(rtt):>7}")
+    print(
+        f"{'arm server ping (answered between cycles)':<44}{rtt_p50:>9.3f}{rtt_p99:>9.3f}{rtt_max:>9.3f}{len(rtt):>7}"
+    )
     print(f"{'baseline: bare Python UDP echo':<44}{base_p50:>9.3f}{base_p99:>9.3f}{base_max:>9.3f}{len(baseline):>7}")
     print("target: p99 <= 2 ms\n")
     print(f"{'(b) arm-server cycle period error':<44}{'p50 ms':>9}{'p99 ms':>9}{'max ms':>9}{'cycles':>7}")
     print(f"{'client side (state arrival times)':<44}{err_p50:>9.3f}{err_p99:>9.3f}{err_max:>9.3f}{len(errors):>7}")
     if reported:
-        print(f"{'server side (~/get_timing, since start)':<44}{reported['error_p50_ms']:>9.3f}"
-              f"{reported['error_p99_ms']:>9.3f}{reported['error_max_ms']:>9.3f}{reported['cycles']:>7}")
+        print(
+            f"{'server side (~/get_timing, since start)':<44}{reported['error_p50_ms']:>9.3f}"
+            f"{reported['error_p99_ms']:>9.3f}{reported['error_max_ms']:>9.3f}{reported['cycles']:>7}"
+        )
     else:
         print("server side: ~/get_timing did not answer")
     print(f"states lost: {missing}, worst late count: {late}; target: p99 <= 1 ms at 4 ms\n")
-    print(json.dumps({
-        "rtt_p50_ms": round(rtt_p50, 4), "rtt_p99_ms": round(rtt_p99, 4), "rtt_max_ms": round(rtt_max, 4),
-        "baseline_rtt_p50_ms": round(base_p50, 4), "baseline_rtt_p99_ms": round(base_p99, 4),
-        "cycle_error_p50_ms": round(err_p50, 4), "cycle_error_p99_ms": round(err_p99, 4),
-        "cycle_error_max_ms": round(err_max, 4), "cycles": len(errors),
-        "server_cycle_error_p50_ms": reported.get("error_p50_ms"),
-        "server_cycle_error_p99_ms": reported.get("error_p99_ms"),
-        "server_cycle_error_max_ms": reported.get("error_max_ms"), "server_cycles": reported.get("cycles"),
-        "server_overruns": reported.get("overruns"), "server_scheduling": reported.get("scheduling", scheduling),
-        "client_scheduling": client_scheduling, "states_lost": missing, "worst_late_cycles": late,
-        "meets_target": rtt_p99 <= 2.0 and err_p99 <= 1.0,
-    }))
+    print(
+        json.dumps(
+            {
+                "rtt_p50_ms": round(rtt_p50, 4),
+                "rtt_p99_ms": round(rtt_p99, 4),
+                "rtt_max_ms": round(rtt_max, 4),
+                "baseline_rtt_p50_ms": round(base_p50, 4),
+                "baseline_rtt_p99_ms": round(base_p99, 4),
+                "cycle_error_p50_ms": round(err_p50, 4),
+                "cycle_error_p99_ms": round(err_p99, 4),
+                "cycle_error_max_ms": round(err_max, 4),
+                "cycles": len(errors),
+                "server_cycle_error_p50_ms": reported.get("error_p50_ms"),
+                "server_cycle_error_p99_ms": reported.get("error_p99_ms"),
+                "server_cycle_error_max_ms": reported.get("error_max_ms"),
+                "server_cycles": reported.get("cycles"),
+                "server_overruns": reported.get("overruns"),
+                "server_scheduling": reported.get("scheduling", scheduling),
+                "client_scheduling": client_scheduling,
+                "states_lost": missing,
+                "worst_late_cycles": late,
+                "meets_target": rtt_p99 <= 2.0 and err_p99 <= 1.0,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

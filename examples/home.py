@@ -2,8 +2,8 @@
 
 from sarathi_core.client import CollisionError, ErrorCode, Sarathi, joint
 
-HOME = [0.0, -1.5708, 1.5708, 0.0, 1.5708, 0.0]                 # rad
-BEHIND_CYLINDER = [-0.173, 0.392, -0.284, 0.041, -1.492, 0.0]     # rad, behind the appendix B cylinder
+HOME = [0.0, -1.5708, 1.5708, 0.0, 1.5708, 0.0]  # rad
+BEHIND_CYLINDER = [-0.173, 0.392, -0.284, 0.041, -1.492, 0.0]  # rad, behind the appendix B cylinder
 
 
 def go_home(sarathi: Sarathi) -> None:

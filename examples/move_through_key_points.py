@@ -11,7 +11,7 @@ from home import BEHIND_CYLINDER, HOME, go_home
 
 from sarathi_core.client import Sarathi, joint, pose
 
-ON_THE_WAY = [0.6, -1.3, 1.6, 0.0, 0.9, 0.0]                      # rad; we pass its tcp pose
+ON_THE_WAY = [0.6, -1.3, 1.6, 0.0, 0.9, 0.0]  # rad; we pass its tcp pose
 stages = []
 
 
@@ -24,12 +24,13 @@ def show(feedback) -> None:
 
 with Sarathi() as sarathi:
     go_home(sarathi)
-    tcp = sarathi.solve_fk(ON_THE_WAY)                   # the tcp pose of those joint values, base frame
+    tcp = sarathi.solve_fk(ON_THE_WAY)  # the tcp pose of those joint values, base frame
     print(f"moving through the tcp pose at {tcp.xyz.round(3)} m to behind the cylinder:")
-    done = sarathi.move_to(pose(tcp.xyz, tcp.quat_xyzw), joint(BEHIND_CYLINDER), velocity_scaling=0.5,
-                           on_feedback=show)
-    print(f"planned with {done.planner} in {done.planning_time * 1000:.1f} ms ({len(done.path)} waypoints), "
-          f"trajectory {done.duration:.2f} s, moved in {done.execution_time:.2f} s, "
-          f"final error {done.final_error * 1000:.2f} mrad")
+    done = sarathi.move_to(pose(tcp.xyz, tcp.quat_xyzw), joint(BEHIND_CYLINDER), velocity_scaling=0.5, on_feedback=show)
+    print(
+        f"planned with {done.planner} in {done.planning_time * 1000:.1f} ms ({len(done.path)} waypoints), "
+        f"trajectory {done.duration:.2f} s, moved in {done.execution_time:.2f} s, "
+        f"final error {done.final_error * 1000:.2f} mrad"
+    )
     done = sarathi.move_to(joint(HOME), velocity_scaling=0.5)
     print(f"back home in {done.execution_time:.2f} s")

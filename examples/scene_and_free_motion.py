@@ -14,13 +14,13 @@ from home import HOME, go_home
 
 from sarathi_core.client import CancelledError, CollisionError, Sarathi, box, joint
 
-ASIDE = [1.2, -1.4, 1.6, 0.0, 1.4, 0.0]                         # rad; the straight line there is free
+ASIDE = [1.2, -1.4, 1.6, 0.0, 1.4, 0.0]  # rad; the straight line there is free
 MIDWAY = [(a + b) / 2 for a, b in zip(HOME, ASIDE)]
 
 with Sarathi() as sarathi:
     go_home(sarathi)
 
-    in_the_way = sarathi.solve_fk(MIDWAY).xyz         # where the tcp passes half-way, base frame, m
+    in_the_way = sarathi.solve_fk(MIDWAY).xyz  # where the tcp passes half-way, base frame, m
     change = sarathi.set_scene(box("crate", [0.08, 0.08, 0.08], in_the_way), mode="add")
     print(f"scene revision {change.revision}: {', '.join(change.object_ids)}")
     try:
@@ -36,8 +36,9 @@ with Sarathi() as sarathi:
     print(f"without the crate, free motion went straight (error {moved.final_error * 1000:.2f} mrad)")
 
     running = sarathi.move_to(joint(HOME), velocity_scaling=0.2, wait=False)
-    while not running.done() and (running.feedback is None or running.feedback.stage != "executing"
-                                  or running.feedback.progress < 0.3):
+    while not running.done() and (
+        running.feedback is None or running.feedback.stage != "executing" or running.feedback.progress < 0.3
+    ):
         time.sleep(0.05)
     running.cancel()
     try:

@@ -38,13 +38,17 @@ def _transform(m: np.ndarray) -> fcl.Transform:
 
 
 class FclScene:
-    def __init__(self, obstacles: list[tuple[fcl.CollisionGeometry, np.ndarray]], robot_pose: np.ndarray,
-                 hand: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        obstacles: list[tuple[fcl.CollisionGeometry, np.ndarray]],
+        robot_pose: np.ndarray,
+        hand: np.ndarray | None = None,
+    ) -> None:
         self.model = pin.buildModelFromUrdf(str(URDF), mimic=True)
         self.data = self.model.createData()
         self.robot_pose = robot_pose
         self.hand = np.zeros(self.model.nq - 6) if hand is None else hand
-        self.links = []                      # (frame id, fcl object, offset)
+        self.links = []  # (frame id, fcl object, offset)
         for link in ElementTree.parse(URDF).getroot().findall("link"):
             if link.get("name") == "base_link":
                 continue
@@ -58,14 +62,15 @@ class FclScene:
                     shape = fcl.Sphere(float(geometry.get("radius")))
                 else:
                     raise ValueError(f"independent check: unsupported geometry {geometry.tag}")
-                self.links.append((self.model.getFrameId(link.get("name")), fcl.CollisionObject(shape),
-                                   _origin(collision)))
+                self.links.append(
+                    (self.model.getFrameId(link.get("name")), fcl.CollisionObject(shape), _origin(collision))
+                )
         self.obstacles = [fcl.CollisionObject(shape, _transform(pose)) for shape, pose in obstacles]
 
     @classmethod
     def appendix_b(cls, boxes=()) -> FclScene:
         """The appendix B scene, and cubes `boxes`: (side m, centre xyz m in the world), axis-aligned."""
-        cylinder = np.eye(4)   # Inventor: Rotation 1 0 0 -1.57 of a y-axis cylinder
+        cylinder = np.eye(4)  # Inventor: Rotation 1 0 0 -1.57 of a y-axis cylinder
         cylinder[:3, :3] = _rpy(-1.57, 0, 0) @ _rpy(-math.pi / 2, 0, 0)
         cylinder[:3, 3] = [0.15, 0.15, 0.5]
         box, table, base = np.eye(4), np.eye(4), np.eye(4)
@@ -77,8 +82,15 @@ class FclScene:
             pose = np.eye(4)
             pose[:3, 3] = centre
             extra.append((fcl.Box(side, side, side), pose))
-        return cls([(fcl.Box(0.12, 0.12, 0.12), box), (fcl.Cylinder(0.12, 0.2), cylinder),
-                    (fcl.Box(1.2, 1.2, 0.01), table), *extra], base)
+        return cls(
+            [
+                (fcl.Box(0.12, 0.12, 0.12), box),
+                (fcl.Cylinder(0.12, 0.2), cylinder),
+                (fcl.Box(1.2, 1.2, 0.01), table),
+                *extra,
+            ],
+            base,
+        )
 
     def in_collision(self, q_active: np.ndarray) -> bool:
         q = np.concatenate([q_active, self.hand])

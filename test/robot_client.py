@@ -19,14 +19,14 @@ class Client:
         rclpy.init(context=self.context)
         self.node = rclpy.create_node(name, context=self.context)
         self._clients: dict = {}
-        self.executor = SingleThreadedExecutor(context=self.context)   # far less overhead per callback
+        self.executor = SingleThreadedExecutor(context=self.context)  # far less overhead per callback
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=1.0)
-        self.thread.join(timeout=2.0)           # the spin has ended before the node goes
+        self.thread.join(timeout=2.0)  # the spin has ended before the node goes
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
 
@@ -35,12 +35,16 @@ class Client:
         matches the server's writer to it (the server saw the request, the reply had nowhere to go)."""
         key = (kind, srv_type, name)
         if key not in self._clients:
-            client = ActionClient(self.node, srv_type, name) if kind == "action" else \
-                self.node.create_client(srv_type, name)
-            ready = client.wait_for_server(timeout_sec=10.0) if kind == "action" else \
-                client.wait_for_service(timeout_sec=10.0)
+            client = (
+                ActionClient(self.node, srv_type, name) if kind == "action" else self.node.create_client(srv_type, name)
+            )
+            ready = (
+                client.wait_for_server(timeout_sec=10.0)
+                if kind == "action"
+                else client.wait_for_service(timeout_sec=10.0)
+            )
             assert ready, f"{name} not available"
-            time.sleep(0.3)           # let the server discover us too
+            time.sleep(0.3)  # let the server discover us too
             self._clients[key] = client
         return self._clients[key]
 

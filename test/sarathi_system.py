@@ -18,8 +18,9 @@ READY_MARK = "components active after"
 
 def cli(*args: str, env: dict | None = None, timeout: float = 60.0) -> subprocess.CompletedProcess:
     """Run ``sarathi ARGS`` (the Python CLI) and capture its output."""
-    return subprocess.run([sys.executable, "-m", "sarathi_core.cli", *args], capture_output=True,
-                          text=True, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "sarathi_core.cli", *args], capture_output=True, text=True, timeout=timeout, env=env
+    )
 
 
 def decode_bag(path: str | os.PathLike) -> dict[str, list]:
@@ -74,7 +75,11 @@ class System:
     def start(self, timeout: float = 60.0) -> str:
         self.process = subprocess.Popen(
             [sys.executable, "-m", "sarathi_core.cli", "up", "--config", str(self.config)],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=self.env)
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env=self.env,
+        )
         deadline = time.monotonic() + timeout
         lines = []
         while time.monotonic() < deadline:
@@ -100,7 +105,7 @@ class System:
                 self.process.kill()
                 rest, _ = self.process.communicate()
             self.output += rest or ""
-        for pid in self.children:          # never leave a component behind, even on failure
+        for pid in self.children:  # never leave a component behind, even on failure
             if alive(pid):
                 os.kill(pid, signal.SIGKILL)
         return self.output

@@ -48,8 +48,10 @@ from test_robot import HOME, sim_config
 pytestmark = pytest.mark.system
 SCENE_FILE = ROOT / "config" / "scenes" / "appendix_b.yaml"
 #: every component a move_to needs, free motion, and no scene_file: the system starts without a scene
-COMPONENTS = ("  path_planner:\n  trajectory_generator:\n  interpolator:\n  estimator:\n  motion_controller:\n"
-              "  sequencer:\n  command_processor:\n  free_motion:\n")
+COMPONENTS = (
+    "  path_planner:\n  trajectory_generator:\n  interpolator:\n  estimator:\n  motion_controller:\n"
+    "  sequencer:\n  command_processor:\n  free_motion:\n"
+)
 HOME_TEXT = ",".join(f"{v:.6f}" for v in HOME)
 
 
@@ -89,8 +91,13 @@ def logged(client, kind: str, code: int, text: str, source: str = "command_proce
 
 def start_cli(env, *args: str) -> subprocess.Popen:
     """``sarathi ARGS`` started, not waited for (see `finished`): the CLI takes seconds to connect."""
-    return subprocess.Popen([sys.executable, "-m", "sarathi_core.cli", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=env)
+    return subprocess.Popen(
+        [sys.executable, "-m", "sarathi_core.cli", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
 
 
 def finished(process: subprocess.Popen, code: int, *says: str) -> str:
@@ -108,8 +115,7 @@ def at(sarathi, positions, tolerance: float = 0.01) -> bool:
     return bool(np.max(np.abs(sarathi.get_position().positions[:6] - positions)) <= tolerance)
 
 
-def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps_serving(system, client,
-                                                                                             tmp_path, env):
+def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps_serving(system, client, tmp_path, env):
     up = system(sim_config(*free_udp_ports(2), components=COMPONENTS, name="bad-input-test"))
     assert "10/10 components active" in up.output, up.output
     broken = tmp_path / "broken.yaml"
@@ -124,12 +130,12 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
         assert "scene load" in refused.error_code.hint and "obstacles: []" in refused.error_code.hint
         with pytest.raises(NotReadyError, match="no scene is set"):
             sarathi.plan(joint(HOME))
-        with pytest.raises(NotReadyError, match="no scene is set") as unchecked:     # not a collision
+        with pytest.raises(NotReadyError, match="no scene is set") as unchecked:  # not a collision
             sarathi.execute([[0.0] * 6, HOME])
         assert "re-check" in unchecked.value.message and "scene" in unchecked.value.hint
         with pytest.raises(NotReadyError, match="no scene is set"):
             sarathi.free_motion(HOME)
-        assert at(sarathi, [0.0] * 6)                                   # nothing moved
+        assert at(sarathi, [0.0] * 6)  # nothing moved
         finished(no_scene_cli, 1, "no scene is set")
         finished(broken_cli, 1, "broken.yaml:3")
         logged(client, "goal_failed", ErrorCode.NOT_READY, "planning: no scene is set")
@@ -137,7 +143,7 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
             logged(client, "goal_failed", ErrorCode.NOT_READY, "no scene is set", component)
         logged(client, "scene_rejected", ErrorCode.INVALID_SCENE, "broken.yaml:3", "path_planner")
         loading = start_cli(env, "scene", "load", str(SCENE_FILE))
-        home(client)                                        # the robot component needs no scene
+        home(client)  # the robot component needs no scene
         finished(loading, 0, "3 obstacle(s): box, cyl, table")
         assert [e for e in events(client, "scene_set", "path_planner") if "replaced" in e.error.message]
 
@@ -147,20 +153,32 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
             (dict(key_points=[key([math.nan] * 6)]), ErrorCode.INVALID_JOINT_VALUES, "a1 = nan is not a finite"),
             (dict(key_points=[key([0.1, 0.2])]), ErrorCode.INVALID_JOINT_VALUES, "2 joint values for 6"),
             (dict(key_points=[key([5.0, -1.5, 1.5, 0.0, 1.5, 0.0])]), ErrorCode.JOINT_LIMITS_VIOLATED, "a1 = 5.0000"),
-            (dict(key_points=[key(BEHIND_CYLINDER)], planner="nosuch"), ErrorCode.UNKNOWN_PLUGIN,
-             "planning: no plugin 'nosuch'"),
-            (dict(key_points=[key(BEHIND_CYLINDER)], trajectory_generator="nosuch"), ErrorCode.UNKNOWN_PLUGIN,
-             "timing: no plugin 'nosuch'"),
-            (dict(key_points=[key(BEHIND_CYLINDER)], controller="nosuch"), ErrorCode.UNKNOWN_PLUGIN,
-             "execution: no plugin 'nosuch'"),
+            (
+                dict(key_points=[key(BEHIND_CYLINDER)], planner="nosuch"),
+                ErrorCode.UNKNOWN_PLUGIN,
+                "planning: no plugin 'nosuch'",
+            ),
+            (
+                dict(key_points=[key(BEHIND_CYLINDER)], trajectory_generator="nosuch"),
+                ErrorCode.UNKNOWN_PLUGIN,
+                "timing: no plugin 'nosuch'",
+            ),
+            (
+                dict(key_points=[key(BEHIND_CYLINDER)], controller="nosuch"),
+                ErrorCode.UNKNOWN_PLUGIN,
+                "execution: no plugin 'nosuch'",
+            ),
             (dict(key_points=[pose_key(3.0)]), ErrorCode.NO_IK_SOLUTION, "key point 1: no joint values"),
             (dict(key_points=[pose_key(math.nan)]), ErrorCode.INVALID_REQUEST, "bad pose: pose position is not finite"),
             (dict(key_points=[pose_key(0.5, frame="map")]), ErrorCode.INVALID_FRAME, "not 'map'"),
         ]
         for fields, code, text in cases:
             result = move(client, **fields)
-            assert result.error_code.val == code and text in result.error_code.message, \
-                (fields, result.error_code.val, result.error_code.message)
+            assert result.error_code.val == code and text in result.error_code.message, (
+                fields,
+                result.error_code.val,
+                result.error_code.message,
+            )
             assert result.error_code.hint and result.execution_time == 0.0
             logged(client, "goal_failed", code, text)
         assert at(sarathi, HOME)
@@ -190,8 +208,9 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
         def watch(stage: str):
             return lambda feedback: seen.set() if feedback.stage == stage else None
 
-        planning = sarathi.move_to(joint(BEHIND_CYLINDER), planner="rrt_star", planning_time=20.0,
-                                   on_feedback=watch("planning"), wait=False)
+        planning = sarathi.move_to(
+            joint(BEHIND_CYLINDER), planner="rrt_star", planning_time=20.0, on_feedback=watch("planning"), wait=False
+        )
         assert seen.wait(20.0)
         time.sleep(0.3)
         asked = time.monotonic()
@@ -201,29 +220,32 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
             planning.result()
         logged(client, "goal_cancelled", ErrorCode.CANCELLED, "cancelled", "path_planner")
         finished(cli_execute, 1, "the path must name the active joints", "not x1, x2")
-        sarathi.set_parameter("trajectory_generator", "toppra.grid_points", 5000)     # timing takes seconds
+        sarathi.set_parameter("trajectory_generator", "toppra.grid_points", 5000)  # timing takes seconds
         seen.clear()
         # a trajectory controller waits for the timing (a path controller starts at once and times alongside)
-        timing = sarathi.move_to(joint(BEHIND_CYLINDER), controller="trajectory_tracking", on_feedback=watch("timing"),
-                                 wait=False)
+        timing = sarathi.move_to(
+            joint(BEHIND_CYLINDER), controller="trajectory_tracking", on_feedback=watch("timing"), wait=False
+        )
         assert seen.wait(20.0)
         assert timing.cancel(timeout=30.0)
         with pytest.raises(CancelledError, match="before the motion started"):
             timing.result()
         sarathi.set_parameter("trajectory_generator", "toppra.grid_points", 400)
-        assert at(sarathi, HOME)                                       # neither moved the robot
+        assert at(sarathi, HOME)  # neither moved the robot
 
         # ---- the scene replaced while a move_to runs: the robot stops short, the re-plan says why
         goal_tcp = tcp_in_world(BEHIND_CYLINDER)[:3, 3]
         blocked = tmp_path / "blocked.yaml"
         x, y, z = goal_tcp
-        blocked.write_text(SCENE_FILE.read_text() + f"  - id: block\n    pose: {{xyz: [{x:.4f}, {y:.4f}, {z:.4f}]}}\n"
-                           "    box: [0.15, 0.15, 0.15]\n")
+        blocked.write_text(
+            SCENE_FILE.read_text() + f"  - id: block\n    pose: {{xyz: [{x:.4f}, {y:.4f}, {z:.4f}]}}\n"
+            "    box: [0.15, 0.15, 0.15]\n"
+        )
         samples = client.record(JointState, "/joint_states", STREAM)
         began = time.monotonic()
-        replaced = sarathi.move_to(joint(BEHIND_CYLINDER), velocity_scaling=0.1, wait=False)   # time to react
+        replaced = sarathi.move_to(joint(BEHIND_CYLINDER), velocity_scaling=0.1, wait=False)  # time to react
         moving(samples, np.array(HOME))
-        change = sarathi.set_scene(blocked)                        # REPLACE, through the library
+        change = sarathi.set_scene(blocked)  # REPLACE, through the library
         assert "block" in change.object_ids
         with pytest.raises(CollisionError) as stopped:
             replaced.result(timeout=60.0)
@@ -235,13 +257,13 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
 
         checker = FclScene.appendix_b([(0.15, goal_tcp)])
         assert not [q for q in executed[::5] if checker.in_collision(q)], "the robot ran into the new scene"
-        assert np.max(np.abs(executed[-1] - BEHIND_CYLINDER)) > 0.05                  # it stopped short,
-        assert np.max(np.abs(executed[-1] - executed[-20])) < 1e-3                    # at rest
+        assert np.max(np.abs(executed[-1] - BEHIND_CYLINDER)) > 0.05  # it stopped short,
+        assert np.max(np.abs(executed[-1] - executed[-20])) < 1e-3  # at rest
         logged(client, "scene_set", ErrorCode.SUCCESS, "replaced: revision", "path_planner")
         logged(client, "replan_requested", ErrorCode.SCENE_CHANGED, "the scene changed", "sequencer")
         logged(client, "replanning", ErrorCode.SCENE_CHANGED, "the scene changed")
         logged(client, "goal_failed", ErrorCode.GOAL_IN_COLLISION, "touches block")
-        sarathi.set_scene(SCENE_FILE)                                  # the block gone, the goal is reached
+        sarathi.set_scene(SCENE_FILE)  # the block gone, the goal is reached
         assert sarathi.move_to(joint(BEHIND_CYLINDER), velocity_scaling=0.5).final_error <= 0.005
 
         # ---- two clients at once: the second (the action, the CLI, the library) is BUSY; executing, cancelled
@@ -260,9 +282,9 @@ def test_bad_input_through_every_entry_point_gets_its_error_and_the_system_keeps
         with pytest.raises(CancelledError, match="during execution"):
             running.result()
         time.sleep(1.0)
-        assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3          # at rest, short of the goal
+        assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3  # at rest, short of the goal
         assert not at(sarathi, HOME, 0.05)
-        logged(client, "goal_failed", ErrorCode.BUSY, "busy with goal", count=3)       # action, CLI, library
+        logged(client, "goal_failed", ErrorCode.BUSY, "busy with goal", count=3)  # action, CLI, library
         logged(client, "goal_cancelled", ErrorCode.CANCELLED, "during execution")
 
         # ---- and after all that it still serves: home from where it stopped; every component active, no fault
@@ -285,14 +307,18 @@ def test_damaged_bags_given_to_replay_are_refused_with_a_hint(tmp_path, env):
     with Recording(tmp_path / "overwritten", "mcap") as recording:
         recording.add_topic("/joint_states", "sensor_msgs/msg/JointState")
         for k in range(2000):
-            recording.write("/joint_states", serialize_message(JointState(name=["a1"], position=[0.001 * k])),
-                            1_700_000_000_000_000_000 + k * 4_000_000)
+            recording.write(
+                "/joint_states",
+                serialize_message(JointState(name=["a1"], position=[0.001 * k])),
+                1_700_000_000_000_000_000 + k * 4_000_000,
+            )
     data = tmp_path / "overwritten" / "overwritten.mcap"
     damaged(data, data.stat().st_size // 4, data.stat().st_size // 10)
-    with Recording(tmp_path / "request", "mcap") as recording:     # a request that is not its type's CDR
+    with Recording(tmp_path / "request", "mcap") as recording:  # a request that is not its type's CDR
         recording.add_topic("/sarathi/set_scene/_service_event", "sarathi_msgs/srv/SetScene_Event")
-        recording.write("/sarathi/set_scene/_service_event", b"\x00\x01\x00\x00" + b"\xff" * 40,
-                        1_700_000_000_000_000_000)
+        recording.write(
+            "/sarathi/set_scene/_service_event", b"\x00\x01\x00\x00" + b"\xff" * 40, 1_700_000_000_000_000_000
+        )
     (tmp_path / "cut").mkdir()
     (tmp_path / "cut" / "metadata.yaml").write_text((tmp_path / "overwritten" / "metadata.yaml").read_text())
     (tmp_path / "cut" / "overwritten.mcap").write_bytes(data.read_bytes()[:1000])

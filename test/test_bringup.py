@@ -24,7 +24,7 @@ components:
 def test_a_subset_config_runs_exactly_the_listed_components(system):
     up = system(SUBSET)
     assert "3/3 components active" in up.output
-    deadline = time.monotonic() + 10          # DDS discovery between new processes can take seconds
+    deadline = time.monotonic() + 10  # DDS discovery between new processes can take seconds
     while True:
         status = up.cli("status")
         assert status.returncode == 0, status.stderr

@@ -70,8 +70,12 @@ def test_the_client_library_and_the_cli_drive_the_simulator(system):
         # through a Cartesian key point (the tcp pose of VIA) to behind the cylinder
         via = sarathi.solve_fk(VIA)
         stages: list[str] = []
-        done = sarathi.move_to(pose(via.xyz, via.quat_xyzw), joint(BEHIND_CYLINDER), velocity_scaling=0.5,
-                               on_feedback=lambda f: stages.append(f.stage))
+        done = sarathi.move_to(
+            pose(via.xyz, via.quat_xyzw),
+            joint(BEHIND_CYLINDER),
+            velocity_scaling=0.5,
+            on_feedback=lambda f: stages.append(f.stage),
+        )
         assert {"planning", "timing", "executing"} <= set(stages)
         assert done.planner == "rrt_connect" and done.controller == "time_invariant" and not done.plan_only
         assert done.path.shape[1] == 6 and done.joint_names == ("a1", "a2", "a3", "a4", "a5", "a6")
@@ -85,7 +89,9 @@ def test_the_client_library_and_the_cli_drive_the_simulator(system):
 
         # plan, then execute what was planned
         planned = sarathi.plan(joint(HOME))
-        assert planned.path.shape[0] >= 2 and planned.length > 0 and planned.key_point_indices[-1] == len(planned.path) - 1
+        assert (
+            planned.path.shape[0] >= 2 and planned.length > 0 and planned.key_point_indices[-1] == len(planned.path) - 1
+        )
         executed = sarathi.execute(planned, velocity_scaling=0.5)
         assert executed.final_error <= 0.005 and executed.controller == "time_invariant"
 
@@ -117,8 +123,9 @@ def test_the_client_library_and_the_cli_drive_the_simulator(system):
         # a move that does not wait, cancelled on the way: the robot stops short of the goal
         running = sarathi.move_to(joint(BEHIND_CYLINDER), velocity_scaling=0.2, wait=False)
         deadline = time.monotonic() + 20.0
-        while (running.feedback is None or running.feedback.stage != "executing" or running.feedback.progress < 0.1) \
-                and time.monotonic() < deadline:
+        while (
+            running.feedback is None or running.feedback.stage != "executing" or running.feedback.progress < 0.1
+        ) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert running.feedback is not None and running.feedback.stage == "executing"
         assert running.cancel(timeout=20.0) and running.done()
@@ -141,5 +148,6 @@ def test_a_system_that_is_not_running_is_not_ready_with_a_hint():
         with pytest.raises(NotReadyError) as caught:
             sarathi.get_scene()
     # the hint says how to start it (or, if other components answer, which config to fix)
-    assert "not running" in caught.value.message and ("./sarathi up" in caught.value.hint
-                                                       or "system config" in caught.value.hint)
+    assert "not running" in caught.value.message and (
+        "./sarathi up" in caught.value.hint or "system config" in caught.value.hint
+    )

@@ -25,10 +25,14 @@ pytestmark = pytest.mark.system
 STREAM = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
-
 def config(arm: int, hand: int) -> str:
-    return sim_config(arm, hand, components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
-                      "  trajectory_generator:\n  motion_controller:\n  free_motion:\n", name="control-test")
+    return sim_config(
+        arm,
+        hand,
+        components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
+        "  trajectory_generator:\n  motion_controller:\n  free_motion:\n",
+        name="control-test",
+    )
 
 
 def planned_path(client):
@@ -51,8 +55,11 @@ def test_plan_time_with_every_generator_execute_and_recheck_what_the_robot_did(s
     assert "6/6 components active" in up.output, up.output
     path = planned_path(client)
     for generator in ("toppra", "spline_scaling", "ruckig"):
-        timed = client.call(GenerateTrajectory, "/sarathi/generate_trajectory",
-                            GenerateTrajectory.Request(path=path, generator=generator, velocity_scaling=0.5))
+        timed = client.call(
+            GenerateTrajectory,
+            "/sarathi/generate_trajectory",
+            GenerateTrajectory.Request(path=path, generator=generator, velocity_scaling=0.5),
+        )
         assert timed.error_code.val == ErrorCode.SUCCESS, (generator, timed.error_code.message)
         points = timed.trajectory.points
         assert timed.duration > 0.5 and np.allclose(points[-1].positions, BEHIND_CYLINDER, atol=1e-9)
@@ -66,7 +73,7 @@ def test_plan_time_with_every_generator_execute_and_recheck_what_the_robot_did(s
     assert result.final_position_error <= 0.005 and result.execution_time > 0.5
     executed = arm_positions(samples, began)
     assert len(executed) > 100 and np.max(np.abs(executed[-1] - BEHIND_CYLINDER)) <= 0.005
-    hits = exact_recheck(executed)                # every state the robot went through, and between them
+    hits = exact_recheck(executed)  # every state the robot went through, and between them
     assert hits == [], diagnose(hits[0], np.array([p.positions for p in path.points]))
 
     # free motion: the straight line back home runs through the cylinder, a short one is free
@@ -91,7 +98,7 @@ def test_plan_time_with_every_generator_execute_and_recheck_what_the_robot_did(s
     assert rejected and "a1 = 4.0000" in rejected[0].error.message
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     time.sleep(0.5)
-    assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - BEHIND_CYLINDER)) < 0.01     # it did not move
+    assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - BEHIND_CYLINDER)) < 0.01  # it did not move
 
 
 def diagnose(q: np.ndarray, waypoints: np.ndarray) -> str:
@@ -104,11 +111,14 @@ def diagnose(q: np.ndarray, waypoints: np.ndarray) -> str:
     from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path
 
     scene = load_scene(SCENE)
-    checker = CollisionChecker(pathlib.Path(urdf_path()).read_text(), scene.robot_pose, scene, np.array(HOME_RAD),
-                               ACTIVE_JOINTS)
+    checker = CollisionChecker(
+        pathlib.Path(urdf_path()).read_text(), scene.robot_pose, scene, np.array(HOME_RAD), ACTIVE_JOINTS
+    )
     off = min(segment_distance(q, a, b) for a, b in zip(waypoints[:-1], waypoints[1:]))
-    return (f"executed state {np.round(q, 3).tolist()} touches {checker.collisions(q)}; {off:.4f} rad from the "
-            f"planned path {np.round(waypoints, 3).tolist()}")
+    return (
+        f"executed state {np.round(q, 3).tolist()} touches {checker.collisions(q)}; {off:.4f} rad from the "
+        f"planned path {np.round(waypoints, 3).tolist()}"
+    )
 
 
 def test_a_path_that_the_changed_scene_blocks_is_not_executed(system, client):
@@ -116,11 +126,14 @@ def test_a_path_that_the_changed_scene_blocks_is_not_executed(system, client):
     system(config(arm, hand))
     path = planned_path(client)
     waypoints = np.array([p.positions for p in path.points])
-    middle = waypoints[0] + 0.5 * (waypoints[1] - waypoints[0])        # on the first edge
+    middle = waypoints[0] + 0.5 * (waypoints[1] - waypoints[0])  # on the first edge
     from test_planning import tcp_in_world
 
-    block = SceneObject(id="block", primitives=[SolidPrimitive(type=SolidPrimitive.BOX, dimensions=[0.12] * 3)],
-                        primitive_poses=[Pose(orientation=Quaternion(w=1.0))])
+    block = SceneObject(
+        id="block",
+        primitives=[SolidPrimitive(type=SolidPrimitive.BOX, dimensions=[0.12] * 3)],
+        primitive_poses=[Pose(orientation=Quaternion(w=1.0))],
+    )
     block.header.frame_id = "world"
     block.pose.position.x, block.pose.position.y, block.pose.position.z = tcp_in_world(middle)[:3, 3]
     block.pose.orientation.w = 1.0
@@ -130,7 +143,7 @@ def test_a_path_that_the_changed_scene_blocks_is_not_executed(system, client):
     assert "plan again" in result.error_code.hint
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     time.sleep(0.5)
-    assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - waypoints[0])) < 0.01        # it never left
+    assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - waypoints[0])) < 0.01  # it never left
 
 
 def test_a_link_lost_while_moving_stops_the_robot_in_a_defined_error_state(system, client):
@@ -140,12 +153,13 @@ def test_a_link_lost_while_moving_stops_the_robot_in_a_defined_error_state(syste
     outcome = {}
 
     def execute():
-        outcome["response"] = client.send_goal(ExecutePath, "/sarathi/execute_path", ExecutePath.Goal(path=path),
-                                               timeout=60.0)[1]
+        outcome["response"] = client.send_goal(
+            ExecutePath, "/sarathi/execute_path", ExecutePath.Goal(path=path), timeout=60.0
+        )[1]
 
     runner = threading.Thread(target=execute)
     runner.start()
-    time.sleep(1.0)                                    # moving by now
+    time.sleep(1.0)  # moving by now
     dropped = client.call(InjectFault, "/sarathi_sim/inject_fault", InjectFault.Request(fault="drop_link", value=1.0))
     assert dropped.success, dropped.message
     runner.join(30.0)
@@ -154,6 +168,6 @@ def test_a_link_lost_while_moving_stops_the_robot_in_a_defined_error_state(syste
     assert "reset" in result.error_code.hint
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     time.sleep(1.5)
-    assert truth and max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3       # the arm stands still
+    assert truth and max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3  # the arm stands still
     client.call(InjectFault, "/sarathi_sim/inject_fault", InjectFault.Request(fault="clear"))
     assert client.call(Trigger, "/sarathi/robot/reset", Trigger.Request()).success

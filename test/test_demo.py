@@ -32,7 +32,7 @@ def test_the_demo_moves_the_robot_through_key_points_around_the_cylinder(env, tm
     bag = pathlib.Path(recorded.group(1))
     runs = tmp_path / "state" / "runs"
     assert bag.parent.parent == runs and bag.parent.name.startswith("demo-"), bag
-    decoded = decode_bag(bag)                 # every message, by rosbags' AnyReader on its own
+    decoded = decode_bag(bag)  # every message, by rosbags' AnyReader on its own
     assert {"/joint_states", MOVE_TO_GOAL} <= set(decoded), sorted(decoded)
     states, goals = decoded["/joint_states"], decoded[MOVE_TO_GOAL]
     positions = np.array([s.position[:6] for s in states])

@@ -26,7 +26,7 @@ ARM = ["a1", "a2", "a3", "a4", "a5", "a6"]
 
 
 def config(arm: int, hand: int) -> str:
-    estimator = f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"   # default plugin
+    estimator = f"  estimator:\n    parameters: {{kalman.measurement_noise_rad: {NOISE_RAD}}}\n"  # default plugin
     text = sim_config(arm, hand, components=estimator, name="estimator-test")
     assert "encoder_noise_rad:=0.00002" in text
     return text.replace("encoder_noise_rad:=0.00002", f"encoder_noise_rad:={NOISE_RAD}")
@@ -60,7 +60,7 @@ def errors_from_truth(samples: list, truth: list) -> tuple[np.ndarray, np.ndarra
 
 
 def rms(errors: np.ndarray) -> float:
-    return float(np.sqrt(np.mean(errors ** 2)))
+    return float(np.sqrt(np.mean(errors**2)))
 
 
 def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system, client):
@@ -71,15 +71,15 @@ def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system
     estimates = client.record(JointEstimate, "/sarathi/joint_estimate", STREAM)
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     deadline = time.monotonic() + 10.0
-    while not (raw and estimates and truth) and time.monotonic() < deadline:      # every recorder matched
+    while not (raw and estimates and truth) and time.monotonic() < deadline:  # every recorder matched
         time.sleep(0.05)
-    time.sleep(1.0)                                           # at rest, then two moves
+    time.sleep(1.0)  # at rest, then two moves
     for target in (HOME, [0.4, -1.3, 1.7, 0.3, 1.0, -0.5]):
         _, response = client.send_goal(GotoPosition, "/sarathi/goto_position", joint_goal(target, scaling=0.3))
         assert response.result.error_code.val == ErrorCode.SUCCESS, response.result.error_code.message
     time.sleep(1.0)
     began, ended = max(stamp(s[0][1]) for s in (raw, estimates, truth)), stamp(raw[-1][1])
-    window = lambda samples: [m for _, m in samples if began <= stamp(m) <= ended - 0.05]   # noqa: E731
+    window = lambda samples: [m for _, m in samples if began <= stamp(m) <= ended - 0.05]  # noqa: E731
     raw_msgs, estimate_msgs, truth_msgs = window(raw), window(estimates), window(truth)
     assert len(raw_msgs) > 500 and len(truth_msgs) > 100
 
@@ -94,10 +94,10 @@ def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system
     raw_error, raw_speed = errors_from_truth(raw_msgs, truth_msgs)
     estimate_error, speed = errors_from_truth(estimate_msgs, truth_msgs)
     for speeds in (raw_speed, speed):
-        assert np.sum(speeds < 0.01) > 200 and np.sum(speeds > 0.1) > 200     # at rest and moving, each > 0.8 s
+        assert np.sum(speeds < 0.01) > 200 and np.sum(speeds > 0.1) > 200  # at rest and moving, each > 0.8 s
     raw_rest, raw_moving = rms(raw_error[raw_speed < 0.01]), rms(raw_error[raw_speed > 0.1])
     rest, moving = rms(estimate_error[speed < 0.01]), rms(estimate_error[speed > 0.1])
-    assert 0.8 * NOISE_RAD < raw_rest < 1.25 * NOISE_RAD, raw_rest       # the encoders are noisy
+    assert 0.8 * NOISE_RAD < raw_rest < 1.25 * NOISE_RAD, raw_rest  # the encoders are noisy
     assert rest < 0.8 * raw_rest, (rest, raw_rest)
     assert moving < raw_moving, (moving, raw_moving)
 
@@ -106,11 +106,16 @@ def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system
         values = np.array([list(getattr(m, field)) for m in estimate_msgs])
         assert np.all(np.isfinite(values)) and np.all(values > 0.0), field
     position_variance = np.array([m.position_variance[0] for m in estimate_msgs])
-    assert np.median(position_variance) < NOISE_RAD ** 2
+    assert np.median(position_variance) < NOISE_RAD**2
 
     # a lossy link: the lost samples are counted in samples_dropped, about as many as are missing
-    request = SetParameters.Request(parameters=[Parameter(name="loss_probability", value=ParameterValue(
-        type=ParameterType.PARAMETER_DOUBLE, double_value=0.05))])
+    request = SetParameters.Request(
+        parameters=[
+            Parameter(
+                name="loss_probability", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.05)
+            )
+        ]
+    )
     assert client.call(SetParameters, "/sarathi_sim/simulator/set_parameters", request).results[0].successful
     time.sleep(0.3)
     lossy_from = stamp(raw[-1][1])
@@ -123,10 +128,10 @@ def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system
     intervals = np.diff([stamp(m) for m in lossy_raw])
     missing = int(np.sum(np.maximum(0, np.round(intervals / 0.004) - 1)))
     counted = sum(m.samples_dropped for m in lossy_estimates[1:])
-    assert missing > 10, missing                               # ~5 % of 500 cycles
+    assert missing > 10, missing  # ~5 % of 500 cycles
     assert abs(counted - missing) <= max(3, 0.2 * missing), (counted, missing)
     gap_variance = [m.position_variance[0] for m in lossy_estimates if m.samples_dropped > 0]
-    assert np.median(gap_variance) > np.median(position_variance)   # predicted over a gap: less sure
+    assert np.median(gap_variance) > np.median(position_variance)  # predicted over a gap: less sure
 
     # ~/reset: the next estimate starts afresh from the measurement
     before = stamp(estimates[-1][1])
@@ -134,7 +139,7 @@ def test_the_estimate_is_closer_to_ground_truth_than_the_raw_joint_states(system
     assert reset.success, reset.message
     time.sleep(0.5)
     restarted = [m for _, m in estimates if stamp(m) > before and m.velocity_variance[0] > 1.0]
-    assert restarted, "no estimate started afresh"                 # velocity unknown: only just restarted
+    assert restarted, "no estimate started afresh"  # velocity unknown: only just restarted
     measured = {stamp(m): list(m.position) for _, m in raw}
-    checked = [m for m in restarted if stamp(m) in measured]      # (unless our recorder missed that one)
+    checked = [m for m in restarted if stamp(m) in measured]  # (unless our recorder missed that one)
     assert checked and all(list(m.position) == measured[stamp(m)] for m in checked)

@@ -34,28 +34,36 @@ def component_pid(manager_pid: int, component: str) -> int:
 
 def test_a_component_that_dies_mid_motion_is_reported_restarted_and_its_goal_aborted(system, client):
     arm, hand = free_udp_ports(2)
-    up = system(sim_config(arm, hand, components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
-                           "  trajectory_generator:\n  motion_controller:\n  command_processor:\n",
-                           name="faults-test"))
+    up = system(
+        sim_config(
+            arm,
+            hand,
+            components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
+            "  trajectory_generator:\n  motion_controller:\n  command_processor:\n",
+            name="faults-test",
+        )
+    )
     home(client)
-    deadline = time.monotonic() + 20.0          # the planner has the robot's description (it may come late)
+    deadline = time.monotonic() + 20.0  # the planner has the robot's description (it may come late)
     while time.monotonic() < deadline:
-        planned = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)],
-                                                                           plan_only=True))[1].result
+        planned = client.send_goal(
+            MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)], plan_only=True)
+        )[1].result
         if planned.error_code.val == ErrorCode.SUCCESS:
             break
         time.sleep(0.5)
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
-    running = client.start_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)],
-                                                                        velocity_scaling=0.3))
-    time.sleep(2.0)                                        # executing by now
+    running = client.start_goal(
+        MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)], velocity_scaling=0.3)
+    )
+    time.sleep(2.0)  # executing by now
     victim = component_pid(up.process.pid, "motion_controller")
     os.kill(victim, signal.SIGKILL)
     result = client.result(running, 30.0)
     assert result.error_code.val == ErrorCode.COMPONENT_CRASHED, result.error_code.message
     assert "motion controller" in result.error_code.message and result.error_code.hint
     time.sleep(1.5)
-    assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3           # the robot was stopped
+    assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3  # the robot was stopped
     assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - BEHIND_CYLINDER)) > 0.05
     assert recent_events(client, "component_crashed")
 
@@ -75,8 +83,9 @@ def test_a_component_that_dies_mid_motion_is_reported_restarted_and_its_goal_abo
     assert refused.result.error_code.val == ErrorCode.FAULT_ACTIVE and "reset" in refused.result.error_code.hint
     reset = up.cli("reset")
     assert reset.returncode == 0 and "cleared fault" in reset.stdout, reset.stdout + reset.stderr
-    time.sleep(1.5)                                         # the cleared fault reaches the command processor
-    done = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)]),
-                            timeout=120.0)[1].result
+    time.sleep(1.5)  # the cleared fault reaches the command processor
+    done = client.send_goal(
+        MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)]), timeout=120.0
+    )[1].result
     assert done.error_code.val == ErrorCode.SUCCESS, f"{done.error_code.message} ({done.error_code.hint})"
     assert "restarted motion_controller" in up.stop()

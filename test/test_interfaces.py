@@ -72,7 +72,7 @@ def test_a_move_to_without_a_destination_gets_a_specific_error_and_no_fake_resul
     assert move["accepted"]
     error = move["result"].result.error_code
     assert error.val == ErrorCode.INVALID_REQUEST and "key point" in error.message and "destination" in error.hint
-    assert move["result"].result.planned_path.points == []          # no fake path
+    assert move["result"].result.planned_path.points == []  # no fake path
     del up
 
 

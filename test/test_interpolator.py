@@ -44,33 +44,40 @@ def columns(trajectory: JointTrajectory):
     """times (s), positions, velocities, accelerations of a trajectory message, as arrays."""
     points = trajectory.points
     times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points])
-    return times, *(np.array([list(getattr(p, field)) for p in points])
-                    for field in ("positions", "velocities", "accelerations"))
+    return times, *(
+        np.array([list(getattr(p, field)) for p in points]) for field in ("positions", "velocities", "accelerations")
+    )
 
 
 def test_every_method_gives_set_points_every_period_within_the_limits(system, client):
     arm, hand = free_udp_ports(2)
-    up = system(sim_config(arm, hand, components="  trajectory_generator:\n  interpolator:\n",
-                           name="interpolator-test"))
+    up = system(
+        sim_config(arm, hand, components="  trajectory_generator:\n  interpolator:\n", name="interpolator-test")
+    )
     assert "4/4 components active" in up.output, up.output
-    path = JointTrajectory(joint_names=list(ACTIVE_JOINTS),
-                           points=[JointTrajectoryPoint(positions=q) for q in (HOME, VIA, TARGET)])
-    timed = ready_call(client, GenerateTrajectory, "/sarathi/generate_trajectory",
-                       GenerateTrajectory.Request(path=path, velocity_scaling=0.5, acceleration_scaling=0.5,
-                                                  sample_period=0.04))
+    path = JointTrajectory(
+        joint_names=list(ACTIVE_JOINTS), points=[JointTrajectoryPoint(positions=q) for q in (HOME, VIA, TARGET)]
+    )
+    timed = ready_call(
+        client,
+        GenerateTrajectory,
+        "/sarathi/generate_trajectory",
+        GenerateTrajectory.Request(path=path, velocity_scaling=0.5, acceleration_scaling=0.5, sample_period=0.04),
+    )
     assert timed.error_code.val == ErrorCode.SUCCESS, timed.error_code.message
     knots_t, knots_q, _, _ = columns(timed.trajectory)
     velocity, acceleration = limits()
 
     for method in ("cubic", "trapezoidal", "ruckig"):
-        answer = ready_call(client, Interpolate, "/sarathi/interpolate",
-                            Interpolate.Request(trajectory=timed.trajectory, method=method))
+        answer = ready_call(
+            client, Interpolate, "/sarathi/interpolate", Interpolate.Request(trajectory=timed.trajectory, method=method)
+        )
         assert answer.error_code.val == ErrorCode.SUCCESS, (method, answer.error_code.message)
         assert answer.method == method and 0.0 < answer.computation_time < 5.0
         assert list(answer.set_points.joint_names) == list(ACTIVE_JOINTS)
         t, q, v, a = columns(answer.set_points)
         steps = np.diff(t)
-        assert len(t) >= 10 * (len(knots_t) - 1)                           # 10 set-points per knot
+        assert len(t) >= 10 * (len(knots_t) - 1)  # 10 set-points per knot
         assert np.allclose(steps[:-1], 0.004, rtol=0.0, atol=1e-9), method
         assert 0.0 < steps[-1] <= 0.004 * (1.0 + 1e-6) + 1e-9, method
         assert np.array_equal(q[0], knots_q[0]) and np.array_equal(q[-1], TARGET), method
@@ -79,15 +86,18 @@ def test_every_method_gives_set_points_every_period_within_the_limits(system, cl
         assert np.max(np.abs(v) / velocity) <= 1.0 + 1e-9, method
         assert np.max(np.abs(a) / acceleration) <= 1.0 + 1e-9, method
         assert np.all(np.abs(np.diff(v, axis=0)) <= acceleration * steps[:, None] * (1.0 + 1e-6) + 1e-9), method
-        if method == "cubic":              # timed at half the limits: every knot exact at its time
+        if method == "cubic":  # timed at half the limits: every knot exact at its time
             assert t[-1] == pytest.approx(knots_t[-1], abs=1e-9)
             at = np.rint(knots_t / 0.004).astype(int)
             assert np.allclose(t[at], knots_t, rtol=0.0, atol=1e-9)
             assert np.max(np.abs(q[at] - knots_q)) <= 1e-9
 
     # a request's own period; a bad request is answered with its reason, and the next one works
-    coarse = client.call(Interpolate, "/sarathi/interpolate",
-                         Interpolate.Request(trajectory=timed.trajectory, method="trapezoidal", period=0.012))
+    coarse = client.call(
+        Interpolate,
+        "/sarathi/interpolate",
+        Interpolate.Request(trajectory=timed.trajectory, method="trapezoidal", period=0.012),
+    )
     assert coarse.error_code.val == ErrorCode.SUCCESS
     assert np.allclose(np.diff(columns(coarse.set_points)[0])[:-1], 0.012, rtol=0.0, atol=1e-9)
     wrong = timed.trajectory
@@ -95,6 +105,6 @@ def test_every_method_gives_set_points_every_period_within_the_limits(system, cl
     refused = client.call(Interpolate, "/sarathi/interpolate", Interpolate.Request(trajectory=wrong))
     assert refused.error_code.val == ErrorCode.INVALID_JOINT_NAMES and "a6" in refused.error_code.hint
     assert not refused.set_points.points
-    wrong.joint_names = []                                          # = the robot's active joints, in order
+    wrong.joint_names = []  # = the robot's active joints, in order
     again = client.call(Interpolate, "/sarathi/interpolate", Interpolate.Request(trajectory=wrong))
     assert again.error_code.val == ErrorCode.SUCCESS and again.method == "cubic"

@@ -16,8 +16,16 @@ import pathlib
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 RULES = (
-    ("sarathi_core", "sarathi_planner", "the framework base knows no algorithm: it finds plugins and commands by entry point"),
-    ("sarathi_core", "sarathi_control", "the framework base knows no algorithm: it finds plugins and commands by entry point"),
+    (
+        "sarathi_core",
+        "sarathi_planner",
+        "the framework base knows no algorithm: it finds plugins and commands by entry point",
+    ),
+    (
+        "sarathi_core",
+        "sarathi_control",
+        "the framework base knows no algorithm: it finds plugins and commands by entry point",
+    ),
     ("sarathi_core", "sarathi_robot_*", "the framework base knows no robot: robots come as plugins of sarathi.robots"),
     ("sarathi_core", "sarathi_sim", "the framework base does not depend on the simulator"),
     ("sarathi_planner", "sarathi_robot_*", "planning works on any robot: the robot comes on /robot_description"),
@@ -30,7 +38,11 @@ RULES = (
     ("sarathi_robot_*", "sarathi_planner", "a robot package brings a robot, built on the framework base only"),
     ("sarathi_robot_*", "sarathi_control", "a robot package brings a robot, built on the framework base only"),
     ("sarathi_robot_*", "sarathi_sim", "a robot package must work with the real robot, not only the simulator"),
-    ("sarathi_*.node", "sarathi_*.node", "components talk over ROS; a node shares code with another only through pure modules"),
+    (
+        "sarathi_*.node",
+        "sarathi_*.node",
+        "components talk over ROS; a node shares code with another only through pure modules",
+    ),
     ("*", "rclpy", "a pure core under each thin node: only nodes and the ROS glue may import rclpy"),
 )
 
@@ -48,9 +60,9 @@ ROS_GLUE = (
 
 @dataclasses.dataclass(frozen=True)
 class Violation:
-    module: str       # the importing module, dotted
+    module: str  # the importing module, dotted
     line: int
-    imported: str     # the imported module, dotted
+    imported: str  # the imported module, dotted
     reason: str
 
     def __str__(self) -> str:
@@ -121,14 +133,20 @@ def violations(src: pathlib.Path) -> list[Violation]:
 
 def test_the_packages_obey_the_layering():
     found = violations(ROOT / "src")
-    assert not found, "imports that break the layering (rules at the top of test/test_layering.py):\n" + \
-        "\n".join(map(str, found))
+    assert not found, "imports that break the layering (rules at the top of test/test_layering.py):\n" + "\n".join(
+        map(str, found)
+    )
 
 
 def test_the_modules_read_are_the_packages_code():
     modules = package_modules(ROOT / "src")
-    for expected in ("sarathi_core.robot.node", "sarathi_planner.path_planner.node", "sarathi_sim.wire",
-                     "sarathi_robot_kuka.plugins", "sarathi_control.motion_controller.loop_process"):
+    for expected in (
+        "sarathi_core.robot.node",
+        "sarathi_planner.path_planner.node",
+        "sarathi_sim.wire",
+        "sarathi_robot_kuka.plugins",
+        "sarathi_control.motion_controller.loop_process",
+    ):
         assert expected in modules
     assert not any(".test" in name or name.startswith("test") for name in modules)
 
@@ -136,15 +154,30 @@ def test_the_modules_read_are_the_packages_code():
 # ------------------------------------------------------------- the rules bite
 #: imports the layering was made to end (issue 13), each as (file in a fixture tree, source line)
 BAD_IMPORTS = (
-    ("sarathi_planner/sarathi_planner/path_planner/node.py", "from sarathi_robot_kuka.description import PASSIVE_JOINTS"),
-    ("sarathi_planner/sarathi_planner/path_planner/world.py", "def f():\n    from sarathi_robot_kuka.kinematics import K"),
-    ("sarathi_control/sarathi_control/interpolator/node.py", "from sarathi_robot_kuka.description import PASSIVE_JOINTS"),
-    ("sarathi_control/sarathi_control/motion_controller/node.py", "from sarathi_robot_kuka.kinematics import Kinematics"),
+    (
+        "sarathi_planner/sarathi_planner/path_planner/node.py",
+        "from sarathi_robot_kuka.description import PASSIVE_JOINTS",
+    ),
+    (
+        "sarathi_planner/sarathi_planner/path_planner/world.py",
+        "def f():\n    from sarathi_robot_kuka.kinematics import K",
+    ),
+    (
+        "sarathi_control/sarathi_control/interpolator/node.py",
+        "from sarathi_robot_kuka.description import PASSIVE_JOINTS",
+    ),
+    (
+        "sarathi_control/sarathi_control/motion_controller/node.py",
+        "from sarathi_robot_kuka.kinematics import Kinematics",
+    ),
     ("sarathi_core/sarathi_core/cli/demo.py", "from sarathi_planner.trajectory_generator import interface, plots"),
     ("sarathi_core/sarathi_core/cli/plot.py", "from sarathi_robot_kuka.description import ACTIVE_JOINTS"),
     ("sarathi_core/sarathi_core/cli/motion.py", "from sarathi_planner.trajectory_generator.reference import x"),
     ("sarathi_core/sarathi_core/reporter/node.py", "from sarathi_robot_kuka.kinematics import Kinematics"),
-    ("sarathi_control/sarathi_control/interpolator/node.py", "from sarathi_planner.trajectory_generator.node import LATCHED"),
+    (
+        "sarathi_control/sarathi_control/interpolator/node.py",
+        "from sarathi_planner.trajectory_generator.node import LATCHED",
+    ),
     ("sarathi_sim/sarathi_sim/servers.py", "from sarathi_robot_kuka.protocol import ArmCommand"),
     ("sarathi_planner/sarathi_planner/collision/checker.py", "import rclpy"),
     ("sarathi_robot_acme/sarathi_robot_acme/plugins.py", "from sarathi_control.motion_controller import interface"),
@@ -157,7 +190,7 @@ def _fixture_tree(root: pathlib.Path, files: dict[str, str]) -> pathlib.Path:
         path = root / name
         path.parent.mkdir(parents=True, exist_ok=True)
         for parent in path.relative_to(root).parents:
-            if len(parent.parts) >= 2:          # every package directory below src/<pkg>/
+            if len(parent.parts) >= 2:  # every package directory below src/<pkg>/
                 (root / parent / "__init__.py").touch()
         path.write_text(text + "\n")
     return root
@@ -172,13 +205,16 @@ def test_each_import_the_layering_ended_is_caught(tmp_path):
 
 
 def test_allowed_imports_pass_on_a_fixture_tree(tmp_path):
-    src = _fixture_tree(tmp_path, {
-        "sarathi_core/sarathi_core/robot/node.py": "import rclpy\nfrom sarathi_core.robot import kinematics",
-        "sarathi_core/sarathi_core/ros/qos.py": "from rclpy.qos import QoSProfile",
-        "sarathi_planner/sarathi_planner/path_planner/node.py": "from sarathi_core.robot.kinematics import K\n"
-                                                                "from sarathi_planner.path_planner import world",
-        "sarathi_robot_acme/sarathi_robot_acme/plugins.py": "from sarathi_robot_acme import links\n"
-                                                            "from sarathi_core.robot.mock import MockRobot",
-        "sarathi_control/sarathi_control/sequencer/node.py": "from sarathi_core.component import Component",
-    })
+    src = _fixture_tree(
+        tmp_path,
+        {
+            "sarathi_core/sarathi_core/robot/node.py": "import rclpy\nfrom sarathi_core.robot import kinematics",
+            "sarathi_core/sarathi_core/ros/qos.py": "from rclpy.qos import QoSProfile",
+            "sarathi_planner/sarathi_planner/path_planner/node.py": "from sarathi_core.robot.kinematics import K\n"
+            "from sarathi_planner.path_planner import world",
+            "sarathi_robot_acme/sarathi_robot_acme/plugins.py": "from sarathi_robot_acme import links\n"
+            "from sarathi_core.robot.mock import MockRobot",
+            "sarathi_control/sarathi_control/sequencer/node.py": "from sarathi_core.component import Component",
+        },
+    )
     assert violations(src) == []

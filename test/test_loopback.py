@@ -12,17 +12,19 @@ import pytest
 pytestmark = pytest.mark.system
 
 ETH_P_ALL = 0x0003
-RTPS_PORTS = range(7400, 7400 + 250 * 233)     # every DDS domain's discovery and user ports
+RTPS_PORTS = range(7400, 7400 + 250 * 233)  # every DDS domain's discovery and user ports
 
 
 def _interfaces() -> list[str]:
     """Every interface that is up, except loopback."""
+
     def up(name: str) -> bool:
         try:
             with open(f"/sys/class/net/{name}/operstate") as handle:
                 return handle.read().strip() != "down"
         except OSError:
             return True
+
     return [name for _, name in socket.if_nameindex() if name != "lo" and up(name)]
 
 
@@ -42,7 +44,7 @@ def _udp_ports(frame: bytes) -> tuple[int, int] | None:
         start = 54
     else:
         return None
-    return struct.unpack("!HH", frame[start:start + 4])
+    return struct.unpack("!HH", frame[start : start + 4])
 
 
 def test_no_dds_traffic_on_any_interface_but_loopback(system):
@@ -68,7 +70,7 @@ def test_no_dds_traffic_on_any_interface_but_loopback(system):
                 frame = sock.recv(65535)
             except TimeoutError:
                 continue
-            except OSError:       # the interface went down: nothing more to see there
+            except OSError:  # the interface went down: nothing more to see there
                 return
             ports = _udp_ports(frame)
             if ports and (ports[0] in RTPS_PORTS or ports[1] in RTPS_PORTS):

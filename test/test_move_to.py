@@ -26,9 +26,14 @@ VIA = [0.6, -1.3, 1.6, 0.0, 0.9, 0.0]
 
 
 def config(arm: int, hand: int, queue_size: int = 0) -> str:
-    return sim_config(arm, hand, components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
-                      "  trajectory_generator:\n  interpolator:\n  estimator:\n  motion_controller:\n  sequencer:\n"
-                      f"  command_processor:\n    parameters: {{queue_size: {queue_size}}}\n", name="move-to-test")
+    return sim_config(
+        arm,
+        hand,
+        components=f"  path_planner:\n    parameters: {{scene_file: {SCENE}}}\n"
+        "  trajectory_generator:\n  interpolator:\n  estimator:\n  motion_controller:\n  sequencer:\n"
+        f"  command_processor:\n    parameters: {{queue_size: {queue_size}}}\n",
+        name="move-to-test",
+    )
 
 
 def joint(q) -> KeyPoint:
@@ -40,7 +45,7 @@ def cartesian(q6) -> KeyPoint:
     from scipy.spatial.transform import Rotation
 
     pose = tcp_in_world(q6)
-    pose[:3, 3] -= [-0.1, 0.085, 0.0]                 # world -> robot base
+    pose[:3, 3] -= [-0.1, 0.085, 0.0]  # world -> robot base
     point = KeyPoint(type=KeyPoint.CARTESIAN, link_name="tcp")
     p = point.pose.pose
     p.position.x, p.position.y, p.position.z = pose[:3, 3]
@@ -62,8 +67,9 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
     samples = client.record(JointState, "/joint_states", STREAM)
     began = time.monotonic()
     goal = MoveTo.Goal(key_points=[cartesian(VIA), joint(BEHIND_CYLINDER)], velocity_scaling=0.5)
-    _, response = client.send_goal(MoveTo, "/sarathi/move_to", goal, timeout=120.0,
-                                   feedback=lambda m: stages.append(m.feedback.stage_name))
+    _, response = client.send_goal(
+        MoveTo, "/sarathi/move_to", goal, timeout=120.0, feedback=lambda m: stages.append(m.feedback.stage_name)
+    )
     result = response.result
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
     assert [s for k, s in enumerate(stages) if k == 0 or stages[k - 1] != s] == ["planning", "timing", "executing"]
@@ -73,7 +79,7 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
     assert len(result.trajectory.points) > 2 and result.timing_time > 0
     assert result.final_position_error <= 0.005
     executed = arm_positions(samples, began)
-    assert np.min(np.max(np.abs(executed - VIA), axis=1)) < 0.01     # it passed through the key point
+    assert np.min(np.max(np.abs(executed - VIA), axis=1)) < 0.01  # it passed through the key point
     assert exact_recheck(executed) == []
 
     # plan only: nothing moves; then back home with trajectory tracking and ruckig, chosen per request
@@ -81,8 +87,9 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
     assert planned[1].result.error_code.val == ErrorCode.SUCCESS and planned[1].result.execution_time == 0.0
     assert len(planned[1].result.trajectory.points) > 2
     # (trajectory_tracking is not used here: under CI load it lags and can leave the path; see test_tracking)
-    goal = MoveTo.Goal(key_points=[joint(HOME)], controller="time_invariant", trajectory_generator="ruckig",
-                       velocity_scaling=0.5)
+    goal = MoveTo.Goal(
+        key_points=[joint(HOME)], controller="time_invariant", trajectory_generator="ruckig", velocity_scaling=0.5
+    )
     began = time.monotonic()
     result = client.send_goal(MoveTo, "/sarathi/move_to", goal, timeout=120.0)[1].result
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
@@ -92,8 +99,9 @@ def test_move_to_through_key_points_with_each_controller_and_plan_only(system, c
     # bad goals: each a specific error, and the component stays up
     bad = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal())[1].result
     assert bad.error_code.val == ErrorCode.INVALID_REQUEST and "destination" in bad.error_code.hint
-    bad = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(HOME)],
-                                                                  velocity_scaling=float("nan")))[1].result
+    bad = client.send_goal(
+        MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(HOME)], velocity_scaling=float("nan"))
+    )[1].result
     assert bad.error_code.val == ErrorCode.INVALID_REQUEST
     bad = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint([5.0] * 6)]))[1].result
     assert bad.error_code.val != ErrorCode.SUCCESS and bad.error_code.message.startswith("planning:")
@@ -114,7 +122,7 @@ def test_busy_goals_are_refused_or_queued_and_cancel_stops_the_robot(system, cli
     assert cancelled.error_code.val == ErrorCode.CANCELLED, cancelled.error_code.message
     truth = client.record(JointState, "/sarathi_sim/ground_truth", STREAM)
     time.sleep(1.0)
-    assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3           # at rest, on the way
+    assert max(abs(v) for v in truth[-1][1].velocity[:6]) < 1e-3  # at rest, on the way
     assert np.max(np.abs(np.array(truth[-1][1].position[:6]) - BEHIND_CYLINDER)) > 0.05
 
     # with a queue, the second goal waits its turn and then runs
@@ -136,7 +144,7 @@ class BlockAhead:
         from independent_check import FclScene
 
         self.side = side
-        self.clear = FclScene.appendix_b([(side + 2 * margin, (0.0, 0.0, 0.0))])   # their last obstacle moves
+        self.clear = FclScene.appendix_b([(side + 2 * margin, (0.0, 0.0, 0.0))])  # their last obstacle moves
         self.hit = FclScene.appendix_b([(side, (0.0, 0.0, 0.0))])
         tcp_in_world(np.zeros(6))
 
@@ -145,8 +153,10 @@ class BlockAhead:
         and 95 % of the path that is left — the farthest there that the path runs into while the robot, now
         and at the goal, stays `margin` clear of it: the sequencer's re-check and stop take their time (on a
         loaded machine seconds). Returns (the cube's centre in the world, m; the point, rad)."""
-        steps = [np.linspace(a, b, max(2, int(np.ceil(np.max(np.abs(b - a)) / 0.05)) + 1))[:-1]
-                 for a, b in zip(waypoints[:-1], waypoints[1:])]
+        steps = [
+            np.linspace(a, b, max(2, int(np.ceil(np.max(np.abs(b - a)) / 0.05)) + 1))[:-1]
+            for a, b in zip(waypoints[:-1], waypoints[1:])
+        ]
         dense = np.vstack(steps + [waypoints[-1:]])
         along = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))))
         nearest = int(np.argmin(np.linalg.norm(dense - here, axis=1)))
@@ -157,17 +167,25 @@ class BlockAhead:
             centre = tcp_in_world(q)[:3, 3]
             self.clear.obstacles[-1].setTranslation(centre)
             self.hit.obstacles[-1].setTranslation(centre)
-            if self.hit.in_collision(q) and not self.clear.in_collision(here) and \
-                    not self.clear.in_collision(dense[-1]):
+            if (
+                self.hit.in_collision(q)
+                and not self.clear.in_collision(here)
+                and not self.clear.in_collision(dense[-1])
+            ):
                 return centre, q
-        raise AssertionError(f"no place ahead of {np.round(here, 3).tolist()} on {np.round(waypoints, 3).tolist()} "
-                             "blocks the path and leaves the robot room")
+        raise AssertionError(
+            f"no place ahead of {np.round(here, 3).tolist()} on {np.round(waypoints, 3).tolist()} "
+            "blocks the path and leaves the robot room"
+        )
 
 
 def box_object(name: str, side: float, centre) -> SceneObject:
     """A cube `side` m wide at `centre` (world, m), as a SetScene object."""
-    block = SceneObject(id=name, primitives=[SolidPrimitive(type=SolidPrimitive.BOX, dimensions=[side] * 3)],
-                        primitive_poses=[Pose(orientation=Quaternion(w=1.0))])
+    block = SceneObject(
+        id=name,
+        primitives=[SolidPrimitive(type=SolidPrimitive.BOX, dimensions=[side] * 3)],
+        primitive_poses=[Pose(orientation=Quaternion(w=1.0))],
+    )
     block.header.frame_id = "world"
     block.pose.position.x, block.pose.position.y, block.pose.position.z = (float(v) for v in centre)
     block.pose.orientation.w = 1.0
@@ -182,8 +200,9 @@ def moving(samples, start, timeout_s: float = 60.0) -> np.ndarray:
         if samples and np.max(np.abs(np.array(samples[-1][1].position[:6]) - start)) > 0.02:
             return np.array(samples[-1][1].position[:6])
         time.sleep(0.02)
-    raise AssertionError(f"the robot did not start moving within {timeout_s:.0f} s "
-                         f"({len(samples)} joint states received)")
+    raise AssertionError(
+        f"the robot did not start moving within {timeout_s:.0f} s ({len(samples)} joint states received)"
+    )
 
 
 def test_a_new_obstacle_in_the_way_is_planned_around(system, client):
@@ -197,8 +216,9 @@ def test_a_new_obstacle_in_the_way_is_planned_around(system, client):
     planned = client.record(JointTrajectory, "/sarathi/planned_path", 10)
     samples = client.record(JointState, "/joint_states", STREAM)
     began = time.monotonic()
-    running = client.start_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)],
-                                                                        velocity_scaling=0.15))
+    running = client.start_goal(
+        MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(BEHIND_CYLINDER)], velocity_scaling=0.15)
+    )
     deadline = time.monotonic() + 20.0
     while not [m for t, m in planned if t > began] and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -209,20 +229,32 @@ def test_a_new_obstacle_in_the_way_is_planned_around(system, client):
     here = moving(samples, waypoints[0])
     centre, _point = blocks.place(waypoints, here)
     adding = time.monotonic()
-    added = client.call(SetScene, "/sarathi/set_scene", SetScene.Request(mode=SetScene.Request.ADD,
-                                                                         objects=[box_object("block", 0.08, centre)]))
+    added = client.call(
+        SetScene,
+        "/sarathi/set_scene",
+        SetScene.Request(mode=SetScene.Request.ADD, objects=[box_object("block", 0.08, centre)]),
+    )
     assert added.error_code.val == ErrorCode.SUCCESS, added.error_code.message
     added_after_s, there = time.monotonic() - adding, np.array(samples[-1][1].position[:6])
     result = client.result(running, 120.0)
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
     assert result.final_position_error <= 0.005
     # what the sequencer made of the change, for the failure message
-    seen = [f"{e.type}: {e.error.message}" for kind in ("motion_rechecked", "motion_not_rechecked", "replan_requested")
-            for e in recent_events(client, kind)]
-    assert recent_events(client, "replanning"), ("the command processor did not re-plan", f"set_scene took "
-                                                 f"{added_after_s:.2f} s", "robot then", there.round(3).tolist(),
-                                                 "block at", _point.round(3).tolist(), seen)
-    deadline = time.monotonic() + 10.0     # our own recording of /joint_states may lag behind on a busy machine
+    seen = [
+        f"{e.type}: {e.error.message}"
+        for kind in ("motion_rechecked", "motion_not_rechecked", "replan_requested")
+        for e in recent_events(client, kind)
+    ]
+    assert recent_events(client, "replanning"), (
+        "the command processor did not re-plan",
+        f"set_scene took {added_after_s:.2f} s",
+        "robot then",
+        there.round(3).tolist(),
+        "block at",
+        _point.round(3).tolist(),
+        seen,
+    )
+    deadline = time.monotonic() + 10.0  # our own recording of /joint_states may lag behind on a busy machine
     while np.max(np.abs(arm_positions(samples, began)[-1] - BEHIND_CYLINDER)) > 0.005 and time.monotonic() < deadline:
         time.sleep(0.1)
     executed = arm_positions(samples, began)

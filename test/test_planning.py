@@ -31,7 +31,6 @@ SCENE = ROOT / "config" / "scenes" / "appendix_b" / "kuka_scene.iv"
 BEHIND_CYLINDER = [-0.173, 0.392, -0.284, 0.041, -1.492, 0.0]
 
 
-
 def config(arm: int, hand: int) -> str:
     return sim_config(arm, hand, components="  path_planner:\n    plugin: rrt_connect\n", name="planning-test")
 
@@ -100,15 +99,19 @@ def test_plans_through_the_appendix_b_scene_and_the_path_is_collision_free(syste
     published = client.record(JointTrajectory, "/sarathi/planned_path", LATCHED)
     feedback = []
 
-    _, response = client.send_goal(PlanPath, "/sarathi/plan_path", PlanPath.Goal(
-        key_points=[joint_key(BEHIND_CYLINDER)], allowed_planning_time=5.0), feedback=feedback.append)
+    _, response = client.send_goal(
+        PlanPath,
+        "/sarathi/plan_path",
+        PlanPath.Goal(key_points=[joint_key(BEHIND_CYLINDER)], allowed_planning_time=5.0),
+        feedback=feedback.append,
+    )
     result = response.result
     assert result.error_code.val == ErrorCode.SUCCESS, f"{result.error_code.message} ({result.error_code.hint})"
     path = np.array([p.positions for p in result.path.points])
     assert np.allclose(path[0], HOME[:6], atol=0.01) and np.allclose(path[-1], BEHIND_CYLINDER)
     assert list(result.path.joint_names) == ["a1", "a2", "a3", "a4", "a5", "a6"]
     assert result.path_length > 0 and result.planning_time > 0 and result.planner == "rrt_connect"
-    assert list(result.key_point_indices) == [len(path) - 1] and len(path) > 2    # it had to go around
+    assert list(result.key_point_indices) == [len(path) - 1] and len(path) > 2  # it had to go around
     assert exact_recheck(path) == []
     assert feedback and feedback[0].feedback.status
     deadline = time.monotonic() + 5.0
@@ -155,8 +158,10 @@ def test_bad_planning_requests_get_specific_errors_and_the_planner_stays_active(
     assert result.error_code.val == ErrorCode.NOT_READY and "no scene" in result.error_code.message
     assert "set_scene" in result.error_code.hint
 
-    bad = client.call(SetScene, "/sarathi/set_scene", SetScene.Request(content="#Inventor V2.0 ascii\nDEF x mpkObstacle {\n"))
-    assert bad.error_code.val == ErrorCode.INVALID_SCENE and ":2:19:" in bad.error_code.message   # line 2, column 19
+    bad = client.call(
+        SetScene, "/sarathi/set_scene", SetScene.Request(content="#Inventor V2.0 ascii\nDEF x mpkObstacle {\n")
+    )
+    assert bad.error_code.val == ErrorCode.INVALID_SCENE and ":2:19:" in bad.error_code.message  # line 2, column 19
     assert "never closed" in bad.error_code.message and "'}'" in bad.error_code.hint
     (tmp_path / "broken.yaml").write_text("obstacles:\n  - id: a\n    box: [0.1, 0.1]\n")
     refused = up.cli("param", "set", "path_planner", "scene_file", str(tmp_path / "broken.yaml"))
@@ -168,26 +173,40 @@ def test_bad_planning_requests_get_specific_errors_and_the_planner_stays_active(
     assert up.cli("param", "set", "path_planner", "scene_file", str(SCENE)).returncode == 0
     listed = client.call(GetScene, "/sarathi/get_scene", GetScene.Request())
     assert sorted(o.id for o in listed.objects) == ["box", "cyl", "table"]
-    result = plan(client, joint_key(BEHIND_CYLINDER))      # the simulator starts stretched out, into the cylinder
+    result = plan(client, joint_key(BEHIND_CYLINDER))  # the simulator starts stretched out, into the cylinder
     assert result.error_code.val == ErrorCode.START_STATE_IN_COLLISION and "touches cyl" in result.error_code.message
     _, moved = client.send_goal(GotoPosition, "/sarathi/goto_position", joint_goal(HOME))
     assert moved.result.error_code.val == ErrorCode.SUCCESS, moved.result.error_code.message
     far = np.zeros((4, 4))
-    far[:3, 3] = [2.0, 0.0, 0.5]             # 2 m away: out of reach
+    far[:3, 3] = [2.0, 0.0, 0.5]  # 2 m away: out of reach
     cases = [
         (dict(key_points=[joint_key([4.0, 0, 0, 0, 0, 0])]), ErrorCode.JOINT_LIMITS_VIOLATED, "a1 = 4.0000"),
         (dict(key_points=[joint_key([0.0, -0.3, 2.6, 0.0, 0.0, 0.0])]), ErrorCode.GOAL_IN_COLLISION, "touches table"),
-        (dict(key_points=[joint_key(BEHIND_CYLINDER)],
-              start_state=JointState(name=["a1", "a2", "a3"], position=[0.0, -0.3, 2.6])),
-         ErrorCode.START_STATE_IN_COLLISION, "link_4 touches box"),
-        (dict(key_points=[cartesian_key(np.diag([1.0, -1.0, -1.0, 1.0]) + far)]),
-         ErrorCode.NO_IK_SOLUTION, "key point 1"),
+        (
+            dict(
+                key_points=[joint_key(BEHIND_CYLINDER)],
+                start_state=JointState(name=["a1", "a2", "a3"], position=[0.0, -0.3, 2.6]),
+            ),
+            ErrorCode.START_STATE_IN_COLLISION,
+            "link_4 touches box",
+        ),
+        (
+            dict(key_points=[cartesian_key(np.diag([1.0, -1.0, -1.0, 1.0]) + far)]),
+            ErrorCode.NO_IK_SOLUTION,
+            "key point 1",
+        ),
         (dict(key_points=[joint_key([0.1, 0.2])]), ErrorCode.INVALID_JOINT_VALUES, "2 joint values"),
         (dict(key_points=[joint_key([math.nan, 0, 0, 0, 0, 0])]), ErrorCode.INVALID_JOINT_VALUES, "finite"),
-        (dict(key_points=[joint_key(BEHIND_CYLINDER)], planner="no_such_planner"), ErrorCode.UNKNOWN_PLUGIN,
-         "no_such_planner"),
-        (dict(key_points=[joint_key(BEHIND_CYLINDER)], allowed_planning_time=1e-4, planner="bit_star"),
-         ErrorCode.TIMEOUT, "within"),
+        (
+            dict(key_points=[joint_key(BEHIND_CYLINDER)], planner="no_such_planner"),
+            ErrorCode.UNKNOWN_PLUGIN,
+            "no_such_planner",
+        ),
+        (
+            dict(key_points=[joint_key(BEHIND_CYLINDER)], allowed_planning_time=1e-4, planner="bit_star"),
+            ErrorCode.TIMEOUT,
+            "within",
+        ),
     ]
     for fields, code, text in cases:
         result = plan(client, **fields)
@@ -196,5 +215,5 @@ def test_bad_planning_requests_get_specific_errors_and_the_planner_stays_active(
         assert result.error_code.hint and result.path.points == []
     status = client.call(GetStatus, "/sarathi/get_status", GetStatus.Request())
     assert {c.name: c.lifecycle_state.label for c in status.components}["path_planner"] == "active"
-    result = plan(client, joint_key(BEHIND_CYLINDER))       # and it still plans
+    result = plan(client, joint_key(BEHIND_CYLINDER))  # and it still plans
     assert result.error_code.val == ErrorCode.SUCCESS, result.error_code.message

@@ -72,19 +72,19 @@ def test_goto_joint_and_cartesian_targets_arrive_with_trapezoidal_profiles(kuka,
         assert np.allclose(result.final_state.position[:6], target, atol=0.002)
     stamp = lambda s: s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec  # noqa: E731
     deadline = time.monotonic() + 10
-    settle = 0.5     # s of rest after the goal, beyond the clocks' offset (up to 50 ms)
+    settle = 0.5  # s of rest after the goal, beyond the clocks' offset (up to 50 ms)
     while (not states or stamp(states[-1][1]) < windows[-1][1] + settle) and time.monotonic() < deadline:
-        time.sleep(0.05)                                 # the recorder may lag behind 250 Hz
-    assert np.allclose(truth[-1][1].position[:6], targets[-1], atol=0.003)   # ground truth agrees
+        time.sleep(0.05)  # the recorder may lag behind 250 Hz
+    assert np.allclose(truth[-1][1].position[:6], targets[-1], atol=0.003)  # ground truth agrees
     last = sorted((s for _, s in states if windows[-1][0] - 0.1 <= stamp(s) <= windows[-1][1] + settle), key=stamp)
     t = np.array([stamp(s) for s in last])
     q = np.array([s.position[:6] for s in last])
-    assert 0.003 < np.median(np.diff(t)) < 0.006          # /joint_states at the arm server's 4 ms rate
+    assert 0.003 < np.median(np.diff(t)) < 0.006  # /joint_states at the arm server's 4 ms rate
 
     # the last move: the joint that moves farthest accelerates, cruises, decelerates, ends at rest
     joint = int(np.argmax(np.abs(np.array(targets[2]) - np.array(targets[1]))))
-    k = 8      # central differences over 2k samples (64 ms): receipt jitter and encoder noise average out
-    speed = np.abs(q[2 * k:, joint] - q[:-2 * k, joint]) / (t[2 * k:] - t[:-2 * k])
+    k = 8  # central differences over 2k samples (64 ms): receipt jitter and encoder noise average out
+    speed = np.abs(q[2 * k :, joint] - q[: -2 * k, joint]) / (t[2 * k :] - t[: -2 * k])
     peak = np.percentile(speed, 99)
     moving = speed > 0.05 * peak
     first, last = int(np.argmax(moving)), len(speed) - int(np.argmax(moving[::-1]))
@@ -95,8 +95,9 @@ def test_goto_joint_and_cartesian_targets_arrive_with_trapezoidal_profiles(kuka,
     assert speed[-10:].max() < 0.05 * peak, "the motion did not end at rest"
 
     # Cartesian: the pose of the tcp at a known configuration, reached through IK
-    fk = client.call(SolveFK, "/sarathi/solve_fk",
-                     SolveFK.Request(joint_state=JointState(position=[0.2, -1.4, 1.6, 0.1, 1.0, 0.2])))
+    fk = client.call(
+        SolveFK, "/sarathi/solve_fk", SolveFK.Request(joint_state=JointState(position=[0.2, -1.4, 1.6, 0.1, 1.0, 0.2]))
+    )
     assert fk.error_code.val == ErrorCode.SUCCESS, fk.error_code.message
     goal = GotoPosition.Goal(timeout=30.0)
     goal.target.type = KeyPoint.CARTESIAN

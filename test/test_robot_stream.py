@@ -34,11 +34,11 @@ def stream(client, setpoints: np.ndarray, velocities: np.ndarray | None = None, 
     if velocities is None:
         velocities = np.gradient(setpoints, CYCLE_S, axis=0)
     publisher = client.node.create_publisher(JointCommand, "/sarathi/robot/command", 100)
-    deadline = time.monotonic() + 20.0                     # the robot's subscription matched ours (on a
-    while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:     # loaded machine: s)
+    deadline = time.monotonic() + 20.0  # the robot's subscription matched ours (on a
+    while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:  # loaded machine: s)
         time.sleep(0.02)
     assert publisher.get_subscription_count() >= 1, "the robot does not subscribe to /sarathi/robot/command"
-    time.sleep(0.3)                                        # and its side of the match
+    time.sleep(0.3)  # and its side of the match
     sent = np.zeros(len(setpoints))
 
     def run() -> None:
@@ -50,8 +50,12 @@ def stream(client, setpoints: np.ndarray, velocities: np.ndarray | None = None, 
             delay = due - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-            command = JointCommand(mode=JointCommand.STREAM, positions=q.tolist(), velocities=velocities[k].tolist(),
-                                   sequence=first_sequence + k)
+            command = JointCommand(
+                mode=JointCommand.STREAM,
+                positions=q.tolist(),
+                velocities=velocities[k].tolist(),
+                sequence=first_sequence + k,
+            )
             stamp = client.node.get_clock().now()
             command.header.stamp = stamp.to_msg()
             sent[k] = stamp.nanoseconds * 1e-9
@@ -70,9 +74,11 @@ def describe_worst(samples, errors, best, sent, setpoints, start) -> str:
     t, q = samples[k]
     commanded = np.array([np.interp(t - best[k], sent, setpoints[:, j]) for j in range(6)])
     j = int(np.argmax(np.abs(commanded - q)))
-    return (f"ground truth {errors[k] * 1e3:.2f} mrad from the stream, {t - sent[0]:.3f} s into it "
-            f"(sample {k} of {len(samples)}): a{j + 1} true {q[j]:.4f}, set-point {best[k] * 1e3:.0f} ms "
-            f"before {commanded[j]:.4f}, start {start[j]:.4f}; median error {np.median(errors) * 1e3:.2f} mrad")
+    return (
+        f"ground truth {errors[k] * 1e3:.2f} mrad from the stream, {t - sent[0]:.3f} s into it "
+        f"(sample {k} of {len(samples)}): a{j + 1} true {q[j]:.4f}, set-point {best[k] * 1e3:.0f} ms "
+        f"before {commanded[j]:.4f}, start {start[j]:.4f}; median error {np.median(errors) * 1e3:.2f} mrad"
+    )
 
 
 def arm_position(client) -> np.ndarray:
@@ -85,7 +91,7 @@ def test_a_streamed_trajectory_is_followed_and_a_jump_is_refused_and_stops_the_r
     system(sim_config(arm, hand, name="stream-test"))
     truth = client.record(JointState, "/sarathi_sim/ground_truth", SENSOR)
     deadline = time.monotonic() + 10.0
-    while not truth and time.monotonic() < deadline:      # discovered: the samples flow before we stream
+    while not truth and time.monotonic() < deadline:  # discovered: the samples flow before we stream
         time.sleep(0.05)
     assert truth, "no ground truth from the simulator"
     start = arm_position(client)
@@ -124,27 +130,28 @@ def test_a_streamed_trajectory_is_followed_and_a_jump_is_refused_and_stops_the_r
     late = float(np.mean(np.array(best) > 25 * CYCLE_S))
     assert late < 0.3, f"{late:.0%} of the samples more than 100 ms behind the stream"
     moved = np.array([q for _, q in samples])
-    assert np.ptp(moved[:, 0]) > 0.3 and np.ptp(moved[:, 2]) > 0.2       # it really moved
+    assert np.ptp(moved[:, 0]) > 0.3 and np.ptp(moved[:, 2]) > 0.2  # it really moved
 
     # a new stream (sequence restarts) that jumps 0.7 rad on a1 after 0.2 s: refused, the robot stops
     # (more than 1.5 x vmax allows a1 over the longest stall a stream may have, stream_gap_s 0.1 s)
     here = arm_position(client)
     back = cosine_move(here, -delta, 1.0)
     jumped = back.copy()
-    jumped[50:, 0] += 0.7                                   # the positions jump, the feed-forward does not
+    jumped[50:, 0] += 0.7  # the positions jump, the feed-forward does not
     stream(client, jumped[:150], np.gradient(back, CYCLE_S, axis=0)[:150], first_sequence=1)
     deadline = time.monotonic() + 5.0
     while not (rejected := recent_events(client, "command_rejected")) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert rejected, "no command_rejected event"
     first = rejected[0]
-    assert first.error.val == ErrorCode.JOINT_LIMITS_VIOLATED and "step of a1" in first.error.message, \
+    assert first.error.val == ErrorCode.JOINT_LIMITS_VIOLATED and "step of a1" in first.error.message, (
         first.error.message
-    assert all(e.error.val == ErrorCode.JOINT_LIMITS_VIOLATED for e in rejected)   # the rest: dropped
+    )
+    assert all(e.error.val == ErrorCode.JOINT_LIMITS_VIOLATED for e in rejected)  # the rest: dropped
     time.sleep(0.5)
     stopped = arm_position(client)
     time.sleep(0.3)
     assert np.max(np.abs(arm_position(client) - stopped)) < 0.001, "the robot did not come to rest"
     before_jump = back[49]
-    assert np.max(np.abs(stopped - before_jump)) < 0.02, (stopped, before_jump)   # stopped at the jump
-    assert np.max(np.abs(stopped - back[149])) > 0.02                            # not where the stream went
+    assert np.max(np.abs(stopped - before_jump)) < 0.02, (stopped, before_jump)  # stopped at the jump
+    assert np.max(np.abs(stopped - back[149])) > 0.02  # not where the stream went

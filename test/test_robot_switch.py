@@ -19,9 +19,11 @@ from test_robot import HOME, joint_goal
 
 pytestmark = pytest.mark.system
 
-UR5 = next(pathlib.Path(sys.prefix).glob(
-    "lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
-
+UR5 = next(
+    pathlib.Path(sys.prefix).glob(
+        "lib/python3*/site-packages/cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    )
+)
 
 
 def test_switching_the_robot_plugin_at_run_time_drives_a_ur5_with_nothing_restarted(system, client):

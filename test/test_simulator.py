@@ -42,10 +42,26 @@ def simulator(tmp_path):
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     log = open(tmp_path / "simulator.log", "w+")
     process = subprocess.Popen(
-        [sys.executable, "-m", "sarathi_sim.node", "--ros-args", "-p", f"urdf:={TEST_URDF}",
-         "-p", f"arm_port:={arm_port}", "-p", f"hand_port:={hand_port}", "-p", "timing_log_period_s:=1.0",
-         "-p", "max_late_cycles:=1000"],      # this client is not real-time: a busy machine must not lose the link
-        stdout=log, stderr=subprocess.STDOUT, env=env)
+        [
+            sys.executable,
+            "-m",
+            "sarathi_sim.node",
+            "--ros-args",
+            "-p",
+            f"urdf:={TEST_URDF}",
+            "-p",
+            f"arm_port:={arm_port}",
+            "-p",
+            f"hand_port:={hand_port}",
+            "-p",
+            "timing_log_period_s:=1.0",
+            "-p",
+            "max_late_cycles:=1000",
+        ],  # this client is not real-time: a busy machine must not lose the link
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=env,
+    )
     handle = {"process": process, "arm_port": arm_port, "hand_port": hand_port, "log": log}
     try:
         yield handle

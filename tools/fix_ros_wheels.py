@@ -29,9 +29,7 @@ REQUIRED_SHARE = (
 )
 
 _FOREIGN_PYTHON_INCLUDE = re.compile(r"/opt/python/cp311-cp311/include/python3\.11")
-_FOREIGN_NUMPY_INCLUDE = re.compile(
-    r"/opt/python/cp311-cp311/lib/python3\.11/site-packages/numpy/(_core|core)/include"
-)
+_FOREIGN_NUMPY_INCLUDE = re.compile(r"/opt/python/cp311-cp311/lib/python3\.11/site-packages/numpy/(_core|core)/include")
 
 
 def main(venv: pathlib.Path) -> int:

@@ -41,9 +41,15 @@ WIDTH_PX, HEIGHT_PX, DPI = 1200, 1000, 100
 DASH_PT = 5.0
 
 
-def write_plots(trajectories: Mapping[str, Trajectory], limits: TimingLimits, joint_names: Sequence[str],
-                out_dir: str | pathlib.Path, jerk_limits: Mapping[str, np.ndarray | None] | None = None,
-                note: str = "", comparison: bool = True) -> list[pathlib.Path]:
+def write_plots(
+    trajectories: Mapping[str, Trajectory],
+    limits: TimingLimits,
+    joint_names: Sequence[str],
+    out_dir: str | pathlib.Path,
+    jerk_limits: Mapping[str, np.ndarray | None] | None = None,
+    note: str = "",
+    comparison: bool = True,
+) -> list[pathlib.Path]:
     """Write ``trajectory_<generator>.png`` for each of `trajectories` (generator name -> trajectory,
     positions etc. shape (n, dof)) and, with `comparison`, ``trajectory_comparison.png`` into `out_dir`
     (made if missing).
@@ -68,18 +74,23 @@ def write_plots(trajectories: Mapping[str, Trajectory], limits: TimingLimits, jo
     from matplotlib.figure import Figure
 
     if not trajectories:
-        raise SarathiError("there is no trajectory to plot", code=ErrorCode.INVALID_REQUEST,
-                           hint="time the path with at least one generator")
+        raise SarathiError(
+            "there is no trajectory to plot",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="time the path with at least one generator",
+        )
     velocity, acceleration = (np.asarray(v, dtype=float) for v in (limits.velocity, limits.acceleration))
     dof = len(joint_names)
     for name, trajectory in trajectories.items():
         joints = trajectory.positions.shape[1] if trajectory.positions.ndim == 2 else 0
         if joints != dof or velocity.shape != (dof,) or acceleration.shape != (dof,):
-            raise SarathiError(f"the {name} trajectory has {joints} joints and the limits {velocity.size} and "
-                               f"{acceleration.size}, but {dof} joint names are given",
-                               code=ErrorCode.INVALID_REQUEST,
-                               hint="give one name and one velocity and acceleration limit per joint of the "
-                                    "trajectories, in their order")
+            raise SarathiError(
+                f"the {name} trajectory has {joints} joints and the limits {velocity.size} and "
+                f"{acceleration.size}, but {dof} joint names are given",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give one name and one velocity and acceleration limit per joint of the "
+                "trajectories, in their order",
+            )
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     jerk_limits = jerk_limits or {}
@@ -91,10 +102,12 @@ def write_plots(trajectories: Mapping[str, Trajectory], limits: TimingLimits, jo
         axes = figure.subplots(4, 1, sharex=True)
         times = trajectory.times
         jerk, jerk_times, period_ms = _jerk(trajectory)
-        panels = ((trajectory.positions, times, "position, rad", None),
-                  (trajectory.velocities, times, "velocity, rad/s", velocity),
-                  (trajectory.accelerations, times, "acceleration, rad/s²", acceleration),
-                  (jerk, jerk_times, f"jerk, rad/s³\n(differences at {period_ms:g} ms)", jerk_limits.get(name)))
+        panels = (
+            (trajectory.positions, times, "position, rad", None),
+            (trajectory.velocities, times, "velocity, rad/s", velocity),
+            (trajectory.accelerations, times, "acceleration, rad/s²", acceleration),
+            (jerk, jerk_times, f"jerk, rad/s³\n(differences at {period_ms:g} ms)", jerk_limits.get(name)),
+        )
         for axis, (values, x, label, limit) in zip(axes, panels):
             for j in range(dof):
                 axis.plot(x, values[:, j], color=colors[j], linewidth=1.2, label=joint_names[j])
@@ -109,19 +122,30 @@ def write_plots(trajectories: Mapping[str, Trajectory], limits: TimingLimits, jo
         axes[-1].set_xlim(0.0, max(trajectory.duration, 1e-9))
         handles, labels = axes[0].get_legend_handles_labels()
         figure.legend(handles, labels, loc="outside right upper", frameon=False, fontsize=11)
-        kept = "velocity, acceleration and jerk limits" if jerk_limits.get(name) is not None else \
-            "velocity and acceleration limits (no jerk limit)"
-        figure.suptitle(f"{name}: {trajectory.duration:.3f} s{', ' + note if note else ''}\n"
-                        f"dashed: ± the {kept}", fontsize=13)
+        kept = (
+            "velocity, acceleration and jerk limits"
+            if jerk_limits.get(name) is not None
+            else "velocity and acceleration limits (no jerk limit)"
+        )
+        figure.suptitle(
+            f"{name}: {trajectory.duration:.3f} s{', ' + note if note else ''}\ndashed: ± the {kept}", fontsize=13
+        )
         written.append(_save(figure, out / f"trajectory_{name}.png"))
     if comparison:
-        written.append(_save(_comparison(trajectories, velocity, acceleration, note),
-                             out / "trajectory_comparison.png"))
+        written.append(
+            _save(_comparison(trajectories, velocity, acceleration, note), out / "trajectory_comparison.png")
+        )
     return written
 
 
-def write_execution_plot(planned: Trajectory, executed_times_s: np.ndarray, executed_positions: np.ndarray,
-                         joint_names: Sequence[str], path: str | pathlib.Path, note: str = "") -> pathlib.Path:
+def write_execution_plot(
+    planned: Trajectory,
+    executed_times_s: np.ndarray,
+    executed_positions: np.ndarray,
+    joint_names: Sequence[str],
+    path: str | pathlib.Path,
+    note: str = "",
+) -> pathlib.Path:
     """Write a PNG of an executed motion against its planned trajectory: one panel per joint, the
     recorded position solid over the planned one dashed, in the joint's colour.
 
@@ -146,27 +170,40 @@ def write_execution_plot(planned: Trajectory, executed_times_s: np.ndarray, exec
     executed = np.asarray(executed_positions, dtype=float)
     dof = len(joint_names)
     if times.size == 0:
-        raise SarathiError("there is no executed motion to plot", code=ErrorCode.INVALID_REQUEST,
-                           hint="record the robot's /joint_states while it moves")
+        raise SarathiError(
+            "there is no executed motion to plot",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="record the robot's /joint_states while it moves",
+        )
     if executed.shape != (times.size, dof) or planned.positions.ndim != 2 or planned.positions.shape[1] != dof:
-        raise SarathiError(f"the executed positions have shape {executed.shape} for {times.size} times and the "
-                           f"plan {planned.positions.shape}, but {dof} joint names are given",
-                           code=ErrorCode.INVALID_REQUEST,
-                           hint="give one column per joint name, in their order, and one row per time")
+        raise SarathiError(
+            f"the executed positions have shape {executed.shape} for {times.size} times and the "
+            f"plan {planned.positions.shape}, but {dof} joint names are given",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give one column per joint name, in their order, and one row per time",
+        )
     figure = Figure(figsize=(WIDTH_PX / DPI, HEIGHT_PX / DPI), dpi=DPI, layout="constrained")
     axes = np.atleast_1d(figure.subplots(dof, 1, sharex=True))
     for j, axis in enumerate(axes):
-        axis.plot(planned.times, planned.positions[:, j], color=f"C{j % 10}", linewidth=1.4,
-                  linestyle=(0.0, (DASH_PT, DASH_PT * 0.6)), label="planned")
+        axis.plot(
+            planned.times,
+            planned.positions[:, j],
+            color=f"C{j % 10}",
+            linewidth=1.4,
+            linestyle=(0.0, (DASH_PT, DASH_PT * 0.6)),
+            label="planned",
+        )
         axis.plot(times, executed[:, j], color=f"C{j % 10}", linewidth=1.2, label="executed")
         axis.set_ylabel(f"{joint_names[j]}, rad")
         axis.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", ncol=2, fontsize=10, framealpha=1.0)
     axes[-1].set_xlabel("time from the start of the execution, s")
     axes[-1].set_xlim(min(0.0, float(times[0])), max(planned.duration, float(times[-1]), 1e-9))
-    figure.suptitle(f"executed (solid, {times.size} samples over {times[-1] - times[0]:.2f} s) against the "
-                    f"planned trajectory (dashed, {planned.duration:.2f} s){chr(10) + note if note else ''}",
-                    fontsize=13)
+    figure.suptitle(
+        f"executed (solid, {times.size} samples over {times[-1] - times[0]:.2f} s) against the "
+        f"planned trajectory (dashed, {planned.duration:.2f} s){chr(10) + note if note else ''}",
+        fontsize=13,
+    )
     out = pathlib.Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     return _save(figure, out)
@@ -213,8 +250,7 @@ def _draw_limits(axis, limit: np.ndarray, colors: Sequence[str]) -> None:
                 axis.axhline(sign * limit[j], color=colors[j], linewidth=1.1, linestyle=dashes)
 
 
-def _comparison(trajectories: Mapping[str, Trajectory], velocity: np.ndarray, acceleration: np.ndarray,
-                note: str):
+def _comparison(trajectories: Mapping[str, Trajectory], velocity: np.ndarray, acceleration: np.ndarray, note: str):
     """The figure of every generator's max_j |qd_j| / vmax_j and max_j |qdd_j| / amax_j against t / T."""
     from matplotlib.figure import Figure
 
@@ -223,10 +259,20 @@ def _comparison(trajectories: Mapping[str, Trajectory], velocity: np.ndarray, ac
     for index, (name, trajectory) in enumerate(trajectories.items()):
         time = trajectory.times / max(trajectory.duration, 1e-9)
         label = f"{name} ({trajectory.duration:.3f} s)"
-        axes[0].plot(time, np.max(np.abs(trajectory.velocities) / velocity, axis=1), color=f"C{index % 10}",
-                     linewidth=1.4, label=label)
-        axes[1].plot(time, np.max(np.abs(trajectory.accelerations) / acceleration, axis=1),
-                     color=f"C{index % 10}", linewidth=1.2, label=label)
+        axes[0].plot(
+            time,
+            np.max(np.abs(trajectory.velocities) / velocity, axis=1),
+            color=f"C{index % 10}",
+            linewidth=1.4,
+            label=label,
+        )
+        axes[1].plot(
+            time,
+            np.max(np.abs(trajectory.accelerations) / acceleration, axis=1),
+            color=f"C{index % 10}",
+            linewidth=1.2,
+            label=label,
+        )
     for axis, label in zip(axes, ("speed: max over joints |qd| / vmax", "acceleration: max over joints |qdd| / amax")):
         axis.axhline(1.0, color="black", linewidth=1.1, linestyle=(0.0, (DASH_PT, DASH_PT * 0.6)))
         axis.set_ylabel(label)
@@ -235,6 +281,9 @@ def _comparison(trajectories: Mapping[str, Trajectory], velocity: np.ndarray, ac
     axes[0].legend(loc="upper center", ncol=len(trajectories), fontsize=11, framealpha=1.0)
     axes[-1].set_xlabel("normalised time t / T (T: each generator's duration)")
     axes[-1].set_xlim(0.0, 1.0)
-    figure.suptitle("The generators on the same path: the limiting joint's speed and acceleration as "
-                    f"fractions of its limits{chr(10) + note if note else ''}\ndashed: the limit", fontsize=13)
+    figure.suptitle(
+        "The generators on the same path: the limiting joint's speed and acceleration as "
+        f"fractions of its limits{chr(10) + note if note else ''}\ndashed: the limit",
+        fontsize=13,
+    )
     return figure

@@ -6,8 +6,7 @@ import pathlib
 import textwrap
 
 
-def make_distribution(site: pathlib.Path, dist: str, group: str, plugins: dict[str, str],
-                      version: str = "1.0") -> None:
+def make_distribution(site: pathlib.Path, dist: str, group: str, plugins: dict[str, str], version: str = "1.0") -> None:
     """Write module ``<dist>_plugins`` with `plugins` (name -> class source) registered in `group`.
 
     Each class source must define a class named like the plugin, CamelCased.

@@ -36,8 +36,16 @@ from sarathi_robot_kuka.protocol import (
 logger = logging.getLogger(__name__)
 
 
-def _silence(server: str, address: tuple[str, int], heard: bool, received_s: float, opened_s: float,
-             timeout_s: float, first_answer_s: float, listened_s: float | None = None) -> str:
+def _silence(
+    server: str,
+    address: tuple[str, int],
+    heard: bool,
+    received_s: float,
+    opened_s: float,
+    timeout_s: float,
+    first_answer_s: float,
+    listened_s: float | None = None,
+) -> str:
     """Why a link is down ("" if it is not): never answered, or silent for too long.
 
     `listened_s`: when our receive thread last returned from the socket. Silence counts
@@ -89,9 +97,12 @@ def _realtime(priority: int) -> None:
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (PermissionError, OSError) as exc:
-        logger.warning("arm link: real-time scheduling refused (%s); replies may be late under load. "
-                       "Allow it with 'ulimit -r %d' or an rtprio entry in /etc/security/limits.conf",
-                       exc, priority)
+        logger.warning(
+            "arm link: real-time scheduling refused (%s); replies may be late under load. "
+            "Allow it with 'ulimit -r %d' or an rtprio entry in /etc/security/limits.conf",
+            exc,
+            priority,
+        )
 
 
 #: `ArmLink._repeats_left` of a command sent in every reply until the next one (stream)
@@ -101,7 +112,7 @@ _UNTIL_REPLACED = -1
 @dataclasses.dataclass
 class LinkStats:
     received: int = 0
-    stale: int = 0          # older than the newest seen (reordered or duplicated)
+    stale: int = 0  # older than the newest seen (reordered or duplicated)
     malformed: int = 0
     replies: int = 0
 
@@ -117,9 +128,16 @@ class ArmLink:
         on_state: called from the receive thread with each new state.
     """
 
-    def __init__(self, host: str, port: int, dof: int, timeout_s: float = 0.05,
-                 repeat_cycles: int = 10, on_state: Callable[[ArmState, float], None] | None = None,
-                 realtime_priority: int = 40) -> None:
+    def __init__(
+        self,
+        host: str,
+        port: int,
+        dof: int,
+        timeout_s: float = 0.05,
+        repeat_cycles: int = 10,
+        on_state: Callable[[ArmState, float], None] | None = None,
+        realtime_priority: int = 40,
+    ) -> None:
         self.realtime_priority = realtime_priority
         self.address = (host, port)
         self.dof = dof
@@ -133,7 +151,7 @@ class ArmLink:
         self._command = ArmCommand("none")
         self._repeats_left = 0
         self._closing = threading.Event()
-        self._listen_s = min(0.01, timeout_s / 4)     # the receive thread wakes at least this often
+        self._listen_s = min(0.01, timeout_s / 4)  # the receive thread wakes at least this often
         self._socket = _udp_socket(host, self._listen_s)
         self._thread = threading.Thread(target=self._receive, name=f"arm-link-{port}", daemon=True)
         self._opened_s = self._listened_s = time.monotonic()
@@ -148,10 +166,18 @@ class ArmLink:
             return self._state, self._received_s
 
     def error(self) -> str:
-        """"" if alive, else why not."""
+        """ "" if alive, else why not."""
         state, received = self.state
-        silence = _silence("arm server", self.address, state is not None, received, self._opened_s,
-                           self.timeout_s, max(1.0, 10 * self.timeout_s), self._listened_s)
+        silence = _silence(
+            "arm server",
+            self.address,
+            state is not None,
+            received,
+            self._opened_s,
+            self.timeout_s,
+            max(1.0, 10 * self.timeout_s),
+            self._listened_s,
+        )
         if silence or state is None:
             return silence
         return f"the arm server reports '{state.error}'" if state.error else ""
@@ -167,8 +193,14 @@ class ArmLink:
         return False
 
     def ptp(self, target: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray | None = None) -> None:
-        self._set(ArmCommand("ptp", target=tuple(map(float, target)), velocity=tuple(map(float, velocity)),
-                             acceleration=tuple(map(float, acceleration)) if acceleration is not None else ()))
+        self._set(
+            ArmCommand(
+                "ptp",
+                target=tuple(map(float, target)),
+                velocity=tuple(map(float, velocity)),
+                acceleration=tuple(map(float, acceleration)) if acceleration is not None else (),
+            )
+        )
 
     def stream(self, target: np.ndarray) -> None:
         """The absolute set-point (rad) of the arm's next cycle; repeated in every reply until the
@@ -204,7 +236,7 @@ class ArmLink:
     def _send(self, command: ArmCommand) -> None:
         try:
             self._socket.sendto(command.encode(), self.address)
-        except OSError as exc:   # e.g. nothing listens yet: the link stays dead, we keep trying
+        except OSError as exc:  # e.g. nothing listens yet: the link stays dead, we keep trying
             logger.debug("arm link send failed: %s", exc)
 
     def _newest(self, data: bytes) -> bytes:
@@ -227,7 +259,7 @@ class ArmLink:
             if data is None:
                 self._listened_s = time.monotonic()
                 continue
-            data = self._newest(data)     # after a stall, answer only the newest state
+            data = self._newest(data)  # after a stall, answer only the newest state
             now = self._listened_s = time.monotonic()
             try:
                 state = ArmState.decode(data)
@@ -288,8 +320,15 @@ class HandLink:
 
     def error(self) -> str:
         positions, received = self.positions
-        return _silence("hand server", self.address, positions is not None, received, self._opened_s,
-                        self.timeout_s, max(1.0, 2 * self.timeout_s))
+        return _silence(
+            "hand server",
+            self.address,
+            positions is not None,
+            received,
+            self._opened_s,
+            self.timeout_s,
+            max(1.0, 2 * self.timeout_s),
+        )
 
     def move(self, target: np.ndarray, velocity: np.ndarray | None = None) -> None:
         if len(target) != self.dof or not all(math.isfinite(v) for v in target):

@@ -23,8 +23,10 @@ from sarathi_robot_kuka import description as kuka
 from sarathi_robot_kuka.links import ArmLink, HandLink
 from sarathi_robot_kuka.protocol import ArmState
 
-_LINK_HINT = ("start the simulator (config/sim.yaml starts it with the system) or the real arm server, "
-              "check the robot's host_name and host_port, then call /sarathi/robot/reset")
+_LINK_HINT = (
+    "start the simulator (config/sim.yaml starts it with the system) or the real arm server, "
+    "check the robot's host_name and host_port, then call /sarathi/robot/reset"
+)
 
 
 class UdpArmRobot(RobotPlugin):
@@ -32,11 +34,17 @@ class UdpArmRobot(RobotPlugin):
 
     interface_version = 2
     parameters = (
-        ParameterSpec("link_timeout_s", 0.5, "Silence after which the arm link counts as lost, s (the "
-                      "simulator on a loaded machine went silent for 0.25 s; a real KR C4 stops the arm itself).",
-                      min_value=0.005, max_value=5.0),
-        ParameterSpec("connect_timeout_s", 3.0, "How long activation waits for the servers, s.",
-                      min_value=0.1, max_value=60.0),
+        ParameterSpec(
+            "link_timeout_s",
+            0.5,
+            "Silence after which the arm link counts as lost, s (the "
+            "simulator on a loaded machine went silent for 0.25 s; a real KR C4 stops the arm itself).",
+            min_value=0.005,
+            max_value=5.0,
+        ),
+        ParameterSpec(
+            "connect_timeout_s", 3.0, "How long activation waits for the servers, s.", min_value=0.1, max_value=60.0
+        ),
     )
 
     def configure(self, context: PluginContext) -> None:
@@ -56,12 +64,16 @@ class UdpArmRobot(RobotPlugin):
         host, port = p["host_name"], p["host_port"]
         # the reply thread must get the GIL within a fraction of the 4 ms cycle (default 5 ms)
         sys.setswitchinterval(min(sys.getswitchinterval(), 0.0005))
-        self._arm = ArmLink(host, port, len(self._description.active_joints),
-                            timeout_s=p["link_timeout_s"], on_state=self._on_arm_state)
+        self._arm = ArmLink(
+            host, port, len(self._description.active_joints), timeout_s=p["link_timeout_s"], on_state=self._on_arm_state
+        )
         if not self._arm.wait_alive(p["connect_timeout_s"]):
             self.deactivate()
-            raise SarathiError(f"no arm server answers at {host}:{port} (waited {p['connect_timeout_s']} s)",
-                               hint=_LINK_HINT, code=ErrorCode.COMMUNICATION_LOST)
+            raise SarathiError(
+                f"no arm server answers at {host}:{port} (waited {p['connect_timeout_s']} s)",
+                hint=_LINK_HINT,
+                code=ErrorCode.COMMUNICATION_LOST,
+            )
 
     def deactivate(self) -> None:
         for link in (self._arm, self._hand):
@@ -74,8 +86,9 @@ class UdpArmRobot(RobotPlugin):
 
     def _link(self) -> ArmLink:
         if self._arm is None:
-            raise SarathiError("the robot is not connected", hint="activate the robot component",
-                               code=ErrorCode.NOT_READY)
+            raise SarathiError(
+                "the robot is not connected", hint="activate the robot component", code=ErrorCode.NOT_READY
+            )
         return self._arm
 
     def _passive(self) -> np.ndarray:
@@ -83,8 +96,15 @@ class UdpArmRobot(RobotPlugin):
 
     def _reading(self, state: ArmState, received_s: float) -> RobotReading:
         positions = np.concatenate([np.asarray(state.position), self._passive()])
-        return RobotReading(state.stamp_s, received_s, positions, np.asarray(state.setpoint), state.moving,
-                            state.error, np.asarray(state.torque) if state.torque else None)
+        return RobotReading(
+            state.stamp_s,
+            received_s,
+            positions,
+            np.asarray(state.setpoint),
+            state.moving,
+            state.error,
+            np.asarray(state.torque) if state.torque else None,
+        )
 
     def _on_arm_state(self, state: ArmState, received_s: float) -> None:
         if self.on_reading is not None:
@@ -109,8 +129,11 @@ class UdpArmRobot(RobotPlugin):
 
     def move_passive(self, target: np.ndarray) -> None:
         if len(target):
-            raise SarathiError(f"{self._description.name} has no passive joints",
-                               code=ErrorCode.INVALID_JOINT_NAMES, hint="give only active joints")
+            raise SarathiError(
+                f"{self._description.name} has no passive joints",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint="give only active joints",
+            )
 
     def stop(self) -> None:
         self._link().stop()
@@ -128,14 +151,14 @@ class KukaKr5Sdh(UdpArmRobot):
 
     summary = "KUKA KR5 sixx R850 with Schunk SDH hand over UDP (arm + hand servers)"
     parameters = UdpArmRobot.parameters + (
-        ParameterSpec("hand_port", 49153, "UDP port of the hand server (same host).",
-                      min_value=1, max_value=65535),
+        ParameterSpec("hand_port", 49153, "UDP port of the hand server (same host).", min_value=1, max_value=65535),
     )
 
     def _describe(self, context: PluginContext) -> RobotDescription:
         urdf = kuka.urdf_path().read_text()
-        return RobotDescription("kr5_sixx_r850_sdh", urdf, tuple(kuka.ACTIVE_JOINTS), tuple(kuka.PASSIVE_JOINTS),
-                                "tcp", "base_link")
+        return RobotDescription(
+            "kr5_sixx_r850_sdh", urdf, tuple(kuka.ACTIVE_JOINTS), tuple(kuka.PASSIVE_JOINTS), "tcp", "base_link"
+        )
 
     def activate(self) -> None:
         super().activate()
@@ -146,9 +169,11 @@ class KukaKr5Sdh(UdpArmRobot):
             time.sleep(0.02)
         if self._hand.positions[0] is None:
             self.deactivate()
-            raise SarathiError(f"no hand server answers at {p['host_name']}:{p['hand_port']}",
-                               hint=_LINK_HINT.replace("host_port", "kuka_kr5_sdh.hand_port"),
-                               code=ErrorCode.COMMUNICATION_LOST)
+            raise SarathiError(
+                f"no hand server answers at {p['host_name']}:{p['hand_port']}",
+                hint=_LINK_HINT.replace("host_port", "kuka_kr5_sdh.hand_port"),
+                code=ErrorCode.COMMUNICATION_LOST,
+            )
 
     def _passive(self) -> np.ndarray:
         if self._hand is None:
@@ -164,8 +189,9 @@ class KukaKr5Sdh(UdpArmRobot):
 
     def move_passive(self, target: np.ndarray) -> None:
         if self._hand is None:
-            raise SarathiError("the hand is not connected", hint="activate the robot component",
-                               code=ErrorCode.NOT_READY)
+            raise SarathiError(
+                "the hand is not connected", hint="activate the robot component", code=ErrorCode.NOT_READY
+            )
         self._hand.move(np.asarray(target, dtype=float))
 
     def stop(self) -> None:
@@ -185,5 +211,4 @@ class UrdfGeneric(UdpArmRobot):
 
     def _describe(self, context: PluginContext) -> RobotDescription:
         path = context.parameters["urdf"]
-        return describe_urdf(read_urdf(path, "urdf_generic.urdf"), source=path,
-                             tip_link=context.parameters["tip_link"])
+        return describe_urdf(read_urdf(path, "urdf_generic.urdf"), source=path, tip_link=context.parameters["tip_link"])

@@ -52,30 +52,46 @@ class ArmState:
     """What the arm server sends each cycle. Positions in rad, shape (dof,)."""
 
     ipoc: int
-    stamp_s: float                  # server (simulation) time
-    mode: str                       # idle | ptp | rsi | stream | stopped | error
-    position: tuple[float, ...]     # measured (with encoder noise)
-    setpoint: tuple[float, ...]     # the controller's current set-point
+    stamp_s: float  # server (simulation) time
+    mode: str  # idle | ptp | rsi | stream | stopped | error
+    position: tuple[float, ...]  # measured (with encoder noise)
+    setpoint: tuple[float, ...]  # the controller's current set-point
     moving: bool
-    late_cycles: int                # replies missed in a row
-    error: str = ""                 # "" or a short code, e.g. link_lost, joint_frozen
+    late_cycles: int  # replies missed in a row
+    error: str = ""  # "" or a short code, e.g. link_lost, joint_frozen
     torque: tuple[float, ...] = ()  # measured joint torques, N m (for payload estimation)
 
     def encode(self) -> bytes:
-        return json.dumps({
-            "ipoc": self.ipoc, "t": round(self.stamp_s, 6), "mode": self.mode,
-            "q": [round(v, 9) for v in self.position], "q_set": [round(v, 9) for v in self.setpoint],
-            "moving": self.moving, "late": self.late_cycles, "error": self.error,
-            "tau": [round(v, 6) for v in self.torque],
-        }, separators=(",", ":")).encode()
+        return json.dumps(
+            {
+                "ipoc": self.ipoc,
+                "t": round(self.stamp_s, 6),
+                "mode": self.mode,
+                "q": [round(v, 9) for v in self.position],
+                "q_set": [round(v, 9) for v in self.setpoint],
+                "moving": self.moving,
+                "late": self.late_cycles,
+                "error": self.error,
+                "tau": [round(v, 6) for v in self.torque],
+            },
+            separators=(",", ":"),
+        ).encode()
 
     @classmethod
     def decode(cls, data: bytes) -> ArmState:
         obj = _json(data)
         try:
-            return cls(int(obj["ipoc"]), float(obj["t"]), str(obj["mode"]), _floats(obj["q"]),
-                       _floats(obj["q_set"]), bool(obj["moving"]), int(obj["late"]), str(obj.get("error", "")),
-                       _floats(obj.get("tau", [])))
+            return cls(
+                int(obj["ipoc"]),
+                float(obj["t"]),
+                str(obj["mode"]),
+                _floats(obj["q"]),
+                _floats(obj["q_set"]),
+                bool(obj["moving"]),
+                int(obj["late"]),
+                str(obj.get("error", "")),
+                _floats(obj.get("tau", [])),
+            )
         except (KeyError, TypeError, ValueError) as exc:
             raise ProtocolError(f"bad arm state: {exc}") from exc
 
@@ -86,10 +102,10 @@ class ArmCommand:
 
     cmd: str
     ipoc: int = 0
-    target: tuple[float, ...] = ()          # rad, ptp and stream (the next cycle's set-point)
-    velocity: tuple[float, ...] = ()        # rad/s, ptp (per joint maximum)
-    acceleration: tuple[float, ...] = ()    # rad/s^2, ptp (per joint maximum; empty = server default)
-    correction: tuple[float, ...] = ()      # rad, rsi
+    target: tuple[float, ...] = ()  # rad, ptp and stream (the next cycle's set-point)
+    velocity: tuple[float, ...] = ()  # rad/s, ptp (per joint maximum)
+    acceleration: tuple[float, ...] = ()  # rad/s^2, ptp (per joint maximum; empty = server default)
+    correction: tuple[float, ...] = ()  # rad, rsi
 
     def encode(self) -> bytes:
         obj: dict[str, Any] = {"cmd": self.cmd, "ipoc": self.ipoc}
@@ -106,9 +122,14 @@ class ArmCommand:
         if cmd not in ARM_COMMANDS:
             raise ProtocolError(f"unknown arm command {cmd!r}; commands: {', '.join(ARM_COMMANDS)}")
         try:
-            command = cls(cmd, int(obj.get("ipoc", 0)), _floats(obj.get("target", [])),
-                          _floats(obj.get("velocity", [])), _floats(obj.get("acceleration", [])),
-                          _floats(obj.get("correction", [])))
+            command = cls(
+                cmd,
+                int(obj.get("ipoc", 0)),
+                _floats(obj.get("target", [])),
+                _floats(obj.get("velocity", [])),
+                _floats(obj.get("acceleration", [])),
+                _floats(obj.get("correction", [])),
+            )
         except (TypeError, ValueError) as exc:
             raise ProtocolError(f"bad arm command: {exc}") from exc
         if dof is not None:

@@ -21,7 +21,7 @@ def test_arm_link_registers_answers_each_state_and_drops_stale_ones(server):
         server.sendto(state(10, (0.1, 0.2)), client)
         reply = ArmCommand.decode(server.recvfrom(4096)[0])
         assert reply.cmd == "none" and reply.ipoc == 10
-        server.sendto(state(9, (9.0, 9.0)), client)         # reordered: older than the newest
+        server.sendto(state(9, (9.0, 9.0)), client)  # reordered: older than the newest
         server.sendto(state(11, (0.3, 0.4)), client)
         assert ArmCommand.decode(server.recvfrom(4096)[0]).ipoc == 11
         assert link.state[0].position == (0.3, 0.4)

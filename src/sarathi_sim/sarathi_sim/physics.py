@@ -43,7 +43,7 @@ import numpy as np
 logger = logging.getLogger(__name__)
 
 PAYLOAD_BODY = "sarathi_payload"
-_PAYLOAD_RADIUS_M = 0.03          # the payload's inertia is that of a solid sphere of this radius
+_PAYLOAD_RADIUS_M = 0.03  # the payload's inertia is that of a solid sphere of this radius
 _MOVABLE = ("revolute", "continuous", "prismatic")
 
 
@@ -59,7 +59,7 @@ class JointInfo:
     upper: float
     velocity: float
     effort: float
-    mimic: tuple[str, float, float] | None = None    # (source joint, multiplier, offset)
+    mimic: tuple[str, float, float] | None = None  # (source joint, multiplier, offset)
 
 
 def _limit_value(limit: ET.Element | None, key: str, default: float) -> float:
@@ -74,19 +74,31 @@ def read_urdf_joints(urdf_text: str) -> list[JointInfo]:
     joints = []
     for element in root.iter("joint"):
         kind = element.get("type", "")
-        if kind not in _MOVABLE or element.find("parent") is None:   # skip fixed and transmission joints
+        if kind not in _MOVABLE or element.find("parent") is None:  # skip fixed and transmission joints
             continue
         limit = element.find("limit")
-        lower, upper = (-math.inf, math.inf) if kind == "continuous" else (_limit_value(limit, "lower", -math.inf),
-                                                                          _limit_value(limit, "upper", math.inf))
+        lower, upper = (
+            (-math.inf, math.inf)
+            if kind == "continuous"
+            else (_limit_value(limit, "lower", -math.inf), _limit_value(limit, "upper", math.inf))
+        )
         velocity = _limit_value(limit, "velocity", math.inf) or math.inf
         mimic = element.find("mimic")
-        joints.append(JointInfo(
-            name=element.get("name", ""), type=kind,
-            parent=element.find("parent").get("link", ""), child=element.find("child").get("link", ""),
-            lower=lower, upper=upper, velocity=velocity, effort=_limit_value(limit, "effort", math.inf) or math.inf,
-            mimic=None if mimic is None else (mimic.get("joint", ""), float(mimic.get("multiplier", 1.0)),
-                                              float(mimic.get("offset", 0.0)))))
+        joints.append(
+            JointInfo(
+                name=element.get("name", ""),
+                type=kind,
+                parent=element.find("parent").get("link", ""),
+                child=element.find("child").get("link", ""),
+                lower=lower,
+                upper=upper,
+                velocity=velocity,
+                effort=_limit_value(limit, "effort", math.inf) or math.inf,
+                mimic=None
+                if mimic is None
+                else (mimic.get("joint", ""), float(mimic.get("multiplier", 1.0)), float(mimic.get("offset", 0.0))),
+            )
+        )
     return joints
 
 
@@ -145,13 +157,13 @@ class Physics:
         self.link_names: tuple[str, ...] = tuple(link.get("name", "") for link in ET.fromstring(text).iter("link"))
 
         spec = mujoco.MjSpec.from_string(strip_meshes(text))
-        spec.compiler.fusestatic = False          # keep every link a body (push, payload by link name)
+        spec.compiler.fusestatic = False  # keep every link a body (push, payload by link name)
         spec.compiler.discardvisual = True
         spec.option.timestep = self.options.timestep_s
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.option.gravity = [0.0, 0.0, -9.81]
         spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        for equality in spec.equalities:          # mimic joints: stiff coupling (time constant 4 ms)
+        for equality in spec.equalities:  # mimic joints: stiff coupling (time constant 4 ms)
             equality.solref = [4.0 * self.options.timestep_s, 1.0]
         self.payload_link = self._payload_link(all_joints)
         flange = spec.body(self.payload_link)
@@ -164,7 +176,7 @@ class Physics:
         for joint in self.joints:
             actuator = spec.add_actuator(name=joint.name, target=joint.name)
             actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
-            actuator.set_to_position(kp=1.0, kv=0.0)    # gains set per joint after the first compile
+            actuator.set_to_position(kp=1.0, kv=0.0)  # gains set per joint after the first compile
             actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         self.spec = spec
         self.model = spec.compile()
@@ -176,7 +188,7 @@ class Physics:
         self._actuator = np.array([m.actuator(n).id for n in self.joint_names])
         index = {n: i for i, n in enumerate(self.joint_names)}
         inertia = m.dof_M0[self._dof].copy()
-        for joint in self.mimic_joints:           # a joint drives its mimic joints too
+        for joint in self.mimic_joints:  # a joint drives its mimic joints too
             if joint.mimic[0] in index:
                 inertia[index[joint.mimic[0]]] += joint.mimic[1] ** 2 * m.dof_M0[m.jnt_dofadr[m.joint(joint.name).id]]
         self.kp = self.options.kp * inertia
@@ -186,10 +198,16 @@ class Physics:
         m.actuator_biasprm[self._actuator, 1] = -self.kp
         m.actuator_biasprm[self._actuator, 2] = -self.kv
         # mimic joints whose source is actuated: (mimic dof, source index, multiplier)
-        self._mimic = [(m.jnt_dofadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1])
-                       for j in self.mimic_joints if j.mimic[0] in index]
-        self._mimic_qpos = [(m.jnt_qposadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1], j.mimic[2])
-                            for j in self.mimic_joints if j.mimic[0] in index]
+        self._mimic = [
+            (m.jnt_dofadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1])
+            for j in self.mimic_joints
+            if j.mimic[0] in index
+        ]
+        self._mimic_qpos = [
+            (m.jnt_qposadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1], j.mimic[2])
+            for j in self.mimic_joints
+            if j.mimic[0] in index
+        ]
 
         self.lower = np.array([j.lower for j in self.joints])
         self.upper = np.array([j.upper for j in self.joints])
@@ -202,7 +220,7 @@ class Physics:
         self._acceleration_nv = np.zeros(m.nv)
         self._inertial_nv = np.zeros(m.nv)
         self._frozen: dict[int, float] = {}
-        self._pushes: dict[int, tuple[np.ndarray, float]] = {}     # body id -> (force N, end time s)
+        self._pushes: dict[int, tuple[np.ndarray, float]] = {}  # body id -> (force N, end time s)
         self.payload: tuple[float, tuple[float, float, float]] = (0.0, (0.0, 0.0, 0.0))
         self.reset(np.clip(np.zeros(len(self.joints)), self.lower, self.upper))
 
@@ -253,8 +271,12 @@ class Physics:
         for index in self._frozen:
             self._frozen[index] = float(q[index])
 
-    def set_command(self, position: Sequence[float], velocity: Sequence[float] | None = None,
-                    acceleration: Sequence[float] | None = None) -> None:
+    def set_command(
+        self,
+        position: Sequence[float],
+        velocity: Sequence[float] | None = None,
+        acceleration: Sequence[float] | None = None,
+    ) -> None:
         """Set-point (rad), its velocity (rad/s) and acceleration (rad/s^2) per actuated joint, held until changed."""
         self._target[:] = position
         self._target_velocity[:] = 0.0 if velocity is None else velocity
@@ -264,7 +286,7 @@ class Physics:
         """Advance `n` physics steps with the current command."""
         m, d = self.model, self.data
         for _ in range(n):
-            mujoco.mj_step1(m, d)                 # positions and velocities: qfrc_bias of this state
+            mujoco.mj_step1(m, d)  # positions and velocities: qfrc_bias of this state
             target, velocity, acceleration = self._target, self._target_velocity, self._target_acceleration
             if self._frozen:
                 target, velocity, acceleration = target.copy(), velocity.copy(), acceleration.copy()
@@ -273,7 +295,7 @@ class Physics:
             ctrl = target + (self.kv / self.kp) * velocity
             if self.options.gravity_compensation:
                 force = d.qfrc_bias.copy()
-                if acceleration.any():            # the method: np.any costs ~10x as much per call
+                if acceleration.any():  # the method: np.any costs ~10x as much per call
                     self._acceleration_nv[self._dof] = acceleration
                     for dof, source, multiplier in self._mimic:
                         self._acceleration_nv[dof] = multiplier * acceleration[source]
@@ -314,8 +336,8 @@ class Physics:
         body = self._payload_body
         self.model.body_mass[body] = mass_kg
         self.model.body_ipos[body] = offset
-        self.model.body_inertia[body] = [0.4 * mass_kg * _PAYLOAD_RADIUS_M ** 2] * 3
-        mujoco.mj_setConst(self.model, self._scratch)      # subtree masses etc.; scratch data keeps the state
+        self.model.body_inertia[body] = [0.4 * mass_kg * _PAYLOAD_RADIUS_M**2] * 3
+        mujoco.mj_setConst(self.model, self._scratch)  # subtree masses etc.; scratch data keeps the state
         self.payload = (float(mass_kg), (float(offset[0]), float(offset[1]), float(offset[2])))
 
     def clear_faults(self) -> None:

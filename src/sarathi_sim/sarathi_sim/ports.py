@@ -12,7 +12,7 @@ from __future__ import annotations
 import random
 import socket
 
-_LOWEST = 20000       # above the registered services most machines run
+_LOWEST = 20000  # above the registered services most machines run
 
 
 def _ephemeral_low() -> int:

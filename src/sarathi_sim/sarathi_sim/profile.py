@@ -67,7 +67,7 @@ def minimum_time(distance: np.ndarray, v0: np.ndarray, vmax: np.ndarray, amax: n
     with np.errstate(divide="ignore", invalid="ignore"):
         stopping = v0 * np.abs(v0) / (2.0 * amax)
         sign = np.where(distance >= stopping, 1.0, -1.0)
-        d, v = sign * distance, sign * v0                      # now we must travel in +
+        d, v = sign * distance, sign * v0  # now we must travel in +
         peak = np.sqrt(np.maximum(amax * d + 0.5 * v * v, 0.0))
         triangle = (2.0 * peak - v) / amax
         # peak above vmax: ramp v -> vmax (either way), cruise, vmax -> 0
@@ -87,8 +87,8 @@ def cruise_velocity(distance: np.ndarray, v0: np.ndarray, duration: float, amax:
     """
     flip = np.where(v0 < 0.0, -1.0, 1.0)
     d, v, a, t = flip * distance, flip * v0, amax, duration  # now v >= 0
-    at_v = v * t - v * v / (2.0 * a)           # distance with cruise velocity = v
-    at_zero = v * v / (2.0 * a)                # distance with cruise velocity = 0
+    at_v = v * t - v * v / (2.0 * a)  # distance with cruise velocity = v
+    at_zero = v * v / (2.0 * a)  # distance with cruise velocity = 0
     with np.errstate(divide="ignore", invalid="ignore"):
         # cruise >= v: vc^2 - vc (a t + v) + (a d + v^2/2) = 0, smaller root
         b = a * t + v
@@ -116,10 +116,15 @@ class PtpProfile:
             None means `amax`.
     """
 
-    def __init__(self, start: Sequence[float], lower: Sequence[float] | None = None,
-                 upper: Sequence[float] | None = None, vmax: Sequence[float] | float = 1.0,
-                 amax: Sequence[float] | float = 5.0,
-                 joint_amax: Sequence[float] | float | None = None) -> None:
+    def __init__(
+        self,
+        start: Sequence[float],
+        lower: Sequence[float] | None = None,
+        upper: Sequence[float] | None = None,
+        vmax: Sequence[float] | float = 1.0,
+        amax: Sequence[float] | float = 5.0,
+        joint_amax: Sequence[float] | float | None = None,
+    ) -> None:
         start_array = np.array(start, dtype=float)
         self.dof = start_array.size
         n = self.dof
@@ -130,7 +135,7 @@ class PtpProfile:
         self.joint_amax = self.default_amax.copy() if joint_amax is None else _vector(joint_amax, n, "joint_amax")
         if np.any(self.joint_vmax <= 0.0) or np.any(self.default_amax <= 0.0) or np.any(self.joint_amax <= 0.0):
             raise ValueError("vmax and amax must be > 0")
-        self._amax = self.default_amax.copy()   # of the last plan, used by stop()
+        self._amax = self.default_amax.copy()  # of the last plan, used by stop()
         self._setpoint = np.clip(start_array, self.lower, self.upper)
         self._velocity = np.zeros(n)
         self._plan_velocity = np.zeros(n)
@@ -146,13 +151,13 @@ class PtpProfile:
         self._a3 = np.zeros(n)
         self._duration = 0.0
         self._time = 0.0
-        self._offset = np.zeros(n)          # sum of RSI corrections since the plan began
+        self._offset = np.zeros(n)  # sum of RSI corrections since the plan began
         # stream mode: the streamed target (None: not streaming) and the one before its last change
         self._stream_target: np.ndarray | None = None
         self._stream_previous = np.zeros(n)
-        self._stream_steps = 0              # steps since the streamed target last changed
-        self._stream_gap = 1                # steps between the previous target and the current one
-        self.clamped_steps = 0              # stream steps whose set-point was clamped to the limits
+        self._stream_steps = 0  # steps since the streamed target last changed
+        self._stream_gap = 1  # steps between the previous target and the current one
+        self.clamped_steps = 0  # stream steps whose set-point was clamped to the limits
 
     # ------------------------------------------------------------------ state
     @property
@@ -187,8 +192,9 @@ class PtpProfile:
         return self._time < self._duration or bool(self._velocity.any())
 
     # --------------------------------------------------------------- commands
-    def set_target(self, target: Sequence[float], vmax: Sequence[float] | float,
-                   amax: Sequence[float] | float | None = None) -> float:
+    def set_target(
+        self, target: Sequence[float], vmax: Sequence[float] | float, amax: Sequence[float] | float | None = None
+    ) -> float:
         """Plan a motion from the current set-point and velocity to `target`.
 
         The target is clamped to the position limits and `vmax` to the joint
@@ -222,8 +228,11 @@ class PtpProfile:
             vm_eff, am_eff = vm, am
         times = minimum_time(distance, v0, vm_eff, am_eff)
         duration = float(np.max(np.where(moving, times, 0.0)))
-        vc = np.clip(cruise_velocity(distance, v0, duration, am_eff), -np.maximum(vm_eff, np.abs(v0)),
-                     np.maximum(vm_eff, np.abs(v0)))
+        vc = np.clip(
+            cruise_velocity(distance, v0, duration, am_eff),
+            -np.maximum(vm_eff, np.abs(v0)),
+            np.maximum(vm_eff, np.abs(v0)),
+        )
         vc = np.where(moving, vc, 0.0)
         a1 = np.where(vc >= v0, am_eff, -am_eff)
         t1 = np.abs(vc - v0) / am_eff
@@ -277,11 +286,11 @@ class PtpProfile:
         if self._stream_target is None:
             here, zeros = self._setpoint.copy(), np.zeros(self.dof)
             self._begin(here, here.copy(), zeros, zeros, zeros, zeros, zeros, 0.0)
-            self._amax = self.joint_amax.copy()        # a stop from stream mode brakes at the limits
+            self._amax = self.joint_amax.copy()  # a stop from stream mode brakes at the limits
             self._stream_target, self._stream_previous, self._stream_steps = here, here.copy(), 1
         if np.array_equal(goal, self._stream_target):
             return
-        if self._stream_steps > 0:                    # the first change since the last step
+        if self._stream_steps > 0:  # the first change since the last step
             self._stream_previous, self._stream_gap = self._stream_target, self._stream_steps
         self._stream_target = goal
         self._stream_steps = 0
@@ -300,7 +309,7 @@ class PtpProfile:
         if self._correction.any():
             limit = self.joint_vmax * dt
             applied = np.clip(plan_delta + self._correction, -limit, limit) - plan_delta
-            applied = np.where(np.abs(plan_delta) > limit, 0.0, applied)   # plan alone at the limit
+            applied = np.where(np.abs(plan_delta) > limit, 0.0, applied)  # plan alone at the limit
             self._offset = self._offset + applied
             self._correction = np.zeros(self.dof)
         setpoint = np.clip(plan_position + self._offset, self.lower, self.upper)
@@ -311,13 +320,13 @@ class PtpProfile:
 
     # -------------------------------------------------------------- internals
     def _stream_step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        if self._correction.any():                    # RSI on top of a stream shifts its target
+        if self._correction.any():  # RSI on top of a stream shifts its target
             self._stream_target = np.clip(self._stream_target + self._correction, self.lower, self.upper)
             self._correction = np.zeros(self.dof)
         previous, v0 = self._setpoint, self._velocity
-        if self._stream_steps == 0:                   # just changed: the target moves at this rate
+        if self._stream_steps == 0:  # just changed: the target moves at this rate
             target_velocity = (self._stream_target - self._stream_previous) / (self._stream_gap * dt)
-        else:                                         # held: come to rest on it
+        else:  # held: come to rest on it
             target_velocity = np.zeros(self.dof)
         self._stream_steps += 1
         reach = self.joint_amax * dt
@@ -325,8 +334,7 @@ class PtpProfile:
         high = np.clip(v0 + reach, -self.joint_vmax, self.joint_vmax)
         error = self._stream_target - previous
         exact = error / dt
-        feasible = ((exact >= low - _EPS) & (exact <= high + _EPS)
-                    & (np.abs(exact - target_velocity) <= reach + _EPS))
+        feasible = (exact >= low - _EPS) & (exact <= high + _EPS) & (np.abs(exact - target_velocity) <= reach + _EPS)
         # fastest approach that can still brake to the target's velocity (discrete: v^2/2a + v dt/2)
         closing = np.sqrt(0.25 * reach * reach + 2.0 * self.joint_amax * np.abs(error)) - 0.5 * reach
         wanted = np.where(feasible, exact, target_velocity + np.sign(error) * closing)
@@ -339,8 +347,18 @@ class PtpProfile:
         self._setpoint = setpoint
         return setpoint.copy(), self._velocity.copy()
 
-    def _begin(self, start: np.ndarray, goal: np.ndarray, v0: np.ndarray, a1: np.ndarray, t1: np.ndarray,
-               vc: np.ndarray, t2: np.ndarray, duration: float, a3: np.ndarray | None = None) -> None:
+    def _begin(
+        self,
+        start: np.ndarray,
+        goal: np.ndarray,
+        v0: np.ndarray,
+        a1: np.ndarray,
+        t1: np.ndarray,
+        vc: np.ndarray,
+        t2: np.ndarray,
+        duration: float,
+        a3: np.ndarray | None = None,
+    ) -> None:
         self._start, self._target, self._v0 = start, goal, v0
         self._a1, self._t1, self._vc, self._t2 = a1, t1, vc, t2
         self._a3 = a3 if a3 is not None else np.zeros(self.dof)
@@ -356,8 +374,15 @@ class PtpProfile:
         u1 = np.minimum(time, t1)
         u2 = np.clip(time - t1, 0.0, t2)
         u3 = np.maximum(time - t1 - t2, 0.0)
-        position = (self._start + self._v0 * u1 + 0.5 * self._a1 * u1 * u1 + self._vc * u2
-                    + self._vc * u3 + 0.5 * self._a3 * u3 * u3)
-        velocity = np.where(time < t1, self._v0 + self._a1 * u1,
-                            np.where(time < t1 + t2, self._vc, self._vc + self._a3 * u3))
+        position = (
+            self._start
+            + self._v0 * u1
+            + 0.5 * self._a1 * u1 * u1
+            + self._vc * u2
+            + self._vc * u3
+            + 0.5 * self._a3 * u3 * u3
+        )
+        velocity = np.where(
+            time < t1, self._v0 + self._a1 * u1, np.where(time < t1 + t2, self._vc, self._vc + self._a3 * u3)
+        )
         return position, velocity

@@ -52,9 +52,11 @@ class TimingStats:
         return dataclasses.asdict(self)
 
     def summary(self) -> str:
-        return (f"cycle {self.period_s * 1e3:.3f} ms: period error p50 {self.error_p50_ms:.3f} ms, "
-                f"p99 {self.error_p99_ms:.3f} ms, max {self.error_max_ms:.3f} ms over {self.cycles} cycles, "
-                f"{self.overruns} overruns ({self.scheduling})")
+        return (
+            f"cycle {self.period_s * 1e3:.3f} ms: period error p50 {self.error_p50_ms:.3f} ms, "
+            f"p99 {self.error_p99_ms:.3f} ms, max {self.error_max_ms:.3f} ms over {self.cycles} cycles, "
+            f"{self.overruns} overruns ({self.scheduling})"
+        )
 
 
 class RealtimeLoop:
@@ -72,9 +74,17 @@ class RealtimeLoop:
         history: how many cycles the statistics cover.
     """
 
-    def __init__(self, period_s: float, cycle: Callable[[], None], wait: Callable[[float], None] | None = None,
-                 poll: Callable[[], None] | None = None, spin_s: float | None = None, priority: int = 50,
-                 paced: bool = True, history: int = 100_000) -> None:
+    def __init__(
+        self,
+        period_s: float,
+        cycle: Callable[[], None],
+        wait: Callable[[float], None] | None = None,
+        poll: Callable[[], None] | None = None,
+        spin_s: float | None = None,
+        priority: int = 50,
+        paced: bool = True,
+        history: int = 100_000,
+    ) -> None:
         self.period_s = period_s
         self._cycle = cycle
         self._wait = wait or time.sleep
@@ -112,8 +122,15 @@ class RealtimeLoop:
         n = min(self._count, self._errors.size)
         errors = np.abs(self._errors[:n]) * 1e3 if n else np.zeros(1)
         p50, p99 = np.percentile(errors, [50, 99])
-        return TimingStats(self._count, self.period_s, round(float(p50), 4), round(float(p99), 4),
-                           round(float(errors.max()), 4), self._overruns, self.scheduling)
+        return TimingStats(
+            self._count,
+            self.period_s,
+            round(float(p50), 4),
+            round(float(p99), 4),
+            round(float(errors.max()), 4),
+            self._overruns,
+            self.scheduling,
+        )
 
     def _run(self) -> None:
         if self.priority > 0 and self.paced:
@@ -153,7 +170,7 @@ class RealtimeLoop:
                     missed = int((clock() - deadline) // self.period_s) + 1
                     self._overruns += missed
                     deadline += missed * self.period_s
-        except BaseException as exc:          # reported by the owner (the node logs it)
+        except BaseException as exc:  # reported by the owner (the node logs it)
             self.error = exc
             logger.exception("real-time loop stopped")
         finally:

@@ -71,8 +71,15 @@ from sarathi_sim.wire import (
 logger = logging.getLogger(__name__)
 
 #: The Schunk SDH's joints in the hand protocol's (PASSIVE) order.
-HAND_JOINTS = ("sdh_knuckle", "sdh_finger1_proximal", "sdh_finger1_distal", "sdh_finger2_proximal",
-               "sdh_finger2_distal", "sdh_thumb_proximal", "sdh_thumb_distal")
+HAND_JOINTS = (
+    "sdh_knuckle",
+    "sdh_finger1_proximal",
+    "sdh_finger1_distal",
+    "sdh_finger2_proximal",
+    "sdh_finger2_distal",
+    "sdh_thumb_proximal",
+    "sdh_thumb_distal",
+)
 HAND_VELOCITY_DEG_S = (80.0, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0)
 
 Address = tuple[str, int]
@@ -106,9 +113,9 @@ class Link:
 
     def __init__(self, port: int, options: LinkOptions | None, rng: np.random.Generator, clock: Clock) -> None:
         self.options = options or LinkOptions()
-        self.down = False                     # fault: drop everything
-        self.extra_delay_s = 0.0              # fault: added to every received datagram
-        self.lost = 0                         # datagrams lost, both directions (not counting a dropped link)
+        self.down = False  # fault: drop everything
+        self.extra_delay_s = 0.0  # fault: added to every received datagram
+        self.lost = 0  # datagrams lost, both directions (not counting a dropped link)
         self._rng = rng
         self._clock = clock
         self._queue: list[tuple[float, int, bytes, Address]] = []
@@ -131,7 +138,7 @@ class Link:
                 data, address = self.socket.recvfrom(65536)
             except (BlockingIOError, InterruptedError):
                 return received
-            except OSError:                   # e.g. ICMP port unreachable of an earlier send
+            except OSError:  # e.g. ICMP port unreachable of an earlier send
                 continue
             if self.down:
                 continue
@@ -164,7 +171,7 @@ class Link:
             return
         try:
             self.socket.sendto(data, address)
-        except OSError as exc:                # a vanished client must not stop the server
+        except OSError as exc:  # a vanished client must not stop the server
             logger.debug("send to %s failed: %s", address, exc)
 
     def clear_faults(self) -> None:
@@ -216,19 +223,31 @@ class ArmServer:
         clock: time source of the link delays, s.
     """
 
-    def __init__(self, joint_names: Sequence[str], start: Sequence[float], lower: Sequence[float],
-                 upper: Sequence[float], velocity_limit: Sequence[float], options: ArmServerOptions | None,
-                 rng: np.random.Generator, clock: Clock) -> None:
+    def __init__(
+        self,
+        joint_names: Sequence[str],
+        start: Sequence[float],
+        lower: Sequence[float],
+        upper: Sequence[float],
+        velocity_limit: Sequence[float],
+        options: ArmServerOptions | None,
+        rng: np.random.Generator,
+        clock: Clock,
+    ) -> None:
         self.options = options or ArmServerOptions()
         self.joint_names = tuple(joint_names)
         self.dof = len(self.joint_names)
         noise_rng, link_rng = rng.spawn(2)
         self._noise_rng = noise_rng
         self.link = Link(self.options.port, self.options.link, link_rng, clock)
-        self.profile = PtpProfile(start, lower, upper, vmax=velocity_limit,
-                                  amax=self.options.default_acceleration_rad_s2,
-                                  joint_amax=np.asarray(velocity_limit, dtype=float)
-                                  * self.options.stream_acceleration_ratio)
+        self.profile = PtpProfile(
+            start,
+            lower,
+            upper,
+            vmax=velocity_limit,
+            amax=self.options.default_acceleration_rad_s2,
+            joint_amax=np.asarray(velocity_limit, dtype=float) * self.options.stream_acceleration_ratio,
+        )
         self.client: Address | None = None
         self.ipoc = 0
         self.mode = "idle"
@@ -237,16 +256,16 @@ class ArmServer:
         self.malformed = 0
         self.last_malformed = ""
         self.commands = 0
-        self.stream_held = 0                           # stream-mode cycles that brought no target
-        self._motion_ipoc = 0                          # ipoc of the newest ptp, stop or stream applied
-        self.frozen: frozenset[int] = frozenset()      # indices of frozen joints (for the error code)
+        self.stream_held = 0  # stream-mode cycles that brought no target
+        self._motion_ipoc = 0  # ipoc of the newest ptp, stop or stream applied
+        self.frozen: frozenset[int] = frozenset()  # indices of frozen joints (for the error code)
         self._answered = True
-        self._sent_state = False                       # a state went out since the client registered
+        self._sent_state = False  # a state went out since the client registered
         self._last_state: ArmState | None = None
-        self._last_datagram = b""                      # _last_state as sent
+        self._last_datagram = b""  # _last_state as sent
         self._setpoint = self.profile.setpoint
         self._velocity = np.zeros(self.dof)
-        self._truth = self.profile.setpoint            # true position at the end of the last cycle
+        self._truth = self.profile.setpoint  # true position at the end of the last cycle
         # (stamp s, measured position, its set-point, torque) of the last cycle: the next state's content
         self._measurement = (0.0, tuple(self._truth.tolist()), tuple(self._truth.tolist()), (0.0,) * self.dof)
 
@@ -254,8 +273,12 @@ class ArmServer:
     def port(self) -> int:
         return self.link.port
 
-    def configure(self, max_late_cycles: int | None = None, encoder_noise_rad: float | None = None,
-                  link: LinkOptions | None = None) -> None:
+    def configure(
+        self,
+        max_late_cycles: int | None = None,
+        encoder_noise_rad: float | None = None,
+        link: LinkOptions | None = None,
+    ) -> None:
         """Change tunables while running."""
         changes = {}
         if max_late_cycles is not None:
@@ -313,8 +336,7 @@ class ArmServer:
         measured = position
         if self.options.encoder_noise_rad > 0.0:
             measured = position + self._noise_rng.normal(0.0, self.options.encoder_noise_rad, self.dof)
-        self._measurement = (stamp_s, tuple(measured.tolist()), tuple(self._setpoint.tolist()),
-                             tuple(torque.tolist()))
+        self._measurement = (stamp_s, tuple(measured.tolist()), tuple(self._setpoint.tolist()), tuple(torque.tolist()))
 
     @property
     def stream_clamped(self) -> int:
@@ -333,9 +355,17 @@ class ArmServer:
     def _send_state(self) -> None:
         stamp_s, position, setpoint, torque = self._measurement
         self.ipoc += 1
-        self._last_state = ArmState(ipoc=self.ipoc, stamp_s=stamp_s, mode=self.mode, position_rad=position,
-                                    setpoint_rad=setpoint, moving=self.profile.moving,
-                                    late_cycles=self.late_cycles, error=self.error, torque_nm=torque)
+        self._last_state = ArmState(
+            ipoc=self.ipoc,
+            stamp_s=stamp_s,
+            mode=self.mode,
+            position_rad=position,
+            setpoint_rad=setpoint,
+            moving=self.profile.moving,
+            late_cycles=self.late_cycles,
+            error=self.error,
+            torque_nm=torque,
+        )
         self._last_datagram = encode_arm_state(self._last_state)
         if self.client is not None:
             self.link.send(self._last_datagram, self.client)
@@ -372,8 +402,7 @@ class ArmServer:
         elif self.mode == "error" or command.cmd in ("hello", "none"):
             pass
         elif command.cmd == "ptp":
-            self.profile.set_target(command.target_rad, command.velocity_rad_s,
-                                    command.acceleration_rad_s2 or None)
+            self.profile.set_target(command.target_rad, command.velocity_rad_s, command.acceleration_rad_s2 or None)
             self._motion_ipoc = max(self._motion_ipoc, command.ipoc)
             self.mode = "ptp"
         elif command.cmd == "rsi":
@@ -382,7 +411,7 @@ class ArmServer:
             return "rsi"
         elif command.cmd == "stream":
             if command.ipoc < self._motion_ipoc:
-                return ""                              # overtaken by a newer target, ptp or stop
+                return ""  # overtaken by a newer target, ptp or stop
             self.profile.stream(command.target_rad)
             self.mode, self._motion_ipoc = "stream", command.ipoc
             return "stream"
@@ -438,17 +467,25 @@ class HandServer:
         clock: time source of the link delays, s.
     """
 
-    def __init__(self, start: Sequence[float], lower: Sequence[float], upper: Sequence[float],
-                 velocity_limit: Sequence[float], options: HandServerOptions | None,
-                 rng: np.random.Generator, clock: Clock) -> None:
+    def __init__(
+        self,
+        start: Sequence[float],
+        lower: Sequence[float],
+        upper: Sequence[float],
+        velocity_limit: Sequence[float],
+        options: HandServerOptions | None,
+        rng: np.random.Generator,
+        clock: Clock,
+    ) -> None:
         self.options = options or HandServerOptions()
         self.dof = len(HAND_JOINTS)
         noise_rng, link_rng = rng.spawn(2)
         self._noise_rng = noise_rng
         self.link = Link(self.options.port, self.options.link, link_rng, clock)
         self.velocity_limit = np.asarray(velocity_limit, dtype=float)
-        self.profile = PtpProfile(start, lower, upper, vmax=self.velocity_limit,
-                                  amax=math.radians(self.options.acceleration_deg_s2))
+        self.profile = PtpProfile(
+            start, lower, upper, vmax=self.velocity_limit, amax=math.radians(self.options.acceleration_deg_s2)
+        )
         self.lower, self.upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         self.target = self.profile.setpoint
         self.velocity = np.minimum(np.radians(self.options.velocity_deg_s), self.velocity_limit)
@@ -530,4 +567,4 @@ class HandServer:
             return hand_reply_values("pos", measured)
         if name == "vel":
             return hand_reply_values("vel", self._joint_velocity)
-        return hand_reply_text("state", "moving" if self.profile.moving else "idle")   # state
+        return hand_reply_text("state", "moving" if self.profile.moving else "idle")  # state

@@ -63,8 +63,7 @@ def default_urdf() -> Path:
         if manifest.is_symlink():
             candidates.append(manifest.resolve().parent / "urdf" / ROBOT_DESCRIPTION_FILE)
     # src/sarathi_sim/sarathi_sim/simulator.py -> src/sarathi_robot_kuka/urdf/
-    candidates.append(Path(__file__).resolve().parents[2] / ROBOT_DESCRIPTION_PACKAGE / "urdf"
-                      / ROBOT_DESCRIPTION_FILE)
+    candidates.append(Path(__file__).resolve().parents[2] / ROBOT_DESCRIPTION_PACKAGE / "urdf" / ROBOT_DESCRIPTION_FILE)
     return next((path for path in candidates if path.is_file()), candidates[-1])
 
 
@@ -175,25 +174,43 @@ class Simulator:
         try:
             if self.arm_joints:
                 i = self._arm_index
-                self.arm = ArmServer(self.arm_joints, start[i], p.lower[i], p.upper[i], p.velocity_limit[i],
-                                     ArmServerOptions(port=o.arm_port, cycle_s=o.cycle_s,
-                                                      max_late_cycles=o.max_late_cycles,
-                                                      encoder_noise_rad=o.encoder_noise_rad,
-                                                      following_error_rad=o.following_error_rad, link=o.link),
-                                     arm_rng, self.clock)
+                self.arm = ArmServer(
+                    self.arm_joints,
+                    start[i],
+                    p.lower[i],
+                    p.upper[i],
+                    p.velocity_limit[i],
+                    ArmServerOptions(
+                        port=o.arm_port,
+                        cycle_s=o.cycle_s,
+                        max_late_cycles=o.max_late_cycles,
+                        encoder_noise_rad=o.encoder_noise_rad,
+                        following_error_rad=o.following_error_rad,
+                        link=o.link,
+                    ),
+                    arm_rng,
+                    self.clock,
+                )
             if self.has_hand:
                 i = self._hand_index
-                self.hand = HandServer(start[i], p.lower[i], p.upper[i], p.velocity_limit[i],
-                                       HandServerOptions(port=o.hand_port, cycle_s=o.cycle_s,
-                                                         encoder_noise_rad=o.encoder_noise_rad, link=o.link),
-                                       hand_rng, self.clock)
+                self.hand = HandServer(
+                    start[i],
+                    p.lower[i],
+                    p.upper[i],
+                    p.velocity_limit[i],
+                    HandServerOptions(
+                        port=o.hand_port, cycle_s=o.cycle_s, encoder_noise_rad=o.encoder_noise_rad, link=o.link
+                    ),
+                    hand_rng,
+                    self.clock,
+                )
         except OSError:
             self.close()
             raise
         self._command = start.copy()
         self._command_velocity = np.zeros(p.dof)
         self._lock = threading.RLock()
-        self._selector = selectors.SelectSelector()   # select(): microsecond timeouts (epoll rounds up to ms)
+        self._selector = selectors.SelectSelector()  # select(): microsecond timeouts (epoll rounds up to ms)
         for server in (self.arm, self.hand):
             if server is not None:
                 self._selector.register(server.link.socket, selectors.EVENT_READ, server)
@@ -256,23 +273,40 @@ class Simulator:
         self.close()
 
     # ------------------------------------------------------------ adjustments
-    def configure(self, encoder_noise_rad: float | None = None, delay_s: float | None = None,
-                  delay_jitter_s: float | None = None, loss_probability: float | None = None,
-                  max_late_cycles: int | None = None) -> None:
+    def configure(
+        self,
+        encoder_noise_rad: float | None = None,
+        delay_s: float | None = None,
+        delay_jitter_s: float | None = None,
+        loss_probability: float | None = None,
+        max_late_cycles: int | None = None,
+    ) -> None:
         """Change the imperfections while running (None: leave as is)."""
         with self._lock:
-            changes = {k: v for k, v in dict(encoder_noise_rad=encoder_noise_rad, delay_s=delay_s,
-                                             delay_jitter_s=delay_jitter_s, loss_probability=loss_probability,
-                                             max_late_cycles=max_late_cycles).items() if v is not None}
+            changes = {
+                k: v
+                for k, v in dict(
+                    encoder_noise_rad=encoder_noise_rad,
+                    delay_s=delay_s,
+                    delay_jitter_s=delay_jitter_s,
+                    loss_probability=loss_probability,
+                    max_late_cycles=max_late_cycles,
+                ).items()
+                if v is not None
+            }
             self.options = dataclasses.replace(self.options, **changes)
             if self.arm is not None:
-                self.arm.configure(max_late_cycles=self.options.max_late_cycles,
-                                   encoder_noise_rad=self.options.encoder_noise_rad, link=self.options.link)
+                self.arm.configure(
+                    max_late_cycles=self.options.max_late_cycles,
+                    encoder_noise_rad=self.options.encoder_noise_rad,
+                    link=self.options.link,
+                )
             if self.hand is not None:
                 self.hand.configure(encoder_noise_rad=self.options.encoder_noise_rad, link=self.options.link)
 
-    def inject_fault(self, fault: str, target: str = "", value: float = 0.0,
-                     vector: Sequence[float] = (), duration_s: float = 0.0) -> str:
+    def inject_fault(
+        self, fault: str, target: str = "", value: float = 0.0, vector: Sequence[float] = (), duration_s: float = 0.0
+    ) -> str:
         """Apply one fault (see sarathi_msgs/srv/InjectFault); returns what was done, raises FaultError."""
         with self._lock:
             try:
@@ -307,8 +341,11 @@ class Simulator:
         if fault == "attach_payload":
             offset = vector or (0.0, 0.0, 0.0)
             self.physics.attach_payload(value, offset)
-            return (f"payload {value:g} kg at {list(offset)} m on {self.physics.payload_link}" if value > 0.0
-                    else "payload removed")
+            return (
+                f"payload {value:g} kg at {list(offset)} m on {self.physics.payload_link}"
+                if value > 0.0
+                else "payload removed"
+            )
         if fault == "clear":
             self.physics.clear_faults()
             for server in (self.arm, self.hand):

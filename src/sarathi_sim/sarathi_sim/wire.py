@@ -137,23 +137,25 @@ def decode_arm_command(data: bytes, dof: int) -> ArmCommand:
         acceleration = vectors["acceleration"]
         if acceleration and (len(acceleration) != dof or any(a <= 0.0 for a in acceleration)):
             raise WireError(f"ptp accelerations must be {dof} values > 0 (or none: the server's default)")
-    return ArmCommand(cmd, ipoc, vectors["target"], vectors["velocity"], vectors["acceleration"],
-                      vectors["correction"])
+    return ArmCommand(cmd, ipoc, vectors["target"], vectors["velocity"], vectors["acceleration"], vectors["correction"])
 
 
 def encode_arm_state(state: ArmState) -> bytes:
     """One state datagram: compact JSON, keys in the documented order, numbers rounded as documented."""
-    return json.dumps({
-        "ipoc": state.ipoc,
-        "t": round(state.stamp_s, STAMP_DECIMALS),
-        "mode": state.mode,
-        "q": [round(v, POSITION_DECIMALS) for v in state.position_rad],
-        "q_set": [round(v, POSITION_DECIMALS) for v in state.setpoint_rad],
-        "moving": bool(state.moving),
-        "late": state.late_cycles,
-        "error": state.error,
-        "tau": [round(v, TORQUE_DECIMALS) for v in state.torque_nm],
-    }, separators=(",", ":")).encode("ascii")
+    return json.dumps(
+        {
+            "ipoc": state.ipoc,
+            "t": round(state.stamp_s, STAMP_DECIMALS),
+            "mode": state.mode,
+            "q": [round(v, POSITION_DECIMALS) for v in state.position_rad],
+            "q_set": [round(v, POSITION_DECIMALS) for v in state.setpoint_rad],
+            "moving": bool(state.moving),
+            "late": state.late_cycles,
+            "error": state.error,
+            "tau": [round(v, TORQUE_DECIMALS) for v in state.torque_nm],
+        },
+        separators=(",", ":"),
+    ).encode("ascii")
 
 
 def might_be_ping(data: bytes) -> bool:
@@ -180,7 +182,7 @@ def _vector(obj: dict[str, Any], key: str) -> tuple[float, ...]:
     if not isinstance(values, list) or not all(type(v) in (int, float) for v in values):
         raise WireError(f"'{key}' must be an array of numbers")
     out = tuple(float(v) for v in values)
-    if not all(math.isfinite(v) for v in out):        # e.g. 1e999
+    if not all(math.isfinite(v) for v in out):  # e.g. 1e999
         raise WireError(f"'{key}' has a non-finite value")
     return out
 

@@ -19,7 +19,8 @@ def example_robot(relative: str) -> pathlib.Path:
     """A URDF of the example-robot-data distribution, or skip the test."""
     try:
         share = importlib.metadata.distribution("example-robot-data").locate_file(
-            "cmeel.prefix/share/example-robot-data")
+            "cmeel.prefix/share/example-robot-data"
+        )
     except importlib.metadata.PackageNotFoundError:
         pytest.skip("example-robot-data is not installed")
     path = pathlib.Path(str(share)) / "robots" / relative

@@ -27,30 +27,43 @@ def robot(physics):
 
 
 def test_joints_are_in_urdf_order_without_the_mimic_joint(physics):
-    assert physics.joint_names == ("a1", "a2", "a3", "a4", "a5", "a6", "sdh_knuckle", "sdh_finger1_proximal",
-                                   "sdh_finger1_distal", "sdh_finger2_proximal", "sdh_finger2_distal",
-                                   "sdh_thumb_proximal", "sdh_thumb_distal")
+    assert physics.joint_names == (
+        "a1",
+        "a2",
+        "a3",
+        "a4",
+        "a5",
+        "a6",
+        "sdh_knuckle",
+        "sdh_finger1_proximal",
+        "sdh_finger1_distal",
+        "sdh_finger2_proximal",
+        "sdh_finger2_distal",
+        "sdh_thumb_proximal",
+        "sdh_thumb_distal",
+    )
     assert [j.name for j in physics.mimic_joints] == ["sdh_knuckle_mirror"]
     assert physics.payload_link == "flange"
     assert physics.model.opt.timestep == 0.001
     assert physics.upper[1] == pytest.approx(np.radians(45.0), abs=1e-6)
 
 
-@pytest.mark.parametrize("pose", [HOME_RAD + HAND_ZERO, (0.3, -0.4, 0.5, 1.0, -0.8, 0.2, 0.5, 0.3, 0.2, -0.3, 0.4,
-                                                        0.1, 0.6)])
+@pytest.mark.parametrize(
+    "pose", [HOME_RAD + HAND_ZERO, (0.3, -0.4, 0.5, 1.0, -0.8, 0.2, 0.5, 0.3, 0.2, -0.3, 0.4, 0.1, 0.6)]
+)
 def test_holds_its_pose_under_gravity(robot, pose):
     robot.reset(pose)
     robot.step(1000)
     assert np.abs(robot.q - pose).max() < 1e-3
     assert np.abs(robot.qdot).max() < 1e-3
-    assert np.abs(robot.torque[1]) > 1.0            # the shoulder carries the arm
+    assert np.abs(robot.torque[1]) > 1.0  # the shoulder carries the arm
 
 
 def test_gravity_is_on(robot):
     loose = Physics(TEST_URDF, dataclasses.replace(robot.options, gravity_compensation=False))
     loose.reset(np.zeros(loose.dof))
     loose.step(500)
-    assert np.abs(loose.q[1]) > 1e-3                # a bare PD sags
+    assert np.abs(loose.q[1]) > 1e-3  # a bare PD sags
 
 
 def test_tracks_a_ptp_motion_closely(robot):
@@ -71,7 +84,7 @@ def test_tracks_a_ptp_motion_closely(robot):
         command, velocity_before = new, v
         worst = max(worst, float(np.abs(robot.q[:6] - setpoint).max()))
     assert worst < 3e-3
-    robot.set_command(command)                       # at rest: no velocity or acceleration feed-forward
+    robot.set_command(command)  # at rest: no velocity or acceleration feed-forward
     robot.step(200)
     np.testing.assert_allclose(robot.q[:6], [0.5, -1.2, 1.2, 0.5, 1.0, 1.0], atol=1e-4)
 
@@ -150,6 +163,7 @@ def test_other_robots_load_and_hold(relative):
 
 def test_the_kr5_description_holds_home_when_it_is_there():
     from sarathi_sim.simulator import default_urdf
+
     urdf = default_urdf()
     if not urdf.is_file():
         pytest.skip(f"{urdf} is not written yet")

@@ -52,14 +52,14 @@ def test_joints_finish_together_on_a_straight_line():
     target = np.array([2.0, -0.5, 0.1, 0.0])
     profile.set_target(target, [1.0, 1.0, 1.0, 1.0], [4.0, 4.0, 4.0, 4.0])
     positions, _ = run(profile)
-    fraction = positions[:, :3] / target[:3]           # the share of its distance each joint has done
-    assert np.ptp(fraction, axis=1).max() < 1e-12     # the same at every step: straight line, same finish
+    fraction = positions[:, :3] / target[:3]  # the share of its distance each joint has done
+    assert np.ptp(fraction, axis=1).max() < 1e-12  # the same at every step: straight line, same finish
     np.testing.assert_array_equal(positions[:, 3], 0.0)
 
 
 def test_trapezoid_has_acceleration_cruise_and_deceleration_phases():
     profile = PtpProfile([0.0], vmax=5.0)
-    profile.set_target([2.0], [1.0], [4.0])            # 0.25 s ramps, 1.75 s cruise
+    profile.set_target([2.0], [1.0], [4.0])  # 0.25 s ramps, 1.75 s cruise
     _, velocities = run(profile)
     speed = velocities[:, 0]
     acceleration = np.diff(speed) / DT
@@ -76,11 +76,11 @@ def test_trapezoid_has_acceleration_cruise_and_deceleration_phases():
 
 def test_short_move_is_a_triangle_below_vmax():
     profile = PtpProfile([0.0], vmax=5.0)
-    duration = profile.set_target([0.1], [1.0], [4.0])   # would need 0.5 rad to reach 1 rad/s
+    duration = profile.set_target([0.1], [1.0], [4.0])  # would need 0.5 rad to reach 1 rad/s
     _, velocities = run(profile)
     assert velocities.max() < 1.0
     assert duration == pytest.approx(2.0 * np.sqrt(0.1 / 4.0))
-    assert not np.any(np.isclose(velocities[1:-1, 0], velocities[2:, 0]))   # no cruise
+    assert not np.any(np.isclose(velocities[1:-1, 0], velocities[2:, 0]))  # no cruise
 
 
 def test_retarget_mid_motion_is_continuous_and_within_limits():
@@ -91,10 +91,12 @@ def test_retarget_mid_motion_is_continuous_and_within_limits():
         profile.set_target(rng.uniform(-2, 2, 6), vmax, amax)
         second = rng.uniform(-2, 2, 6)
         at = int(rng.integers(5, 150))
-        positions, velocities = run(profile, events={at: lambda p, second=second, vmax=vmax, amax=amax: p.set_target(second, vmax, amax)})
+        positions, velocities = run(
+            profile, events={at: lambda p, second=second, vmax=vmax, amax=amax: p.set_target(second, vmax, amax)}
+        )
         np.testing.assert_array_equal(positions[-1], np.clip(second, -np.inf, np.inf))
         assert np.all(np.abs(velocities) <= vmax + TOLERANCE), trial
-        assert np.all(np.abs(np.diff(velocities, axis=0)) / DT <= amax + 1e-6), trial   # no velocity jump
+        assert np.all(np.abs(np.diff(velocities, axis=0)) / DT <= amax + 1e-6), trial  # no velocity jump
         assert np.all(np.abs(np.diff(positions, axis=0)) <= vmax * DT + TOLERANCE), trial  # no position jump
 
 
@@ -114,8 +116,8 @@ def test_stop_decelerates_at_amax_on_the_path_to_rest():
     assert not profile.moving
     assert velocities[-1].tolist() == [0.0, 0.0]
     assert np.all(np.abs(np.diff(velocities, axis=0)) / DT <= 2.0 + 1e-6)
-    assert positions[-1, 0] < 4.0                                    # stopped short of the target
-    np.testing.assert_allclose(positions[:, 1], positions[:, 0] / 2.0, atol=1e-12)   # still on the line
+    assert positions[-1, 0] < 4.0  # stopped short of the target
+    np.testing.assert_allclose(positions[:, 1], positions[:, 0] / 2.0, atol=1e-12)  # still on the line
 
 
 def test_position_limits_clamp_target_and_setpoints():
@@ -135,7 +137,7 @@ def test_rsi_correction_is_clamped_to_vmax_per_cycle():
     position, velocity = profile.step(DT)
     assert position == pytest.approx([0.001, -2.0 * DT])
     assert velocity == pytest.approx([0.001 / DT, -2.0])
-    position, _ = profile.step(DT)                    # a correction applies once
+    position, _ = profile.step(DT)  # a correction applies once
     assert position == pytest.approx([0.001, -2.0 * DT])
 
 

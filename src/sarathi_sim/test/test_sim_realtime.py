@@ -32,7 +32,7 @@ def test_loop_keeps_its_period_and_sleeps_every_cycle():
     assert len(waits) >= len(cycles) and min(waits) > 0.0
     stats = loop.stats()
     assert stats.cycles == len(cycles) - 1 and stats.period_s == 0.002
-    assert 0.0 <= stats.error_p50_ms <= stats.error_max_ms   # how well it keeps it: bench/udp.py
+    assert 0.0 <= stats.error_p50_ms <= stats.error_max_ms  # how well it keeps it: bench/udp.py
     assert "period error p50" in stats.summary()
 
 
@@ -59,9 +59,15 @@ def test_node_in_process_declares_parameters_and_serves_faults_and_timing():
     node = None
     arm_port, hand_port = free_udp_ports(2)
     try:
-        node = SimulatorNode(context=context, parameter_overrides=[
-            Parameter("urdf", value=str(TEST_URDF)), Parameter("arm_port", value=arm_port),
-            Parameter("hand_port", value=hand_port), Parameter("realtime", value=False)])
+        node = SimulatorNode(
+            context=context,
+            parameter_overrides=[
+                Parameter("urdf", value=str(TEST_URDF)),
+                Parameter("arm_port", value=arm_port),
+                Parameter("hand_port", value=hand_port),
+                Parameter("realtime", value=False),
+            ],
+        )
         assert node.get_fully_qualified_name() == "/sarathi_sim/simulator"
         descriptor = node.describe_parameter("cycle_s")
         assert descriptor.read_only and descriptor.floating_point_range[0].to_value == 0.012
@@ -70,11 +76,13 @@ def test_node_in_process_declares_parameters_and_serves_faults_and_timing():
         assert not result.successful
         assert node.set_parameters([Parameter("encoder_noise_rad", value=1e-4)])[0].successful
         assert node.simulator.options.encoder_noise_rad == 1e-4 and node.simulator.arm.options.encoder_noise_rad == 1e-4
-        answer = node._on_inject_fault(InjectFault.Request(fault="freeze_joint", target="a2", value=1.0),
-                                       InjectFault.Response())
+        answer = node._on_inject_fault(
+            InjectFault.Request(fault="freeze_joint", target="a2", value=1.0), InjectFault.Response()
+        )
         assert answer.success and "a2" in answer.message and node.simulator.physics.frozen == ("a2",)
-        answer = node._on_inject_fault(InjectFault.Request(fault="freeze_joint", target="a9", value=1.0),
-                                       InjectFault.Response())
+        answer = node._on_inject_fault(
+            InjectFault.Request(fault="freeze_joint", target="a9", value=1.0), InjectFault.Response()
+        )
         assert not answer.success and "a9" in answer.message
         time.sleep(0.2)
         timing = json.loads(node._on_get_timing(Trigger.Request(), Trigger.Response()).message)

@@ -43,7 +43,7 @@ def test_hello_then_a_state_every_cycle_with_increasing_ipoc(make_sim, make_clie
     sim = make_sim()
     client = make_client(sim.arm.port, timeout_s=0.05)
     sim.cycle()
-    assert client.state() is None                  # nobody registered: nothing sent
+    assert client.state() is None  # nobody registered: nothing sent
     client.command("hello")
     states = exchange(sim, client, 20)
     assert len(states) == 20
@@ -73,7 +73,7 @@ def test_ptp_moves_along_a_trapezoid_and_ends_at_rest_at_the_target(make_sim, ma
     np.testing.assert_allclose(last.setpoint, TARGET, atol=1e-12)
     np.testing.assert_allclose(last.position, TARGET, atol=1e-3)
     setpoints = np.array([s.setpoint for s in states])
-    speed = np.abs(np.diff(setpoints[:, 5])) / 0.004   # the joint with the longest way sets the pace
+    speed = np.abs(np.diff(setpoints[:, 5])) / 0.004  # the joint with the longest way sets the pace
     assert speed.max() == pytest.approx(1.0, rel=1e-6)
     rising = np.flatnonzero(np.diff(speed) > 1e-9)
     falling = np.flatnonzero(np.diff(speed) < -1e-9)
@@ -88,16 +88,25 @@ def test_malformed_datagrams_get_no_answer_are_counted_and_the_server_goes_on(ma
     client = registered(sim, make_client)
     exchange(sim, client, 3)
     rogue = make_client(sim.arm.port, timeout_s=0.05)
-    for garbage in (b"\xff\xfe not json", b"[1, 2]", b'{"cmd": "fly"}', b'{"cmd": "ptp", "target": [1]}',
-                    b'{"cmd": "rsi", "correction": [NaN, 0, 0, 0, 0, 0]}'):
+    for garbage in (
+        b"\xff\xfe not json",
+        b"[1, 2]",
+        b'{"cmd": "fly"}',
+        b'{"cmd": "ptp", "target": [1]}',
+        b'{"cmd": "rsi", "correction": [NaN, 0, 0, 0, 0, 0]}',
+    ):
         rogue.send(garbage)
     states = exchange(sim, client, 5)
     assert rogue.receive() is None
     assert sim.arm.malformed == 5
     assert len(states) == 5 and all(s.error == "" and s.late_cycles == 0 for s in states)
     first = []
-    states = exchange(sim, client, 400, lambda s: None if first or first.append(1) else dict(
-        cmd="ptp", target=TARGET, velocity=VELOCITY))
+    states = exchange(
+        sim,
+        client,
+        400,
+        lambda s: None if first or first.append(1) else dict(cmd="ptp", target=TARGET, velocity=VELOCITY),
+    )
     np.testing.assert_allclose(states[-1].setpoint, TARGET)
 
 
@@ -106,24 +115,28 @@ def test_missing_replies_stop_the_arm_with_link_lost_until_reset(make_sim, make_
     client = registered(sim, make_client)
     exchange(sim, client, 3)
     silent = exchange(sim, client, 8, reply=False)
-    assert [s.late_cycles for s in silent] == [0, 1, 2, 3, 4, 5, 6, 7]     # the first was answered above
+    assert [s.late_cycles for s in silent] == [0, 1, 2, 3, 4, 5, 6, 7]  # the first was answered above
     assert silent[5].error == "" and silent[6].error == "link_lost" and silent[6].mode == "error"
     assert sim.arm.profile.moving is False
-    states = exchange(sim, client, 3)                 # answering again: not late, still in error
+    states = exchange(sim, client, 3)  # answering again: not late, still in error
     assert states[-1].late_cycles == 0 and states[-1].error == "link_lost"
     exchange(sim, client, 3, lambda s: dict(cmd="ptp", target=TARGET, velocity=VELOCITY))
-    assert sim.arm.profile.target.tolist() != list(TARGET)          # ptp is refused while in error
+    assert sim.arm.profile.target.tolist() != list(TARGET)  # ptp is refused while in error
     client.command("reset", states[-1].ipoc)
     states = exchange(sim, client, 2)
     assert states[-1].error == "" and states[-1].mode == "idle"
     start = []
-    states = exchange(sim, client, 400, lambda s: None if start or start.append(1) else dict(
-        cmd="ptp", target=TARGET, velocity=VELOCITY))
+    states = exchange(
+        sim,
+        client,
+        400,
+        lambda s: None if start or start.append(1) else dict(cmd="ptp", target=TARGET, velocity=VELOCITY),
+    )
     np.testing.assert_allclose(states[-1].setpoint, TARGET)
 
 
 def test_late_replies_count_as_missing(make_sim, make_client):
-    sim = make_sim(max_late_cycles=10, delay_s=0.006)    # each reply arrives after the next cycle began
+    sim = make_sim(max_late_cycles=10, delay_s=0.006)  # each reply arrives after the next cycle began
     client = registered(sim, make_client, timeout_s=0.02)
     states = exchange(sim, client, 30)
     assert states[-1].error == "link_lost"
@@ -138,11 +151,11 @@ def test_stop_and_rsi(make_sim, make_client):
     states += exchange(sim, client, 1, lambda s: dict(cmd="stop"))
     states += exchange(sim, client, 200)
     assert states[-1].mode == "stopped" and not states[-1].moving
-    assert abs(states[-1].setpoint[5] - TARGET[5]) > 0.1       # stopped on the way
+    assert abs(states[-1].setpoint[5] - TARGET[5]) > 0.1  # stopped on the way
     before = np.array(states[-1].setpoint)
-    correction = (0.001, 0.0, 0.0, 0.0, 0.0, 1.0)              # the last one is far above vmax per cycle
+    correction = (0.001, 0.0, 0.0, 0.0, 0.0, 1.0)  # the last one is far above vmax per cycle
     states = exchange(sim, client, 2, lambda s: dict(cmd="rsi", correction=correction))
-    states += exchange(sim, client, 2)       # a reply to state k moves the set-point sent with state k+2
+    states += exchange(sim, client, 2)  # a reply to state k moves the set-point sent with state k+2
     assert states[1].mode == "rsi"
     moved = np.array(states[-1].setpoint) - before
     assert moved[0] == pytest.approx(0.002)
@@ -155,13 +168,13 @@ def test_loss_and_noise_are_seeded_and_reproducible(make_sim, make_client):
         sim = make_sim(seed=seed, loss_probability=0.3, encoder_noise_rad=1e-3, max_late_cycles=1000)
         client = make_client(sim.arm.port, timeout_s=0.005)
         for _ in range(10):
-            client.command("hello")                 # some hellos are lost too
+            client.command("hello")  # some hellos are lost too
         return [(s.ipoc, s.position) for s in exchange(sim, client, 60)]
 
     first, again, other = record(3), record(3), record(4)
     assert first == again
     assert first != other
-    assert 20 < len(first) < 55                    # about 30 % of the states lost
+    assert 20 < len(first) < 55  # about 30 % of the states lost
     noise = np.array([p for _, p in first]) - np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     assert 0.5e-3 < noise.std() < 2e-3
 
@@ -172,10 +185,10 @@ def test_ping_is_answered_at_once_with_the_last_state(make_sim, make_client):
     exchange(sim, client, 2)
     pinger = make_client(sim.arm.port)
     pinger.send(b'{"cmd":"none"}')
-    sim.poll()                                      # between cycles
+    sim.poll()  # between cycles
     state = ArmState.decode(pinger.receive())
     assert state.ipoc == sim.arm.ipoc
-    assert sim.arm.client == client.socket.getsockname()   # a ping does not steal the link
+    assert sim.arm.client == client.socket.getsockname()  # a ping does not steal the link
 
 
 def test_faults_drop_freeze_push_payload_clear(make_sim, make_client):
@@ -198,7 +211,7 @@ def test_faults_drop_freeze_push_payload_clear(make_sim, make_client):
     exchange(sim, client, 10)
     assert np.abs(sim.ground_truth.position - before).max() > 1e-3
     exchange(sim, client, 100)
-    assert np.abs(sim.ground_truth.position - before).max() < 1e-4         # the push is over
+    assert np.abs(sim.ground_truth.position - before).max() < 1e-4  # the push is over
 
     sim.inject_fault("freeze_joint", "a1", 1.0)
     states = exchange(sim, client, 150, lambda s: dict(cmd="ptp", target=TARGET, velocity=VELOCITY))
@@ -207,8 +220,13 @@ def test_faults_drop_freeze_push_payload_clear(make_sim, make_client):
 
     assert "cleared" in sim.inject_fault("clear")
     assert sim.physics.frozen == () and sim.physics.payload[0] == 0.0
-    for bad in [("freeze_joint", "a9", 1.0), ("drop_link", "leg", 1.0), ("push", "link_6", 0.0, [1.0], 0.1),
-                ("teleport", "", 0.0), ("delay_link", "arm", -1.0)]:
+    for bad in [
+        ("freeze_joint", "a9", 1.0),
+        ("drop_link", "leg", 1.0),
+        ("push", "link_6", 0.0, [1.0], 0.1),
+        ("teleport", "", 0.0),
+        ("delay_link", "arm", -1.0),
+    ]:
         with pytest.raises(FaultError):
             sim.inject_fault(*bad)
 
@@ -228,7 +246,8 @@ def test_hand_commands(make_sim, make_client):
     assert name == "P" and degrees_list_to_rad(payload) == pytest.approx(targets, abs=1e-6)
     name, payload = hand_ask(sim, hand, b"v\n")
     assert name == "V" and degrees_list_to_rad(payload) == pytest.approx(
-        [math.radians(v) for v in (80, 100, 100, 100, 100, 100, 100)])
+        [math.radians(v) for v in (80, 100, 100, 100, 100, 100, 100)]
+    )
     assert hand_ask(sim, hand, b"state\n") == ("STATE", "idle")
     name, payload = hand_ask(sim, hand, b"m\n")
     duration = float(payload)
@@ -246,7 +265,7 @@ def test_hand_commands(make_sim, make_client):
         name, payload = hand_ask(sim, hand, nonsense)
         assert name == "ERR" and payload, nonsense
     assert sim.hand.errors == 6
-    assert sim.ground_truth.position[6] == pytest.approx(targets[0], abs=2e-3)    # the physics moved too
+    assert sim.ground_truth.position[6] == pytest.approx(targets[0], abs=2e-3)  # the physics moved too
 
 
 def test_hand_link_can_be_dropped(make_sim, make_client):
@@ -268,8 +287,12 @@ def test_a_robot_without_hand_gets_every_joint_on_the_arm_and_no_hand_server(mak
         client.command("hello")
         target = (0.3, -0.5, 0.4, -0.2, 0.3, 0.5)
         sent = []
-        states = exchange(sim, client, 400, lambda s: None if sent or sent.append(1) else dict(
-            cmd="ptp", target=target, velocity=(1.0,) * 6))
+        states = exchange(
+            sim,
+            client,
+            400,
+            lambda s: None if sent or sent.append(1) else dict(cmd="ptp", target=target, velocity=(1.0,) * 6),
+        )
         assert states[-1].mode == "idle"
         np.testing.assert_allclose(states[-1].position, target, atol=1e-3)
         with pytest.raises(FaultError, match="no hand"):

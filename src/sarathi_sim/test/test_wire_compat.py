@@ -105,23 +105,45 @@ def states():
     stamps = (0.0, 0.004, 4.936, 1e-7, 5e-7, 123456.7890125, 86400.0 * 365, 1e15)
     for i, (name, values) in enumerate(VECTORS.items()):
         other = VECTORS["many_digits"] if name != "many_digits" else VECTORS["negative"]
-        yield dict(ipoc=IPOCS[i % len(IPOCS)] or 1, stamp_s=stamps[i % len(stamps)], mode=modes[i % len(modes)],
-                   position=values, setpoint=other, moving=bool(i % 2), late_cycles=i * 7,
-                   error=errors[i % len(errors)], torque=values[::-1])
-    yield dict(ipoc=1, stamp_s=0.0, mode="idle", position=(), setpoint=(), moving=False, late_cycles=0,
-               error="", torque=())                                # a robot without joints: empty vectors
+        yield dict(
+            ipoc=IPOCS[i % len(IPOCS)] or 1,
+            stamp_s=stamps[i % len(stamps)],
+            mode=modes[i % len(modes)],
+            position=values,
+            setpoint=other,
+            moving=bool(i % 2),
+            late_cycles=i * 7,
+            error=errors[i % len(errors)],
+            torque=values[::-1],
+        )
+    yield dict(
+        ipoc=1, stamp_s=0.0, mode="idle", position=(), setpoint=(), moving=False, late_cycles=0, error="", torque=()
+    )  # a robot without joints: empty vectors
 
 
 def sim_state(fields: dict) -> sim.ArmState:
-    return sim.ArmState(fields["ipoc"], fields["stamp_s"], fields["mode"], fields["position"],
-                        fields["setpoint"], fields["moving"], fields["late_cycles"], fields["error"],
-                        fields["torque"])
+    return sim.ArmState(
+        fields["ipoc"],
+        fields["stamp_s"],
+        fields["mode"],
+        fields["position"],
+        fields["setpoint"],
+        fields["moving"],
+        fields["late_cycles"],
+        fields["error"],
+        fields["torque"],
+    )
 
 
 def same_state(client: robot.ArmState, fields: dict) -> None:
     """The client's decoded state against the values the server was given, rounded as documented."""
     assert (client.ipoc, client.mode, client.moving, client.late_cycles, client.error) == (
-        fields["ipoc"], fields["mode"], fields["moving"], fields["late_cycles"], fields["error"])
+        fields["ipoc"],
+        fields["mode"],
+        fields["moving"],
+        fields["late_cycles"],
+        fields["error"],
+    )
     assert bits([client.stamp_s]) == bits([round(fields["stamp_s"], 6)])
     assert bits(client.position) == bits(round(v, 9) for v in fields["position"])
     assert bits(client.setpoint) == bits(round(v, 9) for v in fields["setpoint"])
@@ -145,11 +167,11 @@ def test_every_server_state_is_the_clients_bytes_and_decodes_to_the_rounded_valu
 
 def test_a_command_in_another_key_order_spacing_and_number_form_means_the_same():
     """Formatting a server must accept although Sarathi's client never writes it."""
-    plain = robot.ArmCommand("ptp", 42, target=(1.0, 0.0, -2.0, 0.5, 3.0, -0.25),
-                             velocity=(1.0,) * DOF, acceleration=(2.0,) * DOF)
+    plain = robot.ArmCommand(
+        "ptp", 42, target=(1.0, 0.0, -2.0, 0.5, 3.0, -0.25), velocity=(1.0,) * DOF, acceleration=(2.0,) * DOF
+    )
     variants = (
-        b'{"velocity":[1,1,1,1,1,1],"target":[1,0,-2,0.5,3,-0.25],"acceleration":[2,2,2,2,2,2],"ipoc":42,'
-        b'"cmd":"ptp"}',
+        b'{"velocity":[1,1,1,1,1,1],"target":[1,0,-2,0.5,3,-0.25],"acceleration":[2,2,2,2,2,2],"ipoc":42,"cmd":"ptp"}',
         b' { "cmd" : "ptp" , "ipoc" : 42 , "target" : [ 1e0, -0.0e5, -2.000, 5E-1, 0.3e1, -25e-2 ] ,\n'
         b'"velocity": [1.0, 1.0, 1.0, 1.0, 1.0, 1.0], "acceleration": [2, 2, 2, 2, 2, 2], "extra": {"x": 1}} ',
     )
@@ -161,12 +183,23 @@ def test_a_command_in_another_key_order_spacing_and_number_form_means_the_same()
         assert (robot_decoded.target, robot_decoded.acceleration) == (plain.target, plain.acceleration)
     missing_ipoc = sim.decode_arm_command(b'{"cmd":"none"}', DOF)
     assert missing_ipoc.ipoc == 0 and missing_ipoc.is_ping
-    assert sim.decode_arm_command(b'{"cmd":"ptp","ipoc":3,"target":[0,0,0,0,0,0],"velocity":[1,1,1,1,1,1],'
-                                  b'"acceleration":[]}', DOF).acceleration_rad_s2 == ()
+    assert (
+        sim.decode_arm_command(
+            b'{"cmd":"ptp","ipoc":3,"target":[0,0,0,0,0,0],"velocity":[1,1,1,1,1,1],"acceleration":[]}', DOF
+        ).acceleration_rad_s2
+        == ()
+    )
 
 
 REJECTED_BY_BOTH = (
-    b"", b"\xff\xfe not json", b"[1, 2]", b'"ptp"', b"null", b'{"ipoc":1}', b'{"cmd":"fly"}', b'{"cmd":"PTP"}',
+    b"",
+    b"\xff\xfe not json",
+    b"[1, 2]",
+    b'"ptp"',
+    b"null",
+    b'{"ipoc":1}',
+    b'{"cmd":"fly"}',
+    b'{"cmd":"PTP"}',
     b'{"cmd":"ptp","ipoc":7,"target":[1.0],"velocity":[1.0]}',
     b'{"cmd":"ptp","ipoc":7,"target":[0,0,0,0,0,0]}',
     b'{"cmd":"ptp","ipoc":7,"target":[0,0,0,0,0,0],"velocity":[1,1,1,1,1,0]}',
@@ -187,14 +220,14 @@ REJECTED_BY_BOTH = (
 )
 #: Accepted by the robot package's decoder, refused by the server: types the document does not allow.
 STRICTER_ARM = (
-    b'{"cmd":"none","ipoc":"5"}',                                   # ipoc: an integer, not a string
+    b'{"cmd":"none","ipoc":"5"}',  # ipoc: an integer, not a string
     b'{"cmd":"none","ipoc":1.5}',
     b'{"cmd":"none","ipoc":5.0}',
-    b'{"cmd":"none","ipoc":-1}',                                    # ipoc >= 0
+    b'{"cmd":"none","ipoc":-1}',  # ipoc >= 0
     b'{"cmd":"none","ipoc":true}',
-    b'{"cmd":"stream","ipoc":9,"target":[true,false,0,0,0,0]}',     # vectors: numbers, not booleans
+    b'{"cmd":"stream","ipoc":9,"target":[true,false,0,0,0,0]}',  # vectors: numbers, not booleans
     b'{"cmd":"stream","ipoc":9,"target":["1","2","3","4","5","6"]}',
-    b'{"cmd":"none","ipoc":2,"target":{}}',                         # vectors: arrays
+    b'{"cmd":"none","ipoc":2,"target":{}}',  # vectors: arrays
 )
 
 
@@ -216,8 +249,12 @@ def test_the_server_refuses_what_the_document_does_not_allow_though_the_robot_de
 def test_ping_is_a_none_without_ipoc_and_nothing_else():
     assert sim.decode_arm_command(robot.ArmCommand("none").encode(), DOF).is_ping
     assert sim.might_be_ping(robot.ArmCommand("none").encode())
-    for command in (robot.ArmCommand("none", 1), robot.ArmCommand("hello"), robot.ArmCommand("reset"),
-                    robot.ArmCommand("stop")):
+    for command in (
+        robot.ArmCommand("none", 1),
+        robot.ArmCommand("hello"),
+        robot.ArmCommand("reset"),
+        robot.ArmCommand("stop"),
+    ):
         assert not sim.decode_arm_command(command.encode(), DOF).is_ping
 
 
@@ -259,8 +296,9 @@ def test_every_hand_request_decodes_to_the_same_radians_on_the_server(name, valu
     assert all(map(within_wire_resolution, values, request.values))
 
 
-@pytest.mark.parametrize("line", [b"POS\n", b"  pos  \r\n", b"Pos", b"p = 1, -2 ,3.5,+4,5e1,.5,6.\n",
-                                  b"P=-0,0,0,0,0,0,0", b"state\n\n"])
+@pytest.mark.parametrize(
+    "line", [b"POS\n", b"  pos  \r\n", b"Pos", b"p = 1, -2 ,3.5,+4,5e1,.5,6.\n", b"P=-0,0,0,0,0,0,0", b"state\n\n"]
+)
 def test_case_spacing_and_line_ends_mean_the_same_to_both(line):
     client_name, client_values = robot.parse_hand_request(line)
     request = sim.decode_hand_request(line, HAND_DOF)
@@ -268,8 +306,9 @@ def test_case_spacing_and_line_ends_mean_the_same_to_both(line):
     assert (request.values is None and client_values is None) or bits(request.values) == bits(client_values)
 
 
-@pytest.mark.parametrize("name,values", [(name, values) for name in ("p", "v", "a", "pos", "vel")
-                                         for values in HAND_VECTORS.values()])
+@pytest.mark.parametrize(
+    "name,values", [(name, values) for name in ("p", "v", "a", "pos", "vel") for values in HAND_VECTORS.values()]
+)
 def test_every_hand_value_reply_is_the_clients_bytes_and_reads_back_in_radians(name, values):
     data = sim.hand_reply_values(name, values)
     assert data == robot.hand_reply(name, values)
@@ -285,32 +324,63 @@ def test_every_hand_value_reply_is_the_clients_bytes_and_reads_back_in_radians(n
 def test_degrees_on_the_wire():
     assert robot.hand_request("p", [math.radians(30.0)] + [0.0] * 6) == b"p=30.000000" + b",0.000000" * 6 + b"\n"
     assert sim.hand_reply_values("pos", [math.pi, -math.pi / 2, -1e-12, 0.0, -0.0, 1.0, 2 * math.pi]) == (
-        b"POS=180.000000,-90.000000,-0.000000,0.000000,-0.000000,57.295780,360.000000\n")
+        b"POS=180.000000,-90.000000,-0.000000,0.000000,-0.000000,57.295780,360.000000\n"
+    )
     assert sim.decode_hand_request(b"p=180,-90,0,45,1e2,0.5,-0.000001", HAND_DOF).values == (
-        math.pi, -math.pi / 2, 0.0, math.pi / 4, math.radians(100.0), math.radians(0.5), math.radians(-1e-6))
+        math.pi,
+        -math.pi / 2,
+        0.0,
+        math.pi / 4,
+        math.radians(100.0),
+        math.radians(0.5),
+        math.radians(-1e-6),
+    )
 
 
-@pytest.mark.parametrize("sim_reply,robot_reply", [
-    (sim.hand_reply_text("state", "idle"), robot.hand_reply("state", "idle")),
-    (sim.hand_reply_text("state", "moving"), robot.hand_reply("state", "moving")),
-    (sim.hand_reply_text("stop"), robot.hand_reply("stop")),
-    (sim.hand_reply_duration(0.5123), robot.hand_reply("m", "0.512")),
-    (sim.hand_reply_duration(0.0), robot.hand_reply("m", "0.000")),
-    (sim.hand_reply_duration(12345.6785), robot.hand_reply("m", f"{12345.6785:.3f}")),
-    (sim.hand_reply_error("unknown command 'fly'"), robot.hand_reply("err", "unknown command 'fly'")),
-    (sim.hand_reply_error("two\nlines"), robot.hand_reply("err", "two lines")),
-])
+@pytest.mark.parametrize(
+    "sim_reply,robot_reply",
+    [
+        (sim.hand_reply_text("state", "idle"), robot.hand_reply("state", "idle")),
+        (sim.hand_reply_text("state", "moving"), robot.hand_reply("state", "moving")),
+        (sim.hand_reply_text("stop"), robot.hand_reply("stop")),
+        (sim.hand_reply_duration(0.5123), robot.hand_reply("m", "0.512")),
+        (sim.hand_reply_duration(0.0), robot.hand_reply("m", "0.000")),
+        (sim.hand_reply_duration(12345.6785), robot.hand_reply("m", f"{12345.6785:.3f}")),
+        (sim.hand_reply_error("unknown command 'fly'"), robot.hand_reply("err", "unknown command 'fly'")),
+        (sim.hand_reply_error("two\nlines"), robot.hand_reply("err", "two lines")),
+    ],
+)
 def test_text_replies_are_the_clients_bytes(sim_reply, robot_reply):
     assert sim_reply == robot_reply
     assert robot.parse_hand_reply(sim_reply)[0] in ("STATE", "STOP", "M", "ERR")
 
 
-HAND_REJECTED_BY_BOTH = (b"fly\n", b"\n", b"", b"=1,2\n", b"p=a,b,c,d,e,f,g\n", b"p=1,,2,3,4,5,6\n", b"p=\n",
-                         b"p=inf,0,0,0,0,0,0\n", b"p=nan,0,0,0,0,0,0\n", b"p=1e999,0,0,0,0,0,0\n",
-                         b"\xc3\xbc\n", b"posx\n")
+HAND_REJECTED_BY_BOTH = (
+    b"fly\n",
+    b"\n",
+    b"",
+    b"=1,2\n",
+    b"p=a,b,c,d,e,f,g\n",
+    b"p=1,,2,3,4,5,6\n",
+    b"p=\n",
+    b"p=inf,0,0,0,0,0,0\n",
+    b"p=nan,0,0,0,0,0,0\n",
+    b"p=1e999,0,0,0,0,0,0\n",
+    b"\xc3\xbc\n",
+    b"posx\n",
+)
 #: The robot package's parser checks the syntax only; the server also checks what a request may carry.
-STRICTER_HAND = (b"p=1,2\n", b"p=1,2,3,4,5,6,7,8\n", b"m=3\n", b"pos=1,2,3,4,5,6,7\n", b"state=1\n",
-                 b"v=0,1,1,1,1,1,1\n", b"a=1,1,1,1,1,1,-1\n", b"p=1_0,0,0,0,0,0,0\n", b"p=0x10,0,0,0,0,0,0\n")
+STRICTER_HAND = (
+    b"p=1,2\n",
+    b"p=1,2,3,4,5,6,7,8\n",
+    b"m=3\n",
+    b"pos=1,2,3,4,5,6,7\n",
+    b"state=1\n",
+    b"v=0,1,1,1,1,1,1\n",
+    b"a=1,1,1,1,1,1,-1\n",
+    b"p=1_0,0,0,0,0,0,0\n",
+    b"p=0x10,0,0,0,0,0,0\n",
+)
 
 
 @pytest.mark.parametrize("line", HAND_REJECTED_BY_BOTH)
@@ -325,7 +395,7 @@ def test_bad_hand_requests_are_refused_by_both(line):
 def test_the_server_refuses_what_a_request_may_not_carry(line):
     try:
         robot.parse_hand_request(line)
-    except robot.ProtocolError:           # 0x10: not even the robot's float() takes it
+    except robot.ProtocolError:  # 0x10: not even the robot's float() takes it
         pass
     with pytest.raises(sim.WireError):
         sim.decode_hand_request(line, HAND_DOF)
@@ -333,8 +403,11 @@ def test_the_server_refuses_what_a_request_may_not_carry(line):
 
 # -------------------------------------------------------------- the document's examples
 #: A marked example: ``<!-- wire: KIND [rejected] -->`` right before a json or text fence.
-EXAMPLE = re.compile(r"<!-- wire: (?P<kind>[a-z-]+)(?P<rejected> rejected)? -->\n"
-                     r"```(?:json|text)\n(?P<body>.*?)```", re.DOTALL)
+EXAMPLE = re.compile(
+    r"<!-- wire: (?P<kind>[a-z-]+)(?P<rejected> rejected)? -->\n"
+    r"```(?:json|text)\n(?P<body>.*?)```",
+    re.DOTALL,
+)
 
 
 def doc_examples() -> list[tuple[str, bool, bytes]]:
@@ -350,14 +423,18 @@ def doc_examples() -> list[tuple[str, bool, bytes]]:
 
 def test_the_document_shows_every_message_kind():
     examples = doc_examples()
-    assert len(examples) == DOC.read_text(encoding="utf-8").count("<!-- wire:")     # none left unparsed
-    commands = {robot.ArmCommand.decode(body).cmd for kind, rejected, body in examples
-                if kind == "arm-command" and not rejected}
+    assert len(examples) == DOC.read_text(encoding="utf-8").count("<!-- wire:")  # none left unparsed
+    commands = {
+        robot.ArmCommand.decode(body).cmd for kind, rejected, body in examples if kind == "arm-command" and not rejected
+    }
     assert commands == set(sim.ARM_COMMAND_NAMES)
     assert any(kind == "arm-state" for kind, _, _ in examples)
     assert any(kind == "arm-command" and rejected for kind, rejected, _ in examples)
-    requests = {sim.decode_hand_request(body, HAND_DOF).name for kind, rejected, body in examples
-                if kind == "hand-request" and not rejected}
+    requests = {
+        sim.decode_hand_request(body, HAND_DOF).name
+        for kind, rejected, body in examples
+        if kind == "hand-request" and not rejected
+    }
     assert requests == set(sim.HAND_REQUEST_NAMES)
     replies = {robot.parse_hand_reply(body)[0] for kind, _, body in examples if kind == "hand-reply"}
     assert replies == {name.upper() for name in sim.HAND_REQUEST_NAMES} | {"ERR"}
@@ -377,12 +454,21 @@ def test_each_document_example_is_what_both_sides_read_and_write(kind, rejected,
     elif kind == "arm-command":
         client = robot.ArmCommand.decode(data, DOF)
         same_command(client, sim.decode_arm_command(data, DOF))
-        assert client.encode() == data                         # the client's own form
+        assert client.encode() == data  # the client's own form
     elif kind == "arm-state":
         client = robot.ArmState.decode(data)
-        server = sim.ArmState(client.ipoc, client.stamp_s, client.mode, client.position, client.setpoint,
-                              client.moving, client.late_cycles, client.error, client.torque)
-        assert sim.encode_arm_state(server) == data            # the server's own form
+        server = sim.ArmState(
+            client.ipoc,
+            client.stamp_s,
+            client.mode,
+            client.position,
+            client.setpoint,
+            client.moving,
+            client.late_cycles,
+            client.error,
+            client.torque,
+        )
+        assert sim.encode_arm_state(server) == data  # the server's own form
         assert client.mode in sim.ARM_MODES and len(client.position) == len(client.setpoint) == DOF
     elif kind == "hand-request" and rejected:
         with pytest.raises(sim.WireError):
@@ -392,7 +478,7 @@ def test_each_document_example_is_what_both_sides_read_and_write(kind, rejected,
         request = sim.decode_hand_request(data, HAND_DOF)
         assert request.name == name
         assert (values is None and request.values is None) or bits(values) == bits(request.values)
-        assert robot.hand_request(name, values) == data        # the client's own form
+        assert robot.hand_request(name, values) == data  # the client's own form
     else:
         assert kind == "hand-reply"
         name, payload = robot.parse_hand_reply(data)

@@ -42,8 +42,11 @@ class FreeMotion(Component):
             raise NotReadyError(f"{what} is not available", hint=f"start the component that serves {what}")
         result = result_of(client, goal, timeout_s, feedback)
         if result is None:
-            raise SarathiError(f"{what} gave no result within {timeout_s:.0f} s", code=ErrorCode.TIMEOUT,
-                               hint="raise free_motion's timeout_s")
+            raise SarathiError(
+                f"{what} gave no result within {timeout_s:.0f} s",
+                code=ErrorCode.TIMEOUT,
+                hint="raise free_motion's timeout_s",
+            )
         return result
 
     def _free_motion(self, goal_handle) -> FreeMotionAction.Result:
@@ -53,26 +56,38 @@ class FreeMotion(Component):
         result = FreeMotionAction.Result()
         with self.busy("free motion", goal_handle.goal_id.uuid.tobytes().hex()):
             if not goal.skip_collision_check:
-                checked = self._call(self._plan, PlanPath.Goal(key_points=[target], allowed_planning_time=1e-6,
-                                                               skip_simplification=True), 30.0, "plan_path")
+                checked = self._call(
+                    self._plan,
+                    PlanPath.Goal(key_points=[target], allowed_planning_time=1e-6, skip_simplification=True),
+                    30.0,
+                    "plan_path",
+                )
                 if checked.error_code.val in (ErrorCode.TIMEOUT, ErrorCode.PLANNING_FAILED) or (
-                        checked.error_code.val == ErrorCode.SUCCESS and len(checked.path.points) != 2):
-                    raise SarathiError("the straight joint-space line to the target is not free of collisions",
-                                       code=ErrorCode.PATH_IN_COLLISION,
-                                       hint="plan around the obstacles (plan_path / move_to), or set "
-                                            "skip_collision_check if you are sure")
+                    checked.error_code.val == ErrorCode.SUCCESS and len(checked.path.points) != 2
+                ):
+                    raise SarathiError(
+                        "the straight joint-space line to the target is not free of collisions",
+                        code=ErrorCode.PATH_IN_COLLISION,
+                        hint="plan around the obstacles (plan_path / move_to), or set "
+                        "skip_collision_check if you are sure",
+                    )
                 if checked.error_code.val != ErrorCode.SUCCESS:
-                    raise SarathiError(checked.error_code.message, code=ErrorCode(checked.error_code.val),
-                                       hint=checked.error_code.hint)
+                    raise SarathiError(
+                        checked.error_code.message, code=ErrorCode(checked.error_code.val), hint=checked.error_code.hint
+                    )
             feedback = FreeMotionAction.Feedback()
 
             def forward(message) -> None:
                 feedback.actual = message.feedback.actual
                 goal_handle.publish_feedback(feedback)
 
-            moved = self._call(self._goto, GotoPosition.Goal(target=target, velocity_scaling=scaling,
-                                                             timeout=self.param("timeout_s")),
-                               self.param("timeout_s") + 5.0, "goto_position", forward)
+            moved = self._call(
+                self._goto,
+                GotoPosition.Goal(target=target, velocity_scaling=scaling, timeout=self.param("timeout_s")),
+                self.param("timeout_s") + 5.0,
+                "goto_position",
+                forward,
+            )
         result.error_code = moved.error_code
         result.final_state = moved.final_state
         result.final_position_error = moved.final_position_error

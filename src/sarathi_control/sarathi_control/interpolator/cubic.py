@@ -36,12 +36,12 @@ from sarathi_core.framework.parameters import ParameterSpec
 def cubic_peaks(spline: PPoly) -> tuple[np.ndarray, np.ndarray]:
     """The largest |velocity| (rad/s) and |acceleration| (rad/s^2) of each joint of a piecewise
     cubic `spline` (scipy, axis 0 = time), exactly; shape (dof,) each."""
-    c3, c2, c1 = spline.c[0], spline.c[1], spline.c[2]           # shape (intervals, dof); x local to the interval
+    c3, c2, c1 = spline.c[0], spline.c[1], spline.c[2]  # shape (intervals, dof); x local to the interval
     h = np.diff(spline.x)[:, None]
     start_v, end_v = c1, 3.0 * c3 * h * h + 2.0 * c2 * h + c1
     start_a, end_a = 2.0 * c2, 6.0 * c3 * h + 2.0 * c2
     with np.errstate(divide="ignore", invalid="ignore"):
-        turn = np.where(c3 != 0.0, -c2 / (3.0 * c3), -1.0)    # where the acceleration is zero
+        turn = np.where(c3 != 0.0, -c2 / (3.0 * c3), -1.0)  # where the acceleration is zero
     inside = (turn > 0.0) & (turn < h)
     turn_v = np.where(inside, (3.0 * c3 * turn + 2.0 * c2) * turn + c1, 0.0)
     velocity = np.max(np.abs(np.stack([start_v, end_v, turn_v])), axis=(0, 1))
@@ -55,10 +55,12 @@ def cubic_extents(spline: PPoly) -> tuple[np.ndarray, np.ndarray]:
     c3, c2, c1, c0 = spline.c
     h = np.diff(spline.x)[:, None]
     ends = [c0, ((c3 * h + c2) * h + c1) * h + c0]
-    with np.errstate(divide="ignore", invalid="ignore"):         # where the velocity 3 c3 x^2 + 2 c2 x + c1 is 0
+    with np.errstate(divide="ignore", invalid="ignore"):  # where the velocity 3 c3 x^2 + 2 c2 x + c1 is 0
         root = np.sqrt(np.maximum(c2 * c2 - 3.0 * c3 * c1, 0.0))
-        turns = [np.where(c3 != 0.0, (-c2 + sign * root) / (3.0 * c3), np.where(c2 != 0.0, -c1 / (2.0 * c2), -1.0))
-                 for sign in (-1.0, 1.0)]
+        turns = [
+            np.where(c3 != 0.0, (-c2 + sign * root) / (3.0 * c3), np.where(c2 != 0.0, -c1 / (2.0 * c2), -1.0))
+            for sign in (-1.0, 1.0)
+        ]
     for x in turns:
         inside = (x > 0.0) & (x < h) & (c2 * c2 - 3.0 * c3 * c1 >= 0.0)
         ends.append(np.where(inside, ((c3 * x + c2) * x + c1) * x + c0, c0))
@@ -76,8 +78,11 @@ class CubicMotion:
 
     def evaluate(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         local = np.clip(np.asarray(times, dtype=float) / self.stretch, 0.0, self.spline.x[-1])
-        return (self.spline(local), self.spline(local, 1) / self.stretch,
-                self.spline(local, 2) / (self.stretch * self.stretch))
+        return (
+            self.spline(local),
+            self.spline(local, 1) / self.stretch,
+            self.spline(local, 2) / (self.stretch * self.stretch),
+        )
 
 
 def cubic_through(trajectory: TimedTrajectory) -> PPoly:
@@ -98,9 +103,13 @@ class Cubic(MotionInterpolator):
     interface_version = 2
     summary = "piecewise cubic through every knot (Hermite with the knots' velocities, else C2 spline)"
     parameters = (
-        ParameterSpec("slow_down", True, "If the cubic through the knots would exceed a velocity or "
-                      "acceleration limit: slow the whole motion uniformly just enough (true), or refuse the "
-                      "request with JOINT_LIMITS_VIOLATED (false)."),
+        ParameterSpec(
+            "slow_down",
+            True,
+            "If the cubic through the knots would exceed a velocity or "
+            "acceleration limit: slow the whole motion uniformly just enough (true), or refuse the "
+            "request with JOINT_LIMITS_VIOLATED (false).",
+        ),
     )
 
     def motion(self, trajectory: TimedTrajectory, limits: JointLimits, period_s: float) -> CubicMotion:
@@ -110,15 +119,18 @@ class Cubic(MotionInterpolator):
         stretch = max(1.0, float(np.max(over_v)), math.sqrt(float(np.max(over_a))))
         if stretch <= 1.0 + LIMIT_SLACK:
             return CubicMotion(spline)
-        what, over = ("velocity", over_v) if np.max(over_v) >= math.sqrt(np.max(over_a)) else \
-            ("acceleration", over_a)
+        what, over = ("velocity", over_v) if np.max(over_v) >= math.sqrt(np.max(over_a)) else ("acceleration", over_a)
         joint = int(np.argmax(over))
         if not self.option("slow_down"):
-            raise SarathiError(f"the cubic through the knots asks joint {joint + 1} for {over[joint]:.3f} x its "
-                               f"{what} limit", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="set the interpolator's cubic.slow_down to true, time the trajectory with "
-                                    "lower scaling, or use the trapezoidal or ruckig method")
+            raise SarathiError(
+                f"the cubic through the knots asks joint {joint + 1} for {over[joint]:.3f} x its {what} limit",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="set the interpolator's cubic.slow_down to true, time the trajectory with "
+                "lower scaling, or use the trapezoidal or ruckig method",
+            )
         stretch *= 1.0 + 1e-9
-        self.logger.info(f"cubic: slowed {stretch:.4f} x to keep joint {joint + 1} within its {what} "
-                                 f"limit ({over[joint]:.3f} x it at the knots' times)")
+        self.logger.info(
+            f"cubic: slowed {stretch:.4f} x to keep joint {joint + 1} within its {what} "
+            f"limit ({over[joint]:.3f} x it at the knots' times)"
+        )
         return CubicMotion(spline, stretch)

@@ -66,16 +66,20 @@ def knot_states(trajectory: TimedTrajectory) -> tuple[np.ndarray, np.ndarray]:
         velocity, acceleration = spline(trajectory.times, 1), spline(trajectory.times, 2)
     else:
         velocity = trajectory.velocities.copy()
-        acceleration = trajectory.accelerations.copy() if trajectory.accelerations is not None else \
-            np.gradient(velocity, trajectory.times, axis=0)
+        acceleration = (
+            trajectory.accelerations.copy()
+            if trajectory.accelerations is not None
+            else np.gradient(velocity, trajectory.times, axis=0)
+        )
     for end in (0, -1):
         if not np.any(velocity[end]):
             velocity[end], acceleration[end] = 0.0, 0.0
     return velocity, acceleration
 
 
-def reachable(velocity: np.ndarray, acceleration: np.ndarray, limits: JointLimits,
-              jerk: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def reachable(
+    velocity: np.ndarray, acceleration: np.ndarray, limits: JointLimits, jerk: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """`velocity`, `acceleration` (shape (n, dof)) clipped to states ruckig accepts as targets: within
     the limits, and with an acceleration the jerk limit can bring to zero before the velocity
     limit, |v| + a^2 / (2 j) <= v_max, either way in time."""
@@ -147,8 +151,15 @@ class Deviating(Exception):
 class KnotFollower:
     """Chooses and plans the segments from knot to knot (see the module docstring)."""
 
-    def __init__(self, trajectory: TimedTrajectory, limits: JointLimits, jerk: np.ndarray, lookahead_s: float,
-                 tolerance_rad: float, period_s: float) -> None:
+    def __init__(
+        self,
+        trajectory: TimedTrajectory,
+        limits: JointLimits,
+        jerk: np.ndarray,
+        lookahead_s: float,
+        tolerance_rad: float,
+        period_s: float,
+    ) -> None:
         import ruckig
 
         self._ruckig = ruckig
@@ -156,8 +167,9 @@ class KnotFollower:
         self.dof = self.positions.shape[1]
         self.velocity, self.acceleration = reachable(*knot_states(trajectory), limits, jerk)
         # where the trajectory goes between its knots: the cubic with the knots' velocities
-        self._lowest, self._highest = cubic_extents(cubic_through(TimedTrajectory(self.times, self.positions,
-                                                                                  self.velocity)))
+        self._lowest, self._highest = cubic_extents(
+            cubic_through(TimedTrajectory(self.times, self.positions, self.velocity))
+        )
         self.lookahead_s, self.tolerance_rad, self.period_s = lookahead_s, tolerance_rad, period_s
         self._otg = ruckig.Ruckig(self.dof)
         self._input = ruckig.InputParameter(self.dof)
@@ -178,7 +190,7 @@ class KnotFollower:
         low = (np.min(self._lowest[k:j], axis=0) - self.tolerance_rad).tolist()
         high = (np.max(self._highest[k:j], axis=0) + self.tolerance_rad).tolist()
         wait = self.times[j] - tau
-        for minimum in ((wait, None) if wait > 0.0 else (None,)):
+        for minimum in (wait, None) if wait > 0.0 else (None,):
             state.minimum_duration = minimum
             trajectory = ruckig.Trajectory(self.dof)
             try:
@@ -187,8 +199,9 @@ class KnotFollower:
                 continue
             if result not in (ruckig.Result.Working, ruckig.Result.Finished):
                 continue
-            if not boxed or all(lo <= e.min and e.max <= hi
-                                for e, lo, hi in zip(trajectory.position_extrema, low, high)):
+            if not boxed or all(
+                lo <= e.min and e.max <= hi for e, lo, hi in zip(trajectory.position_extrema, low, high)
+            ):
                 return trajectory
         return None
 
@@ -212,10 +225,10 @@ class KnotFollower:
         """The segment from knot k (reached at `tau`) to the best target after knot `after`, or None
         if no motion to any stays in its box."""
         lag = tau - self.times[k]
-        found: list[tuple[float, int, object]] = []           # (lateness, knot, motion)
+        found: list[tuple[float, int, object]] = []  # (lateness, knot, motion)
         for j, near in self._candidates(k, after):
             if found and not near:
-                break                                        # the far windows are a last resort
+                break  # the far windows are a last resort
             motion = self._plan(k, j, tau, boxed=True)
             if motion is None:
                 continue
@@ -237,9 +250,9 @@ class KnotFollower:
         if j == k + 1:
             return 0.0
         lead = int(np.argmax(np.abs(self.positions[j] - self.positions[k])))
-        share = (self.times[k + 1:j] - self.times[k]) / (self.times[j] - self.times[k])
+        share = (self.times[k + 1 : j] - self.times[k]) / (self.times[j] - self.times[k])
         worst = 0.0
-        for knot, fallback in zip(self.positions[k + 1:j], (share * motion.duration).tolist()):
+        for knot, fallback in zip(self.positions[k + 1 : j], (share * motion.duration).tolist()):
             when = motion.get_first_time_at_position(lead, float(knot[lead]))
             position = np.asarray(motion.at_time(fallback if when is None else when)[0])
             worst = max(worst, float(np.max(np.abs(position - knot))))
@@ -259,15 +272,17 @@ class KnotFollower:
             segment = self._step(k, tau, k)
             back = len(segments)
             while segment is None and back > 0 and tau - segments[back - 1].start <= BACKTRACK_S:
-                back -= 1                                # aim from an earlier target past knot k
+                back -= 1  # aim from an earlier target past knot k
                 segment = self._step(segments[back].origin, segments[back].start, k)
             if segment is None:
                 back = len(segments)
                 motion = self._plan(k, k + 1, tau, boxed=False)
                 if motion is None:
-                    raise SarathiError(f"ruckig found no motion from knot {k + 1} to knot {k + 2}",
-                                       code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                                       hint="check the limits and the knots; or use the cubic or trapezoidal method")
+                    raise SarathiError(
+                        f"ruckig found no motion from knot {k + 1} to knot {k + 2}",
+                        code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+                        hint="check the limits and the knots; or use the cubic or trapezoidal method",
+                    )
                 segment, fallbacks = Segment(tau, k, k + 1, motion), fallbacks + 1
             if segment.deviation > tolerance_rad:
                 raise Deviating(f"knots {segment.origin + 2} to {segment.knot}: {segment.deviation:.4f} rad")
@@ -279,9 +294,12 @@ class KnotFollower:
 
 def slowed(trajectory: TimedTrajectory, factor: float) -> TimedTrajectory:
     """`trajectory` played `factor` (>= 1) times slower: times x f, velocities / f, accelerations / f^2."""
-    return TimedTrajectory(trajectory.times * factor, trajectory.positions,
-                           None if trajectory.velocities is None else trajectory.velocities / factor,
-                           None if trajectory.accelerations is None else trajectory.accelerations / factor ** 2)
+    return TimedTrajectory(
+        trajectory.times * factor,
+        trajectory.positions,
+        None if trajectory.velocities is None else trajectory.velocities / factor,
+        None if trajectory.accelerations is None else trajectory.accelerations / factor**2,
+    )
 
 
 class Ruckig(MotionInterpolator):
@@ -295,14 +313,36 @@ class Ruckig(MotionInterpolator):
     interface_version = 2
     summary = "jerk-limited set-points following the knots in turn as online targets (ruckig)"
     parameters = (
-        ParameterSpec("jerk_ratio", 10.0, "Jerk limit of each joint = this x its acceleration limit, 1/s "
-                      "(when the request's limits give no jerk limit).", min_value=0.1, max_value=1000.0),
-        ParameterSpec("lookahead_s", 0.25, "How far past the next knot a later knot may be chosen as the "
-                      "target when the next one cannot be reached by its time, s.", min_value=0.0, max_value=10.0),
-        ParameterSpec("overshoot_tolerance_rad", 0.005, "How far a joint may pass beyond the range the "
-                      "trajectory spans between two targets, rad.", min_value=0.0, max_value=1.0),
-        ParameterSpec("path_tolerance_rad", 0.01, "How far from a knot the set-points may pass it before the "
-                      "trajectory is followed slower (up to 2x), rad.", min_value=1e-6, max_value=10.0),
+        ParameterSpec(
+            "jerk_ratio",
+            10.0,
+            "Jerk limit of each joint = this x its acceleration limit, 1/s "
+            "(when the request's limits give no jerk limit).",
+            min_value=0.1,
+            max_value=1000.0,
+        ),
+        ParameterSpec(
+            "lookahead_s",
+            0.25,
+            "How far past the next knot a later knot may be chosen as the "
+            "target when the next one cannot be reached by its time, s.",
+            min_value=0.0,
+            max_value=10.0,
+        ),
+        ParameterSpec(
+            "overshoot_tolerance_rad",
+            0.005,
+            "How far a joint may pass beyond the range the trajectory spans between two targets, rad.",
+            min_value=0.0,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "path_tolerance_rad",
+            0.01,
+            "How far from a knot the set-points may pass it before the trajectory is followed slower (up to 2x), rad.",
+            min_value=1e-6,
+            max_value=10.0,
+        ),
     )
 
     def motion(self, trajectory: TimedTrajectory, limits: JointLimits, period_s: float) -> KnotChain:
@@ -311,8 +351,14 @@ class Ruckig(MotionInterpolator):
         attempts = []
         for n, factor in enumerate(SLOWDOWNS):
             reference = slowed(trajectory, factor)
-            follower = KnotFollower(reference, limits, jerk, float(self.option("lookahead_s")),
-                                    float(self.option("overshoot_tolerance_rad")), period_s)
+            follower = KnotFollower(
+                reference,
+                limits,
+                jerk,
+                float(self.option("lookahead_s")),
+                float(self.option("overshoot_tolerance_rad")),
+                period_s,
+            )
             last = n + 1 == len(SLOWDOWNS)
             try:
                 chain = follower.follow(np.inf if last else tolerance)
@@ -322,12 +368,14 @@ class Ruckig(MotionInterpolator):
             attempts.append((chain.deviation, factor, chain))
             slower = np.inf if last else SLOWDOWNS[n + 1] * trajectory.duration
             if chain.deviation <= tolerance and chain.duration <= slower:
-                break                               # following slower could not end sooner
+                break  # following slower could not end sooner
         close = [a for a in attempts if a[0] <= tolerance]
         deviation, factor, chain = min(close, key=lambda a: a[2].duration) if close else attempts[-1]
-        message = (f"ruckig: {len(chain.segments)} targets of {len(trajectory.times) - 1} knots, followed "
-                   f"{factor:g} x slower, {trajectory.duration:.3f} s -> {chain.duration:.3f} s, at most "
-                   f"{deviation:.4f} rad from a knot")
+        message = (
+            f"ruckig: {len(chain.segments)} targets of {len(trajectory.times) - 1} knots, followed "
+            f"{factor:g} x slower, {trajectory.duration:.3f} s -> {chain.duration:.3f} s, at most "
+            f"{deviation:.4f} rad from a knot"
+        )
         if deviation > tolerance:
             self.logger.warning(message + f" (more than path_tolerance_rad {tolerance:g})")
         elif factor > 1.0:

@@ -36,15 +36,20 @@ class Interpolator(Component):
     PLUGIN_INTERFACE = InterpolatorPlugin
     DEFAULT_PLUGIN = "cubic"
     PARAMETERS = (
-        ParameterSpec("control_period_s", 0.004, "Period of the set-points when a request gives none, s.",
-                      min_value=0.0005, max_value=0.1),
-        ACCELERATION_RATIO,     # the trajectory generator's too: both derive the same limits
+        ParameterSpec(
+            "control_period_s",
+            0.004,
+            "Period of the set-points when a request gives none, s.",
+            min_value=0.0005,
+            max_value=0.1,
+        ),
+        ACCELERATION_RATIO,  # the trajectory generator's too: both derive the same limits
         ACCELERATION_LIMITS,
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
-        self._robot: RobotLimits | None = None          # replaced whole, read once per request
+        self._robot: RobotLimits | None = None  # replaced whole, read once per request
         self.create_service(Interpolate, "/sarathi/interpolate", self._interpolate)
         self._active: tuple[str, ...] = ()
         self._robot_model = RobotModelFollower(self, self._on_robot_model, self._robot_model_rejected)
@@ -72,22 +77,27 @@ class Interpolator(Component):
         name, plugin = self.plugin_for_request(request.method)
         robot, active = self._robot, self._active
         if robot is None:
-            raise NotReadyError("the interpolator has no robot yet (nothing on /robot_description)",
-                                hint="start the robot component; it publishes /robot_description")
+            raise NotReadyError(
+                "the interpolator has no robot yet (nothing on /robot_description)",
+                hint="start the robot component; it publishes /robot_description",
+            )
         names, trajectory = trajectory_from_msg(request.trajectory, list(active))
-        limits = robot.for_joints(names, robot.acceleration(self.param("acceleration_ratio"),
-                                                             self.param("acceleration_limits")), 1.0, 1.0)
+        limits = robot.for_joints(
+            names, robot.acceleration(self.param("acceleration_ratio"), self.param("acceleration_limits")), 1.0, 1.0
+        )
         period = request.period or self.param("control_period_s")
         with self.busy(f"interpolating {len(trajectory.times)} points with {name}"):
             began = time.perf_counter()
             set_points = plugin.interpolate(trajectory, JointLimits(limits.velocity, limits.acceleration), period)
             response.computation_time = time.perf_counter() - began
-        response.set_points = trajectory_msg(set_points, names, request.trajectory.header.frame_id,
-                                             self.get_clock().now().to_msg())
+        response.set_points = trajectory_msg(
+            set_points, names, request.trajectory.header.frame_id, self.get_clock().now().to_msg()
+        )
         response.method = name
         self.state.values["interpolation_status"] = (
             f"{name}: {len(trajectory.times)} points, {trajectory.duration:.3f} s -> {len(set_points.times)} "
-            f"set-points, {set_points.duration:.3f} s, in {response.computation_time * 1000:.1f} ms")
+            f"set-points, {set_points.duration:.3f} s, in {response.computation_time * 1000:.1f} ms"
+        )
         return response
 
 
@@ -102,9 +112,11 @@ def trajectory_from_msg(msg: JointTrajectory, active: list[str]) -> tuple[list[s
     """
     names = list(msg.joint_names) or list(active)
     if sorted(names) != sorted(active):
-        raise SarathiError(f"the trajectory names the joints {', '.join(names)}, not the robot's active joints",
-                           code=ErrorCode.INVALID_JOINT_NAMES,
-                           hint=f"name each of {', '.join(active)} once, in any order, or none for that order")
+        raise SarathiError(
+            f"the trajectory names the joints {', '.join(names)}, not the robot's active joints",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+            hint=f"name each of {', '.join(active)} once, in any order, or none for that order",
+        )
     columns = {}
     for field, unit in (("positions", "rad"), ("velocities", "rad/s"), ("accelerations", "rad/s^2")):
         sizes = {len(getattr(point, field)) for point in msg.points}
@@ -117,9 +129,11 @@ def trajectory_from_msg(msg: JointTrajectory, active: list[str]) -> tuple[list[s
                     f"trajectory point {index + 1} has {len(getattr(point, field))} {field} for {len(names)} joints",
                     code=ErrorCode.INVALID_JOINT_VALUES if field == "positions" else ErrorCode.INVALID_REQUEST,
                     hint=f"give one value ({unit}) per joint name at every point"
-                         + ("" if field == "positions" else f", or {field} at no point"))
-        columns[field] = np.array([list(getattr(point, field)) for point in msg.points],
-                                  dtype=float).reshape(len(msg.points), len(names))
+                    + ("" if field == "positions" else f", or {field} at no point"),
+                )
+        columns[field] = np.array([list(getattr(point, field)) for point in msg.points], dtype=float).reshape(
+            len(msg.points), len(names)
+        )
     times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in msg.points], dtype=float)
     return names, TimedTrajectory(times, columns["positions"], columns["velocities"], columns["accelerations"])
 

@@ -46,26 +46,34 @@ def _invalid(message: str, hint: str, code: ErrorCode = ErrorCode.INVALID_REQUES
 def _knot_values(name: str, unit: str, value: Any, shape: tuple[int, int]) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != shape:
-        raise _invalid(f"trajectory {name} have shape {array.shape}, not {shape} (knots, joints)",
-                       f"give one row of {name} ({unit}) per knot and one column per joint, or none at all")
+        raise _invalid(
+            f"trajectory {name} have shape {array.shape}, not {shape} (knots, joints)",
+            f"give one row of {name} ({unit}) per knot and one column per joint, or none at all",
+        )
     bad = np.argwhere(~np.isfinite(array))
     if len(bad):
         knot, joint = bad[0]
-        raise _invalid(f"trajectory {name} at knot {knot + 1}, joint {joint + 1} is {array[knot, joint]}",
-                       f"give finite {name} ({unit})", ErrorCode.INVALID_JOINT_VALUES)
+        raise _invalid(
+            f"trajectory {name} at knot {knot + 1}, joint {joint + 1} is {array[knot, joint]}",
+            f"give finite {name} ({unit})",
+            ErrorCode.INVALID_JOINT_VALUES,
+        )
     return array
 
 
 def _limit(name: str, unit: str, value: Any, dof: int) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != (dof,) or not np.all(np.isfinite(array)) or np.any(array <= 0.0):
-        raise _invalid(f"{name} limits must be {dof} finite numbers > 0 ({unit}), got {np.ravel(array).tolist()}",
-                       "give one limit per joint of the trajectory, in its joint order")
+        raise _invalid(
+            f"{name} limits must be {dof} finite numbers > 0 ({unit}), got {np.ravel(array).tolist()}",
+            "give one limit per joint of the trajectory, in its joint order",
+        )
     return array
 
 
-def check_request(trajectory: TimedTrajectory, limits: JointLimits,
-                  period_s: float) -> tuple[TimedTrajectory, JointLimits]:
+def check_request(
+    trajectory: TimedTrajectory, limits: JointLimits, period_s: float
+) -> tuple[TimedTrajectory, JointLimits]:
     """`trajectory` and `limits` as float arrays, checked; `period_s` checked.
 
     Raises:
@@ -79,38 +87,57 @@ def check_request(trajectory: TimedTrajectory, limits: JointLimits,
     except (TypeError, ValueError):
         period = math.nan
     if not (math.isfinite(period) and period > 0.0):
-        raise _invalid(f"the set-point period {period_s!r} s is not > 0",
-                       "give the period in seconds, e.g. 0.004 (the KUKA arm server's cycle)")
+        raise _invalid(
+            f"the set-point period {period_s!r} s is not > 0",
+            "give the period in seconds, e.g. 0.004 (the KUKA arm server's cycle)",
+        )
     times = np.asarray(trajectory.times, dtype=float)
     if times.ndim != 1 or len(times) == 0:
-        raise _invalid(f"the trajectory has no knots (times of shape {times.shape})",
-                       "give at least the start point, at time 0")
+        raise _invalid(
+            f"the trajectory has no knots (times of shape {times.shape})", "give at least the start point, at time 0"
+        )
     if not np.all(np.isfinite(times)):
-        raise _invalid("the trajectory's times are not all finite", "give every knot's time in s from the start",
-                       ErrorCode.INVALID_JOINT_VALUES)
+        raise _invalid(
+            "the trajectory's times are not all finite",
+            "give every knot's time in s from the start",
+            ErrorCode.INVALID_JOINT_VALUES,
+        )
     if times[0] != 0.0:
-        raise _invalid(f"the trajectory starts at t = {times[0]} s, not 0",
-                       "make the first knot the start state, at time_from_start 0")
+        raise _invalid(
+            f"the trajectory starts at t = {times[0]} s, not 0",
+            "make the first knot the start state, at time_from_start 0",
+        )
     steps = np.diff(times)
     if np.any(steps <= 0.0):
         k = int(np.argmax(steps <= 0.0))
-        raise _invalid(f"the trajectory's times do not increase: knot {k + 2} at {times[k + 1]} s follows "
-                       f"knot {k + 1} at {times[k]} s", "give every knot a later time than the one before")
+        raise _invalid(
+            f"the trajectory's times do not increase: knot {k + 2} at {times[k + 1]} s follows "
+            f"knot {k + 1} at {times[k]} s",
+            "give every knot a later time than the one before",
+        )
     positions = np.asarray(trajectory.positions, dtype=float)
     if positions.ndim != 2 or positions.shape[0] != len(times) or positions.shape[1] == 0:
-        raise _invalid(f"trajectory positions have shape {positions.shape} for {len(times)} times",
-                       "give one row of positions (rad) per knot, one column per joint")
+        raise _invalid(
+            f"trajectory positions have shape {positions.shape} for {len(times)} times",
+            "give one row of positions (rad) per knot, one column per joint",
+        )
     shape = positions.shape
     positions = _knot_values("positions", "rad", positions, shape)
-    velocities = None if trajectory.velocities is None else \
-        _knot_values("velocities", "rad/s", trajectory.velocities, shape)
-    accelerations = None if trajectory.accelerations is None else \
-        _knot_values("accelerations", "rad/s^2", trajectory.accelerations, shape)
+    velocities = (
+        None if trajectory.velocities is None else _knot_values("velocities", "rad/s", trajectory.velocities, shape)
+    )
+    accelerations = (
+        None
+        if trajectory.accelerations is None
+        else _knot_values("accelerations", "rad/s^2", trajectory.accelerations, shape)
+    )
     dof = shape[1]
-    checked_limits = JointLimits(_limit("velocity", "rad/s", limits.velocity, dof),
-                                 _limit("acceleration", "rad/s^2", limits.acceleration, dof),
-                                 None if limits.jerk is None else _limit("jerk", "rad/s^3", limits.jerk, dof))
-    set_point_times(float(times[-1]), period)          # refuses too many set-points early
+    checked_limits = JointLimits(
+        _limit("velocity", "rad/s", limits.velocity, dof),
+        _limit("acceleration", "rad/s^2", limits.acceleration, dof),
+        None if limits.jerk is None else _limit("jerk", "rad/s^3", limits.jerk, dof),
+    )
+    set_point_times(float(times[-1]), period)  # refuses too many set-points early
     return TimedTrajectory(times, positions, velocities, accelerations), checked_limits
 
 
@@ -124,8 +151,10 @@ def set_point_times(duration_s: float, period_s: float) -> np.ndarray:
     """
     steps = math.ceil(duration_s / period_s - 1e-6) if duration_s > 0.0 else 0
     if steps + 1 > MAX_SET_POINTS:
-        raise _invalid(f"{duration_s:.1f} s at {period_s} s are {steps + 1} set-points, more than {MAX_SET_POINTS}",
-                       "interpolate with a longer period, or a shorter trajectory")
+        raise _invalid(
+            f"{duration_s:.1f} s at {period_s} s are {steps + 1} set-points, more than {MAX_SET_POINTS}",
+            "interpolate with a longer period, or a shorter trajectory",
+        )
     times = np.arange(steps + 1) * period_s
     times[-1] = duration_s
     return times
@@ -159,8 +188,9 @@ class MotionInterpolator(InterpolatorPlugin):
 
     def configure(self, context) -> None:
         super().configure(context)
-        self._options = {spec.name: spec.coerce(context.parameters.get(spec.name, spec.default))
-                         for spec in self.parameters}
+        self._options = {
+            spec.name: spec.coerce(context.parameters.get(spec.name, spec.default)) for spec in self.parameters
+        }
 
     def on_parameter_changed(self, name: str, value) -> None:
         if name in getattr(self, "_options", {}):
@@ -186,7 +216,7 @@ class MotionInterpolator(InterpolatorPlugin):
 
     def interpolate(self, trajectory: TimedTrajectory, limits: JointLimits, period_s: float) -> SetPoints:
         trajectory, limits = check_request(trajectory, limits, period_s)
-        if len(trajectory.times) == 1:          # a trajectory of one knot: stay there
+        if len(trajectory.times) == 1:  # a trajectory of one knot: stay there
             dof = trajectory.positions.shape[1]
             return SetPoints(np.zeros(1), trajectory.positions.copy(), np.zeros((1, dof)), np.zeros((1, dof)))
         return sample(self.motion(trajectory, limits, float(period_s)), float(period_s), trajectory)

@@ -55,8 +55,8 @@ class Blends:
         a, d = limits.acceleration, durations[:, None]
         step = np.diff(positions, axis=0)
         n = len(positions)
-        need = np.zeros_like(step)                  # the shortest first/last segment that starts/stops in time
-        if n == 2:                                  # one segment: a start and a stop blend, symmetric
+        need = np.zeros_like(step)  # the shortest first/last segment that starts/stops in time
+        if n == 2:  # one segment: a start and a stop blend, symmetric
             need[0] = np.sqrt(4.0 * np.abs(step[0]) / a)
             blend = d[0] / 2.0 - np.sqrt(np.maximum(d[0] * d[0] / 4.0 - np.abs(step[0]) / a, 0.0))
             velocity = step / (d - blend)
@@ -67,8 +67,9 @@ class Blends:
             for end, segment in ((0, 0), (n - 1, n - 2)):
                 need[segment] = np.sqrt(2.0 * np.abs(step[segment]) / a)
                 duration = d[segment]
-                self.blend[end] = duration - np.sqrt(np.maximum(duration * duration - 2.0 * np.abs(step[segment]) / a,
-                                                                0.0))
+                self.blend[end] = duration - np.sqrt(
+                    np.maximum(duration * duration - 2.0 * np.abs(step[segment]) / a, 0.0)
+                )
                 velocity[segment] = step[segment] / (duration - self.blend[end] / 2.0)
             self.blend[1:-1] = np.abs(np.diff(velocity, axis=0)) / a
         self.velocity = velocity
@@ -86,8 +87,9 @@ class Blends:
         return bool(np.all(self.stretch <= 1.0 + LIMIT_SLACK))
 
 
-def lspb_durations(times: np.ndarray, positions: np.ndarray, limits: JointLimits,
-                   tolerance: float) -> tuple[np.ndarray, Blends]:
+def lspb_durations(
+    times: np.ndarray, positions: np.ndarray, limits: JointLimits, tolerance: float
+) -> tuple[np.ndarray, Blends]:
     """Segment durations (shape (n - 1,), s), at least the knots' own, with which every blend fits
     and passes its knot within `tolerance` (rad): segments whose blends do not fit are made longer
     one by one; a corner too far makes every segment longer alike (its distance falls as 1/k^2)."""
@@ -101,14 +103,16 @@ def lspb_durations(times: np.ndarray, positions: np.ndarray, limits: JointLimits
             durations = durations * np.where(blends.stretch > 1.0 + LIMIT_SLACK, blends.stretch * (1.0 + 1e-6), 1.0)
         else:
             return durations, blends
-    for _ in range(200):                        # every segment alike: velocities ~ 1/k, blends ~ 1/k^2
+    for _ in range(200):  # every segment alike: velocities ~ 1/k, blends ~ 1/k^2
         blends = Blends(durations, positions, limits)
         if blends.fits and np.max(blends.corner) <= tolerance * (1.0 + LIMIT_SLACK):
             return durations, blends
         durations = durations * 1.25
-    raise SarathiError("no linear-parabolic motion through the knots fits the limits",
-                       code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                       hint="check the limits and the knots; or use the cubic or ruckig method")
+    raise SarathiError(
+        "no linear-parabolic motion through the knots fits the limits",
+        code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+        hint="check the limits and the knots; or use the cubic or ruckig method",
+    )
 
 
 class LspbMotion:
@@ -125,7 +129,7 @@ class LspbMotion:
         bounds[1], bounds[-2] = blend[0], times[-1] - blend[-1]
         bounds[2:-2:2] = times[1:-1, None] - blend[1:-1] / 2.0
         bounds[3:-2:2] = times[1:-1, None] + blend[1:-1] / 2.0
-        self._bounds = np.maximum.accumulate(bounds, axis=0)           # rounding: never backwards
+        self._bounds = np.maximum.accumulate(bounds, axis=0)  # rounding: never backwards
         # the line of each segment passes through an anchor: the knot after the first segment,
         # the knot before every other one; a single segment's passes through its middle
         if n == 2:
@@ -134,13 +138,13 @@ class LspbMotion:
             anchor_t = np.concatenate(([times[1]], times[1:-1]))
             anchor_q = np.vstack([positions[1:2], positions[1:-1]])
         start_v = np.zeros((2 * n - 1, dof))
-        start_v[1::2] = velocity                                       # line k
-        start_v[2::2] = velocity                                       # blend k + 1 (and the stop) begins on line k
+        start_v[1::2] = velocity  # line k
+        start_v[2::2] = velocity  # blend k + 1 (and the stop) begins on line k
         segment = (np.arange(1, 2 * n - 1) - 1) // 2
         start_q = np.empty((2 * n - 1, dof))
         start_q[0] = positions[0]
         start_q[1:] = anchor_q[segment] + velocity[segment] * (self._bounds[1:-1] - anchor_t[segment, None])
-        change = np.diff(np.vstack([np.zeros((1, dof)), velocity, np.zeros((1, dof))]), axis=0)   # at each knot
+        change = np.diff(np.vstack([np.zeros((1, dof)), velocity, np.zeros((1, dof))]), axis=0)  # at each knot
         acceleration = np.zeros((2 * n - 1, dof))
         with np.errstate(divide="ignore", invalid="ignore"):
             acceleration[0::2] = np.where(blend > 0.0, change / blend, 0.0)
@@ -174,16 +178,23 @@ class Trapezoidal(MotionInterpolator):
     interface_version = 2
     summary = "linear segments with parabolic blends at the acceleration limits, rest to rest"
     parameters = (
-        ParameterSpec("via_tolerance_rad", 0.01, "How far a blend may pass from an intermediate knot, rad "
-                      "per joint; segments are lengthened where a blend would pass farther.",
-                      min_value=1e-6, max_value=1.0),
+        ParameterSpec(
+            "via_tolerance_rad",
+            0.01,
+            "How far a blend may pass from an intermediate knot, rad "
+            "per joint; segments are lengthened where a blend would pass farther.",
+            min_value=1e-6,
+            max_value=1.0,
+        ),
     )
 
     def motion(self, trajectory: TimedTrajectory, limits: JointLimits, period_s: float) -> LspbMotion:
-        durations, blends = lspb_durations(trajectory.times, trajectory.positions, limits,
-                                           float(self.option("via_tolerance_rad")))
+        durations, blends = lspb_durations(
+            trajectory.times, trajectory.positions, limits, float(self.option("via_tolerance_rad"))
+        )
         times = np.concatenate(([0.0], np.cumsum(durations)))
         if times[-1] > trajectory.duration * (1.0 + 1e-6):
-            self.logger.info(f"trapezoidal: {trajectory.duration:.3f} s -> {times[-1]:.3f} s to fit the blends "
-                             "within the limits")
+            self.logger.info(
+                f"trapezoidal: {trajectory.duration:.3f} s -> {times[-1]:.3f} s to fit the blends within the limits"
+            )
         return LspbMotion(times, trajectory.positions, blends)

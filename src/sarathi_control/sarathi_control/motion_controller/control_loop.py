@@ -45,7 +45,7 @@ class Job:
 
     goal_id: str
     plugin: str
-    parameters: Mapping[str, Any]          # the plugin's own, without its "<plugin>." prefix
+    parameters: Mapping[str, Any]  # the plugin's own, without its "<plugin>." prefix
     limits: ControlLimits
     position_tolerance: float
     control_period_s: float
@@ -53,8 +53,8 @@ class Job:
     timeout_s: float
     realtime_priority: int
     tracking_every: int
-    joint_names: tuple[str, ...]           # the active joints, in order
-    robot_joints: tuple[str, ...]          # every joint of the robot, in its description's order
+    joint_names: tuple[str, ...]  # the active joints, in order
+    robot_joints: tuple[str, ...]  # every joint of the robot, in its description's order
     waypoints: np.ndarray | None = None
     set_points: Trajectory | None = None
 
@@ -116,8 +116,14 @@ def make_plugin(job: Job) -> ControllerPlugin:
     from sarathi_core.framework.plugins import PluginContext
 
     plugin = plugin_class(job.plugin)()
-    plugin.configure(PluginContext("motion_controller", dict(job.parameters), pathlib.Path("."),
-                                   logging.getLogger(f"sarathi.motion_controller.{job.plugin}")))
+    plugin.configure(
+        PluginContext(
+            "motion_controller",
+            dict(job.parameters),
+            pathlib.Path("."),
+            logging.getLogger(f"sarathi.motion_controller.{job.plugin}"),
+        )
+    )
     if job.set_points is not None:
         plugin.set_trajectory(job.set_points, job.limits, job.position_tolerance)
     else:
@@ -134,27 +140,36 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
     try:
         plugin = plugin or make_plugin(job)
         stream = plugin.COMMAND_MODE == "stream"
-        gc.freeze()        # what exists now is never scanned again: no full collection stalls the loop
+        gc.freeze()  # what exists now is never scanned again: no full collection stalls the loop
         # (no gc.collect() first: 35-50 ms before the first command; the loop's process collects after)
-        granted, outcome.scheduling = set_realtime_priority(job.realtime_priority) if job.realtime_priority > 0 \
+        granted, outcome.scheduling = (
+            set_realtime_priority(job.realtime_priority)
+            if job.realtime_priority > 0
             else (False, "normal scheduling (realtime_priority 0)")
-        pacer.spin_s = spin_time_s()           # shorter once SCHED_FIFO is granted
+        )
+        pacer.spin_s = spin_time_s()  # shorter once SCHED_FIFO is granted
         # a new loop process, or a robot component (re)started: its endpoints may still be matching
         deadline = time.monotonic() + _MATCH_TIMEOUT_S
         while (io.sample()[0] is None or not io.robot_listening()) and time.monotonic() < deadline:
             time.sleep(0.001)
         if not io.robot_listening():
-            raise SarathiError(f"no robot takes set-points: nothing subscribes to /sarathi/robot/command "
-                               f"after {_MATCH_TIMEOUT_S:.0f} s", code=ErrorCode.COMMUNICATION_LOST,
-                               hint="is the robot component active? see './sarathi status robot'")
+            raise SarathiError(
+                f"no robot takes set-points: nothing subscribes to /sarathi/robot/command "
+                f"after {_MATCH_TIMEOUT_S:.0f} s",
+                code=ErrorCode.COMMUNICATION_LOST,
+                hint="is the robot component active? see './sarathi status robot'",
+            )
         sequence = cycle = 0
         next_feedback = began
         while True:
             sample, age, link_error = io.sample()
             if sample is None or age > job.link_timeout_s or link_error:
                 why = link_error or ("no robot state" if sample is None else f"no state for {age:.2f} s")
-                raise SarathiError(f"robot link lost while moving: {why}", code=ErrorCode.COMMUNICATION_LOST,
-                                   hint="the robot was stopped; fix the link, call /sarathi/robot/reset")
+                raise SarathiError(
+                    f"robot link lost while moving: {why}",
+                    code=ErrorCode.COMMUNICATION_LOST,
+                    hint="the robot was stopped; fix the link, call /sarathi/robot/reset",
+                )
             for message in io.control():
                 if message[0] == "stop":
                     outcome.code, outcome.message = ErrorCode.CANCELLED, "execution cancelled; the robot was stopped"
@@ -162,12 +177,15 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
                 if message[0] == "abort":
                     raise SarathiError(message[2], code=message[1], hint=message[3])
                 if message[0] == "speed":
-                    plugin.set_speed(message[1])    # NOT_AVAILABLE aborts: the sequencer asked for it
+                    plugin.set_speed(message[1])  # NOT_AVAILABLE aborts: the sequencer asked for it
                 if message[0] == "param":
                     plugin.on_parameter_changed(message[1], message[2])
             if time.monotonic() - began > job.timeout_s:
-                raise SarathiError(f"execution took longer than {job.timeout_s:.0f} s", code=ErrorCode.TIMEOUT,
-                                   hint="raise timeout_s or velocity_scaling")
+                raise SarathiError(
+                    f"execution took longer than {job.timeout_s:.0f} s",
+                    code=ErrorCode.TIMEOUT,
+                    hint="raise timeout_s or velocity_scaling",
+                )
             step = plugin.update(sample)
             outcome.max_tracking_error = max(outcome.max_tracking_error, step.tracking_error)
             if step.command is not None:
@@ -186,7 +204,7 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
             pacer.wait()
     except SarathiError as exc:
         outcome.code, outcome.message, outcome.hint = int(exc.code), exc.message, exc.hint
-    except Exception as exc:            # a plugin's bug: the motion fails, the loop's process lives on
+    except Exception as exc:  # a plugin's bug: the motion fails, the loop's process lives on
         outcome.code, outcome.message = ErrorCode.CONTROL_FAILED, f"the controller raised {exc!r}"
         outcome.hint = "a bug in the controller plugin; see the motion controller's log"
     return _finish(outcome, sample, began, pacer)
@@ -226,8 +244,13 @@ class Feedback:
         """A sarathi_msgs/JointEstimate, received now; None unless it has a velocity for every position."""
         if not len(msg.velocity) == len(msg.position) == len(msg.name):
             return None
-        return cls(list(msg.name), np.asarray(msg.position, float), np.asarray(msg.velocity, float),
-                   time.monotonic(), stamp_s(msg.header))
+        return cls(
+            list(msg.name),
+            np.asarray(msg.position, float),
+            np.asarray(msg.velocity, float),
+            time.monotonic(),
+            stamp_s(msg.header),
+        )
 
 
 def stamp_s(header: Any) -> float:
@@ -239,14 +262,25 @@ def feedback(state: Feedback | None, estimate: Feedback | None, source: str) -> 
     """What the controller is fed: the estimate where `source` is "estimate" and it is of the same
     joints and of (nearly) the newest measurement, else the raw state. Judged by the measurement
     stamps, not by receipt: an estimator that falls behind sends old positions that arrive fresh."""
-    if source == "estimate" and state is not None and estimate is not None and estimate.names == state.names \
-            and estimate.stamp_s >= state.stamp_s - _ESTIMATE_AGE_S:
+    if (
+        source == "estimate"
+        and state is not None
+        and estimate is not None
+        and estimate.names == state.names
+        and estimate.stamp_s >= state.stamp_s - _ESTIMATE_AGE_S
+    ):
         return estimate
     return state
 
 
-def active_sample(names: list[str], positions: np.ndarray, velocities: np.ndarray | None, received_s: float,
-                  joint_names: tuple[str, ...], active: tuple[str, ...]) -> RobotSample:
+def active_sample(
+    names: list[str],
+    positions: np.ndarray,
+    velocities: np.ndarray | None,
+    received_s: float,
+    joint_names: tuple[str, ...],
+    active: tuple[str, ...],
+) -> RobotSample:
     """A RobotSample of a joint state message's `names`/`positions` (and `velocities`, or None): the active
     joints in `active` order, the rest of the robot's `joint_names` as the passive ones. Raises KeyError
     for a joint the message lacks."""

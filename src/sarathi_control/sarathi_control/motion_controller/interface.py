@@ -103,23 +103,24 @@ class ControllerPlugin(Plugin):
     def configure(self, context) -> None:
         """Reads the plugin's (numeric) parameters into `settings`; they stay live-tunable."""
         super().configure(context)
-        self.settings = {spec.name: float(context.parameters.get(spec.name, spec.default))
-                         for spec in self.parameters}
+        self.settings = {spec.name: float(context.parameters.get(spec.name, spec.default)) for spec in self.parameters}
         self.erase_path()
 
     def on_parameter_changed(self, name: str, value) -> None:
         if name in self.settings:
-            self.settings[name] = float(value)      # live: takes effect at the next step
+            self.settings[name] = float(value)  # live: takes effect at the next step
 
     def set_path(self, waypoints: np.ndarray, limits: ControlLimits, position_tolerance: float) -> int:
         """Take the path to follow, shape (n, dof), rad; returns the number of set-points made of it."""
-        raise NotAvailableError(f"{type(self).__name__} follows timed trajectories, not paths",
-                                hint="give it a trajectory (set_trajectory)")
+        raise NotAvailableError(
+            f"{type(self).__name__} follows timed trajectories, not paths", hint="give it a trajectory (set_trajectory)"
+        )
 
     def set_trajectory(self, set_points: Trajectory, limits: ControlLimits, position_tolerance: float) -> int:
         """Take the dense set-points to follow; returns how many there are."""
-        raise NotAvailableError(f"{type(self).__name__} follows paths, not timed trajectories",
-                                hint="give it a path (set_path)")
+        raise NotAvailableError(
+            f"{type(self).__name__} follows paths, not timed trajectories", hint="give it a path (set_path)"
+        )
 
     @abc.abstractmethod
     def update(self, sample: RobotSample) -> ControlStep:
@@ -127,8 +128,9 @@ class ControllerPlugin(Plugin):
 
     def set_speed(self, factor: float) -> None:
         """Slow (0 < factor < 1), pause (0) or resume (1) the motion, from the next step on."""
-        raise NotAvailableError(f"{type(self).__name__} cannot change its speed while it moves",
-                                hint="abort the motion instead")
+        raise NotAvailableError(
+            f"{type(self).__name__} cannot change its speed while it moves", hint="abort the motion instead"
+        )
 
     def erase_path(self) -> None:
         """Forget the path."""
@@ -139,6 +141,8 @@ def check_gripper(reference: np.ndarray, passive: np.ndarray, tolerance_rad: flo
     moved = np.abs(passive - reference)
     if len(moved) and float(np.max(moved)) > tolerance_rad:
         joint = int(np.argmax(moved))
-        raise SarathiError(f"passive joint {joint + 1} moved {moved[joint]:.4f} rad during the motion",
-                           code=ErrorCode.GRIPPER_MOVED,
-                           hint="something pushed the gripper, or it was commanded while the arm moved")
+        raise SarathiError(
+            f"passive joint {joint + 1} moved {moved[joint]:.4f} rad during the motion",
+            code=ErrorCode.GRIPPER_MOVED,
+            hint="something pushed the gripper, or it was commanded while the arm moved",
+        )

@@ -42,11 +42,12 @@ class LoopProcess:
     """The component's side of the loop's process (one motion at a time)."""
 
     def __init__(self, state_source: str) -> None:
-        context = multiprocessing.get_context("spawn")     # never fork a process with rclpy threads
+        context = multiprocessing.get_context("spawn")  # never fork a process with rclpy threads
         self._conn, child = context.Pipe()
         self._send_lock = threading.Lock()
-        self.process = context.Process(target=main, args=(child, state_source), name="sarathi-control-loop",
-                                       daemon=True)
+        self.process = context.Process(
+            target=main, args=(child, state_source), name="sarathi-control-loop", daemon=True
+        )
         self.process.start()
         child.close()
 
@@ -65,15 +66,19 @@ class LoopProcess:
         while True:
             if not self._conn.poll(0.05):
                 if not self.process.is_alive():
-                    raise SarathiError("the control loop's process died", code=ErrorCode.CONTROL_FAILED,
-                                       hint="see the motion controller's log; the next motion starts a new one")
+                    raise SarathiError(
+                        "the control loop's process died",
+                        code=ErrorCode.CONTROL_FAILED,
+                        hint="see the motion controller's log; the next motion starts a new one",
+                    )
                 if not stopped and should_stop():
                     self.send(("stop",))
                     stopped = True
                 if time.monotonic() > deadline:
                     self.send(("stop",))
-                    raise SarathiError("the control loop did not end in time", code=ErrorCode.TIMEOUT,
-                                       hint="raise timeout_s")
+                    raise SarathiError(
+                        "the control loop did not end in time", code=ErrorCode.TIMEOUT, hint="raise timeout_s"
+                    )
                 continue
             message = self._conn.recv()
             if message[0] == "feedback":
@@ -109,19 +114,30 @@ class _RosIO:
         self._lock = threading.Lock()
         self._state = self._estimate = None
         self._robot_error = ""
-        self._refusals: list[tuple] = []        # ("abort", ...) of the robot's refusals during this motion
-        self._since_s = 0.0                     # ROS time the current motion began, s
-        self._input = FastInput(self.context, "/sarathi/motion_controller", "loop",
-                                rclpy.logging.get_logger("sarathi.motion_controller.loop"))
+        self._refusals: list[tuple] = []  # ("abort", ...) of the robot's refusals during this motion
+        self._since_s = 0.0  # ROS time the current motion began, s
+        self._input = FastInput(
+            self.context,
+            "/sarathi/motion_controller",
+            "loop",
+            rclpy.logging.get_logger("sarathi.motion_controller.loop"),
+        )
         self.node = self._input.node
         # the two 250 Hz streams are taken only while a motion runs (idle, they cost ~10 % of a core)
-        self._streams = (self._input.subscribe(JointState, "/joint_states", self._on_state, 50),
-                         self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50))
+        self._streams = (
+            self._input.subscribe(JointState, "/joint_states", self._on_state, 50),
+            self._input.subscribe(JointEstimate, "/sarathi/joint_estimate", self._on_estimate, 50),
+        )
         self._input.pause(*self._streams)
-        self._input.subscribe(ComponentStatus, "/sarathi/component_status", self._on_status,
-                              QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
-        self._input.subscribe(Event, "/sarathi/events", self._on_event,
-                              QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        self._input.subscribe(
+            ComponentStatus,
+            "/sarathi/component_status",
+            self._on_status,
+            QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE),
+        )
+        self._input.subscribe(
+            Event, "/sarathi/events", self._on_event, QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        )
         self._command_pub = self.node.create_publisher(JointCommand, "/sarathi/robot/command", 10)
         self._tracking_pub = self.node.create_publisher(Tracking, "/sarathi/tracking", 50)
         self.input_thread = self._input.thread
@@ -167,8 +183,9 @@ class _RosIO:
                     code = ErrorCode(msg.error.val)
                 except ValueError:
                     code = ErrorCode.CONTROL_FAILED
-                self._refusals.append(("abort", code,
-                                       f"the robot refused a set-point: {msg.error.message}", msg.error.hint))
+                self._refusals.append(
+                    ("abort", code, f"the robot refused a set-point: {msg.error.message}", msg.error.hint)
+                )
 
     # the loop (its own thread)
     def sample(self) -> tuple[RobotSample | None, float, str]:
@@ -177,8 +194,14 @@ class _RosIO:
         if chosen is None:
             return None, float("inf"), self._robot_error
         try:
-            sample = active_sample(chosen.names, chosen.positions, chosen.velocities, chosen.received_s,
-                                   self.job.robot_joints, self.job.joint_names)
+            sample = active_sample(
+                chosen.names,
+                chosen.positions,
+                chosen.velocities,
+                chosen.received_s,
+                self.job.robot_joints,
+                self.job.joint_names,
+            )
         except KeyError as exc:
             return None, float("inf"), f"/joint_states lacks {exc}"
         return sample, time.monotonic() - chosen.received_s, self._robot_error
@@ -187,19 +210,31 @@ class _RosIO:
         return self._command_pub.get_subscription_count() > 0
 
     def command(self, set_point: SetPoint, stream: bool, sequence: int) -> None:
-        command = self._JointCommand(mode=self._JointCommand.STREAM if stream else self._JointCommand.PTP,
-                                     positions=set_point.positions.tolist(), velocities=set_point.velocities.tolist(),
-                                     accelerations=set_point.accelerations.tolist(), sequence=sequence)
+        command = self._JointCommand(
+            mode=self._JointCommand.STREAM if stream else self._JointCommand.PTP,
+            positions=set_point.positions.tolist(),
+            velocities=set_point.velocities.tolist(),
+            accelerations=set_point.accelerations.tolist(),
+            sequence=sequence,
+        )
         command.header.stamp = self.node.get_clock().now().to_msg()
         self._command_pub.publish(command)
 
     def tracking(self, job: Job, step: ControlStep, sample: RobotSample) -> None:
-        msg = self._Tracking(goal_id=job.goal_id, controller=job.plugin, joint_names=list(job.joint_names),
-                             trajectory_time=step.trajectory_time, progress=step.progress,
-                             speed_factor=step.speed_factor, lag=step.lag_s, clock_rate=step.clock_rate,
-                             desired=step.desired.tolist() if step.desired is not None else [],
-                             actual=sample.position.tolist(), tracking_error=step.tracking_error,
-                             set_point_index=step.index)
+        msg = self._Tracking(
+            goal_id=job.goal_id,
+            controller=job.plugin,
+            joint_names=list(job.joint_names),
+            trajectory_time=step.trajectory_time,
+            progress=step.progress,
+            speed_factor=step.speed_factor,
+            lag=step.lag_s,
+            clock_rate=step.clock_rate,
+            desired=step.desired.tolist() if step.desired is not None else [],
+            actual=sample.position.tolist(),
+            tracking_error=step.tracking_error,
+            set_point_index=step.index,
+        )
         msg.header.stamp = self.node.get_clock().now().to_msg()
         self._tracking_pub.publish(msg)
 
@@ -240,11 +275,11 @@ def main(conn: Any, state_source: str) -> None:
     import ctypes
     import signal
 
-    try:   # die with the component's process, even if it is killed
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)       # PR_SET_PDEATHSIG
+    try:  # die with the component's process, even if it is killed
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
     except OSError:
         pass
-    sys.setswitchinterval(0.0002)     # the loop gets the GIL back within 0.2 ms, not CPython's 5 ms
+    sys.setswitchinterval(0.0002)  # the loop gets the GIL back within 0.2 ms, not CPython's 5 ms
     io = _RosIO(conn, state_source)
     try:
         while True:
@@ -260,7 +295,7 @@ def main(conn: Any, state_source: str) -> None:
                 try:
                     plugin_class(message[1])
                 except SarathiError:
-                    pass                    # the motion that asks for it reports why it does not load
+                    pass  # the motion that asks for it reports why it does not load
             elif message[0] == "run":
                 job = io.job = message[1]
                 _thread_priority(io.input_thread.native_id, job.realtime_priority - _INPUT_PRIORITY_BELOW_LOOP)
@@ -271,7 +306,7 @@ def main(conn: Any, state_source: str) -> None:
                     io.follow(False)
                     _thread_priority(io.input_thread.native_id, 0)
                 conn.send(("done", outcome))
-                gc.collect()         # the motion's garbage, now that nothing waits (not before a motion: 35-50 ms)
+                gc.collect()  # the motion's garbage, now that nothing waits (not before a motion: 35-50 ms)
             # a stray control message (the motion already ended) is dropped
     finally:
         io.close()

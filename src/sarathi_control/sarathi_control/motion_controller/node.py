@@ -67,10 +67,16 @@ def recheck_refusal(answer) -> SarathiError | None:
     if answer.val == ErrorCode.SUCCESS:
         return None
     if answer.val not in COLLIDES:
-        return SarathiError(f"cannot re-check the path against the scene: {answer.message}", code=answer.val,
-                            hint=answer.hint or "set the motion controller's recheck_path false to execute unchecked")
-    return SarathiError(f"the path collides with the scene as it is now ({answer.message})",
-                        code=ErrorCode.PATH_IN_COLLISION, hint="the scene changed since the path was planned: plan again")
+        return SarathiError(
+            f"cannot re-check the path against the scene: {answer.message}",
+            code=answer.val,
+            hint=answer.hint or "set the motion controller's recheck_path false to execute unchecked",
+        )
+    return SarathiError(
+        f"the path collides with the scene as it is now ({answer.message})",
+        code=ErrorCode.PATH_IN_COLLISION,
+        hint="the scene changed since the path was planned: plan again",
+    )
 
 
 class MotionController(Component):
@@ -78,37 +84,74 @@ class MotionController(Component):
     PLUGIN_INTERFACE = ControllerPlugin
     DEFAULT_PLUGIN = "time_invariant"
     PARAMETERS = (
-        ParameterSpec("preferred_path_space", "joint", "Space the controller prefers paths in.",
-                      choices=("joint", "cartesian"), read_only=True),
-        ParameterSpec("position_tolerance", 0.005, "Tolerance on the final position, rad (largest joint error).",
-                      min_value=1e-5, max_value=0.5),
+        ParameterSpec(
+            "preferred_path_space",
+            "joint",
+            "Space the controller prefers paths in.",
+            choices=("joint", "cartesian"),
+            read_only=True,
+        ),
+        ParameterSpec(
+            "position_tolerance",
+            0.005,
+            "Tolerance on the final position, rad (largest joint error).",
+            min_value=1e-5,
+            max_value=0.5,
+        ),
         velocity_scaling("motion_controller"),
         ACCELERATION_RATIO,
-        ParameterSpec("control_period_s", 0.004, "Period of the control steps, s.", min_value=0.001,
-                      max_value=0.1),
-        ParameterSpec("link_timeout_s", 1.0, "No robot state for this long while moving: the robot component is "
-                      "gone, s (a lost link to the robot is reported by the robot component within cycles).",
-                      min_value=0.01, max_value=5.0),
+        ParameterSpec("control_period_s", 0.004, "Period of the control steps, s.", min_value=0.001, max_value=0.1),
+        ParameterSpec(
+            "link_timeout_s",
+            1.0,
+            "No robot state for this long while moving: the robot component is "
+            "gone, s (a lost link to the robot is reported by the robot component within cycles).",
+            min_value=0.01,
+            max_value=5.0,
+        ),
         ParameterSpec("timeout_s", 300.0, "Longest execution, s.", min_value=0.1, max_value=86400.0),
-        ParameterSpec("recheck_path", True, "Before moving, certify the path against the scene as it is then "
-                      "(through the path planner); false executes unchecked."),
-        ParameterSpec("state_source", "estimate", "Feedback: the estimator's /sarathi/joint_estimate (raw "
-                      "/joint_states while no fresh estimate arrives) or /joint_states.",
-                      choices=("estimate", "joint_states")),
-        ParameterSpec("recheck_step_rad", 0.02, "A trajectory's set-points are certified as straight chords of "
-                      "at most this joint motion, rad.", min_value=0.001, max_value=0.5),
-        ParameterSpec("tracking_every", 5, "/sarathi/tracking is published every this many control cycles.",
-                      min_value=1, max_value=1000),
-        ParameterSpec("realtime_priority", 45, "SCHED_FIFO priority of the control loop while it runs (0: "
-                      "normal scheduling); refused without the rtprio limit, with a warning.",
-                      min_value=0, max_value=98),
+        ParameterSpec(
+            "recheck_path",
+            True,
+            "Before moving, certify the path against the scene as it is then "
+            "(through the path planner); false executes unchecked.",
+        ),
+        ParameterSpec(
+            "state_source",
+            "estimate",
+            "Feedback: the estimator's /sarathi/joint_estimate (raw "
+            "/joint_states while no fresh estimate arrives) or /joint_states.",
+            choices=("estimate", "joint_states"),
+        ),
+        ParameterSpec(
+            "recheck_step_rad",
+            0.02,
+            "A trajectory's set-points are certified as straight chords of at most this joint motion, rad.",
+            min_value=0.001,
+            max_value=0.5,
+        ),
+        ParameterSpec(
+            "tracking_every",
+            5,
+            "/sarathi/tracking is published every this many control cycles.",
+            min_value=1,
+            max_value=1000,
+        ),
+        ParameterSpec(
+            "realtime_priority",
+            45,
+            "SCHED_FIFO priority of the control loop while it runs (0: "
+            "normal scheduling); refused without the rtprio limit, with a warning.",
+            min_value=0,
+            max_value=98,
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self._lock = threading.Lock()
-        self._state: tuple[list[str], np.ndarray, float] | None = None    # names, positions, monotonic receipt
-        self._estimate: tuple[list[str], np.ndarray, np.ndarray, float] | None = None   # + velocities
+        self._state: tuple[list[str], np.ndarray, float] | None = None  # names, positions, monotonic receipt
+        self._estimate: tuple[list[str], np.ndarray, np.ndarray, float] | None = None  # + velocities
         self._loop: LoopProcess | None = None
         self._urdf = ""
         self._kinematics = None
@@ -120,8 +163,9 @@ class MotionController(Component):
         self._stop_client = self.create_client(Trigger, "/sarathi/stop")
         calls = ReentrantCallbackGroup()
         self._check_client = self.create_client(CheckPath, "/sarathi/check_path", callback_group=calls)
-        self._generate_client = self.create_client(GenerateTrajectory, "/sarathi/generate_trajectory",
-                                                   callback_group=calls)
+        self._generate_client = self.create_client(
+            GenerateTrajectory, "/sarathi/generate_trajectory", callback_group=calls
+        )
         self._interpolate_client = self.create_client(Interpolate, "/sarathi/interpolate", callback_group=calls)
         # the state at a motion's start (the loop's process follows the full-rate topics)
         self.fast_subscription(JointState, SLOW_JOINT_STATES_TOPIC, self._on_joint_state)
@@ -162,8 +206,10 @@ class MotionController(Component):
     # -------------------------------------------------------------- interface
     def _require_robot(self):
         if self._kinematics is None:
-            raise NotReadyError("the motion controller has no robot yet (nothing on /robot_description)",
-                                hint="start the robot component")
+            raise NotReadyError(
+                "the motion controller has no robot yet (nothing on /robot_description)",
+                hint="start the robot component",
+            )
         return self._kinematics
 
     def _active_order(self, msg, what: str) -> tuple[list[str], list[str], list[int]]:
@@ -173,33 +219,47 @@ class MotionController(Component):
         active = [kinematics.joint_names[i] for i in kinematics.active_indices]
         names = list(msg.joint_names) or active
         if sorted(names) != sorted(active):
-            raise SarathiError(f"the {what} must name the active joints ({', '.join(active)}), not {', '.join(names)}",
-                               code=ErrorCode.INVALID_JOINT_NAMES, hint="leave joint_names empty for that order")
+            raise SarathiError(
+                f"the {what} must name the active joints ({', '.join(active)}), not {', '.join(names)}",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint="leave joint_names empty for that order",
+            )
         return active, names, [names.index(j) for j in active]
 
     def _path_from(self, msg) -> np.ndarray:
         active, names, order = self._active_order(msg, "path")
         if not msg.points or any(len(p.positions) != len(names) for p in msg.points):
-            raise SarathiError("the path is empty or a point has the wrong number of positions",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="one position per joint name")
+            raise SarathiError(
+                "the path is empty or a point has the wrong number of positions",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="one position per joint name",
+            )
         points = np.array([[p.positions[k] for k in order] for p in msg.points], float)
         lower, upper = self._limits(1.0).lower, self._limits(1.0).upper
         if not np.all(np.isfinite(points)):
-            raise SarathiError("the path holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES,
-                               hint="check the path")
+            raise SarathiError(
+                "the path holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES, hint="check the path"
+            )
         bad = np.argwhere((points < lower - 1e-9) | (points > upper + 1e-9))
         if len(bad):
             k, j = bad[0]
-            raise SarathiError(f"path point {k + 1}: {active[j]} = {points[k, j]:.4f} rad is outside the limits",
-                               code=ErrorCode.JOINT_LIMITS_VIOLATED, hint="plan within the robot's limits")
+            raise SarathiError(
+                f"path point {k + 1}: {active[j]} = {points[k, j]:.4f} rad is outside the limits",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="plan within the robot's limits",
+            )
         return points
 
     def _limits(self, scaling: float) -> ControlLimits:
         k = self._require_robot()
         idx = k.active_indices
         velocity = k.velocity_limits_rad_s[idx] * scaling
-        return ControlLimits(k.lower_limits_rad[idx], k.upper_limits_rad[idx], velocity,
-                             k.velocity_limits_rad_s[idx] * self.param("acceleration_ratio") * scaling)
+        return ControlLimits(
+            k.lower_limits_rad[idx],
+            k.upper_limits_rad[idx],
+            velocity,
+            k.velocity_limits_rad_s[idx] * self.param("acceleration_ratio") * scaling,
+        )
 
     @service_handler
     def _set_path(self, request: SetPath.Request, response: SetPath.Response) -> SetPath.Response:
@@ -224,7 +284,7 @@ class MotionController(Component):
 
     def _set_speed(self, request: SetSpeed.Request, response: SetSpeed.Response) -> SetSpeed.Response:
         factor = request.speed_factor
-        if not 0.0 <= factor <= 1.0:      # NaN too
+        if not 0.0 <= factor <= 1.0:  # NaN too
             response.success, response.message = False, f"speed_factor {factor} is outside [0, 1]"
         elif self.state.values.get("control_status") != "executing":
             response.success, response.message = False, "nothing is being executed"
@@ -238,8 +298,14 @@ class MotionController(Component):
             response.success, response.message = False, "nothing is being executed"
             return response
         error = request.error
-        self._loop_process().send(("abort", int(error.val or ErrorCode.CONTROL_FAILED), error.message or "aborted",
-                                   error.hint or "see the sequencer's events"))
+        self._loop_process().send(
+            (
+                "abort",
+                int(error.val or ErrorCode.CONTROL_FAILED),
+                error.message or "aborted",
+                error.hint or "see the sequencer's events",
+            )
+        )
         response.success, response.message = True, "aborting"
         return response
 
@@ -256,8 +322,14 @@ class MotionController(Component):
             raise NotReadyError("no robot state yet (nothing on /joint_states)", hint="is the robot component active?")
         joints = tuple(kinematics.joint_names)
         try:
-            sample = active_sample(chosen.names, chosen.positions, chosen.velocities, chosen.received_s, joints,
-                                   tuple(joints[i] for i in kinematics.active_indices))
+            sample = active_sample(
+                chosen.names,
+                chosen.positions,
+                chosen.velocities,
+                chosen.received_s,
+                joints,
+                tuple(joints[i] for i in kinematics.active_indices),
+            )
         except KeyError as exc:
             raise NotReadyError(f"/joint_states lacks {exc}", hint="the robot and its description differ") from exc
         return sample, time.monotonic() - chosen.received_s
@@ -268,12 +340,19 @@ class MotionController(Component):
         kinematics = self._require_robot()
         active = [kinematics.joint_names[i] for i in kinematics.active_indices]
         if not self._check_client.wait_for_service(timeout_sec=2.0):
-            raise NotReadyError("cannot re-check the path: the path planner does not answer",
-                                hint="start the path planner, or set recheck_path false to execute unchecked")
-        checked = answer_of(self._check_client, check_path_request(active, path), 10.0, attempts=3)     # no side effects: asked again
+            raise NotReadyError(
+                "cannot re-check the path: the path planner does not answer",
+                hint="start the path planner, or set recheck_path false to execute unchecked",
+            )
+        checked = answer_of(
+            self._check_client, check_path_request(active, path), 10.0, attempts=3
+        )  # no side effects: asked again
         if checked is None:
-            raise SarathiError("the path re-check gave no answer (3 x 10 s)", code=ErrorCode.TIMEOUT,
-                               hint="is the path planner stuck? './sarathi status path_planner'")
+            raise SarathiError(
+                "the path re-check gave no answer (3 x 10 s)",
+                code=ErrorCode.TIMEOUT,
+                hint="is the path planner stuck? './sarathi status path_planner'",
+            )
         refused = recheck_refusal(checked.error_code)
         if refused is not None:
             raise refused
@@ -282,23 +361,33 @@ class MotionController(Component):
         """Dense set-points every control period: `timed` if given, else `path` timed by the trajectory
         generator; sampled by the interpolator."""
         if timed is None:
-            request = GenerateTrajectory.Request(path=self._trajectory_msg(path), velocity_scaling=scaling,
-                                                 acceleration_scaling=scaling)
+            request = GenerateTrajectory.Request(
+                path=self._trajectory_msg(path), velocity_scaling=scaling, acceleration_scaling=scaling
+            )
             answer = self._ask(self._generate_client, request, "the trajectory generator", 30.0)
             if answer.error_code.val != ErrorCode.SUCCESS:
-                raise SarathiError(f"timing the path failed: {answer.error_code.message}",
-                                   code=answer.error_code.val, hint=answer.error_code.hint)
+                raise SarathiError(
+                    f"timing the path failed: {answer.error_code.message}",
+                    code=answer.error_code.val,
+                    hint=answer.error_code.hint,
+                )
             timed = answer.trajectory
         else:
-            self._check_limits(self._arrays(timed))     # as given: the interpolator would slow it down unasked
+            self._check_limits(self._arrays(timed))  # as given: the interpolator would slow it down unasked
         request = Interpolate.Request(trajectory=timed, period=self.param("control_period_s"))
         answer = self._ask(self._interpolate_client, request, "the interpolator", 30.0)
         if answer.error_code.val != ErrorCode.SUCCESS:
-            raise SarathiError(f"interpolating the trajectory failed: {answer.error_code.message}",
-                               code=answer.error_code.val, hint=answer.error_code.hint)
+            raise SarathiError(
+                f"interpolating the trajectory failed: {answer.error_code.message}",
+                code=answer.error_code.val,
+                hint=answer.error_code.hint,
+            )
         if len(answer.set_points.points) < 2:
-            raise SarathiError("the interpolator returned fewer than 2 set-points", code=ErrorCode.CONTROL_FAILED,
-                               hint="check the trajectory's duration")
+            raise SarathiError(
+                "the interpolator returned fewer than 2 set-points",
+                code=ErrorCode.CONTROL_FAILED,
+                hint="check the trajectory's duration",
+            )
         set_points = self._arrays(answer.set_points)
         self._check_limits(set_points)
         return set_points
@@ -309,8 +398,9 @@ class MotionController(Component):
         points = trajectory.points
 
         def column(field: str) -> np.ndarray:
-            return np.array([[getattr(p, field)[k] if len(getattr(p, field)) == len(names) else 0.0
-                              for k in order] for p in points])
+            return np.array(
+                [[getattr(p, field)[k] if len(getattr(p, field)) == len(names) else 0.0 for k in order] for p in points]
+            )
 
         times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points])
         return Trajectory(times, column("positions"), column("velocities"), column("accelerations"))
@@ -321,26 +411,34 @@ class MotionController(Component):
         kinematics = self._require_robot()
         active = [kinematics.joint_names[i] for i in kinematics.active_indices]
         limits = self._limits(1.0)
-        for values, limit, slack, what, unit in ((set_points.velocities, limits.velocity, 1.01, "speed", "rad/s"),
-                                                 (set_points.accelerations, limits.acceleration, 1.10,
-                                                  "acceleration", "rad/s^2")):
+        for values, limit, slack, what, unit in (
+            (set_points.velocities, limits.velocity, 1.01, "speed", "rad/s"),
+            (set_points.accelerations, limits.acceleration, 1.10, "acceleration", "rad/s^2"),
+        ):
             over = np.abs(values) / limit
             k, j = np.unravel_index(int(np.argmax(over)), over.shape)
             if over[k, j] > slack:
-                raise SarathiError(f"the trajectory asks {active[j]} for a {what} of {abs(values[k, j]):.3f} {unit} "
-                                   f"at t = {set_points.times[k]:.3f} s, above its limit {limit[j]:.3f} {unit}",
-                                   code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                                   hint="time the path with /sarathi/generate_trajectory, or give it untimed "
-                                        "(positions only) and the motion controller times it")
+                raise SarathiError(
+                    f"the trajectory asks {active[j]} for a {what} of {abs(values[k, j]):.3f} {unit} "
+                    f"at t = {set_points.times[k]:.3f} s, above its limit {limit[j]:.3f} {unit}",
+                    code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                    hint="time the path with /sarathi/generate_trajectory, or give it untimed "
+                    "(positions only) and the motion controller times it",
+                )
 
     def _ask(self, client, request, who: str, timeout_s: float):
         if not client.wait_for_service(timeout_sec=2.0):
-            raise NotReadyError(f"{who} does not answer ({client.srv_name})",
-                                hint=f"start {who} component, or use a path controller (time_invariant)")
-        answer = answer_of(client, request, timeout_s, attempts=2)     # both calls have no side effects
+            raise NotReadyError(
+                f"{who} does not answer ({client.srv_name})",
+                hint=f"start {who} component, or use a path controller (time_invariant)",
+            )
+        answer = answer_of(client, request, timeout_s, attempts=2)  # both calls have no side effects
         if answer is None:
-            raise SarathiError(f"{who} gave no answer within {timeout_s:.0f} s", code=ErrorCode.TIMEOUT,
-                               hint="is it stuck? './sarathi status'")
+            raise SarathiError(
+                f"{who} gave no answer within {timeout_s:.0f} s",
+                code=ErrorCode.TIMEOUT,
+                hint="is it stuck? './sarathi status'",
+            )
         return answer
 
     def _trajectory_msg(self, positions: np.ndarray, times: np.ndarray | None = None) -> JointTrajectory:
@@ -364,9 +462,11 @@ class MotionController(Component):
         """One motion at a time: a goal that arrives while another runs is refused with BUSY (the command
         processor queues move_to goals; here the caller decides)."""
         if not self._executing.acquire(blocking=False):
-            raise SarathiError(f"the motion controller is busy ({self.state.detail or 'executing'})",
-                               code=ErrorCode.BUSY, hint="wait for the running motion to end, or cancel it "
-                               "(or call /sarathi/motion_controller/stop)")
+            raise SarathiError(
+                f"the motion controller is busy ({self.state.detail or 'executing'})",
+                code=ErrorCode.BUSY,
+                hint="wait for the running motion to end, or cancel it (or call /sarathi/motion_controller/stop)",
+            )
         try:
             return self._execute_one(goal_handle)
         finally:
@@ -378,28 +478,38 @@ class MotionController(Component):
         name, controller = self.plugin_for_request(goal.controller)
         path = self._path_from(goal.path) if goal.path.points else self._path
         if path is None:
-            raise SarathiError("no path to follow", code=ErrorCode.INVALID_REQUEST,
-                               hint="give the path in the goal, or call ~/set_path first")
+            raise SarathiError(
+                "no path to follow",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give the path in the goal, or call ~/set_path first",
+            )
         scaling = requested_scaling("velocity_scaling", goal.velocity_scaling, self.param("velocity_scaling"))
         tolerance = goal.position_tolerance or self.param("position_tolerance")
         sample, age = self._sample()
-        deadline = time.monotonic() + 1.0          # a state that is briefly late at the start may come back
+        deadline = time.monotonic() + 1.0  # a state that is briefly late at the start may come back
         while age > self.param("link_timeout_s") and time.monotonic() < deadline:
             time.sleep(0.01)
             sample, age = self._sample()
         if age > self.param("link_timeout_s"):
-            raise SarathiError(f"the robot's state is {age:.2f} s old", code=ErrorCode.COMMUNICATION_LOST,
-                               hint="is the robot component active and its link up?")
+            raise SarathiError(
+                f"the robot's state is {age:.2f} s old",
+                code=ErrorCode.COMMUNICATION_LOST,
+                hint="is the robot component active and its link up?",
+            )
         start_error = float(np.max(np.abs(sample.position - path[0])))
         if start_error > max(10 * tolerance, 0.05):
-            raise SarathiError(f"the robot is {start_error:.3f} rad from the path's start",
-                               code=ErrorCode.INVALID_REQUEST, hint="plan from the robot's current position")
+            raise SarathiError(
+                f"the robot is {start_error:.3f} rad from the path's start",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="plan from the robot's current position",
+            )
         followed = np.vstack((sample.position, path)) if start_error > 1e-9 else path
         limits = self._limits(scaling)
         if controller.INPUT == "trajectory":
             given = goal.trajectory if goal.trajectory.points else goal.path
-            timed = given if given.points and _is_timed(given) and _start_error(given, sample.position) <= 1e-3 \
-                else None
+            timed = (
+                given if given.points and _is_timed(given) and _start_error(given, sample.position) <= 1e-3 else None
+            )
             set_points = self._set_points(followed, timed, scaling)
             if self.param("recheck_path"):
                 self._recheck(chords(set_points.positions, self.param("recheck_step_rad")))
@@ -412,14 +522,22 @@ class MotionController(Component):
             self._active_pub.publish(self._trajectory_msg(followed))
         kinematics = self._require_robot()
         active = tuple(kinematics.joint_names[i] for i in kinematics.active_indices)
-        job = Job(goal_id=goal_handle.goal_id.uuid.tobytes().hex(), plugin=name,
-                  parameters=self._plugin_parameters(name, controller), limits=limits,
-                  position_tolerance=tolerance, control_period_s=self.param("control_period_s"),
-                  link_timeout_s=self.param("link_timeout_s"), timeout_s=self.param("timeout_s"),
-                  realtime_priority=self.param("realtime_priority"), tracking_every=self.param("tracking_every"),
-                  joint_names=active, robot_joints=tuple(kinematics.joint_names),
-                  waypoints=None if controller.INPUT == "trajectory" else followed,
-                  set_points=set_points if controller.INPUT == "trajectory" else None)
+        job = Job(
+            goal_id=goal_handle.goal_id.uuid.tobytes().hex(),
+            plugin=name,
+            parameters=self._plugin_parameters(name, controller),
+            limits=limits,
+            position_tolerance=tolerance,
+            control_period_s=self.param("control_period_s"),
+            link_timeout_s=self.param("link_timeout_s"),
+            timeout_s=self.param("timeout_s"),
+            realtime_priority=self.param("realtime_priority"),
+            tracking_every=self.param("tracking_every"),
+            joint_names=active,
+            robot_joints=tuple(kinematics.joint_names),
+            waypoints=None if controller.INPUT == "trajectory" else followed,
+            set_points=set_points if controller.INPUT == "trajectory" else None,
+        )
         feedback = ExecutePath.Feedback()
 
         def relay(progress: float, index: int, tracking_error: float, actual: list[float]) -> None:
@@ -432,8 +550,12 @@ class MotionController(Component):
         with self.busy(f"executing a path with {name}", job.goal_id):
             self.state.values["control_status"] = "executing"
             try:
-                outcome = self._loop_process().run(job, relay, lambda: goal_handle.is_cancel_requested
-                                                   or self._stop_requested.is_set(), self.param("timeout_s") + 30.0)
+                outcome = self._loop_process().run(
+                    job,
+                    relay,
+                    lambda: goal_handle.is_cancel_requested or self._stop_requested.is_set(),
+                    self.param("timeout_s") + 30.0,
+                )
             except SarathiError:
                 self._stop_robot()
                 raise
@@ -444,11 +566,14 @@ class MotionController(Component):
                 self.state.values.update(
                     period_error_p50_ms=f"{np.percentile(errors, 50):.3f}",
                     period_error_p99_ms=f"{np.percentile(errors, 99):.3f}",
-                    period_error_max_ms=f"{errors.max():.3f}", control_cycles=len(errors) + 1,
-                    scheduling=outcome.scheduling)
-            self.state.values.update(   # where a goal's start goes: checks and re-check here, then the loop
+                    period_error_max_ms=f"{errors.max():.3f}",
+                    control_cycles=len(errors) + 1,
+                    scheduling=outcome.scheduling,
+                )
+            self.state.values.update(  # where a goal's start goes: checks and re-check here, then the loop
                 goal_to_loop_ms=f"{(handed_over - received) * 1e3:.1f}",
-                loop_to_first_command_ms=f"{outcome.first_command_s * 1e3:.1f}")
+                loop_to_first_command_ms=f"{outcome.first_command_s * 1e3:.1f}",
+            )
         if outcome.code != ErrorCode.SUCCESS:
             self._stop_robot()
             if outcome.code == ErrorCode.CANCELLED:
@@ -458,8 +583,9 @@ class MotionController(Component):
                     goal_handle.canceled()
                 return result
             raise SarathiError(outcome.message, code=outcome.code, hint=outcome.hint)
-        result = ExecutePath.Result(controller=name, execution_time=outcome.execution_time,
-                                    max_tracking_error=outcome.max_tracking_error)
+        result = ExecutePath.Result(
+            controller=name, execution_time=outcome.execution_time, max_tracking_error=outcome.max_tracking_error
+        )
         final = np.array(outcome.final_position)
         result.final_position_error = float(np.max(np.abs(final - followed[-1])))
         result.final_state = JointState(name=list(active), position=outcome.final_position)
@@ -474,17 +600,21 @@ class MotionController(Component):
         return values
 
     def on_activate_component(self) -> None:
-        self._loop_process()             # started now, so that it has discovered its topics by the first motion
+        self._loop_process()  # started now, so that it has discovered its topics by the first motion
 
     def _loop_process(self) -> LoopProcess:
         """The control loop's process, started on first use (and again if it died)."""
         if self._loop is None or not self._loop.alive():
             if self._loop is not None:
-                self.emit(2, "control_loop_restarted", ErrorCode.CONTROL_FAILED,
-                          "the control loop's process had died; a new one was started")
+                self.emit(
+                    2,
+                    "control_loop_restarted",
+                    ErrorCode.CONTROL_FAILED,
+                    "the control loop's process had died; a new one was started",
+                )
             self._loop = LoopProcess(self.param("state_source"))
             if self.state.plugin:
-                self._loop.send(("warm", self.state.plugin))    # its first motion does not import the plugin
+                self._loop.send(("warm", self.state.plugin))  # its first motion does not import the plugin
         return self._loop
 
     def on_parameters_changed(self, changed: dict) -> None:
@@ -497,7 +627,7 @@ class MotionController(Component):
         if self.state.values.get("control_status") == "executing":
             for full, value in changed.items():
                 if full.startswith(prefix):
-                    self._loop.send(("param", full[len(prefix):], value))
+                    self._loop.send(("param", full[len(prefix) :], value))
 
     def destroy_node(self) -> None:
         if self._loop is not None:

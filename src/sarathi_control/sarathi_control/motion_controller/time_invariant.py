@@ -67,7 +67,7 @@ class RecentMotion:
 
     def add(self, stamp_s: float, position: np.ndarray) -> None:
         if self._stamps and stamp_s <= self._stamps[-1]:
-            return                                  # the same sample again, or an older one
+            return  # the same sample again, or an older one
         if self._stamps:
             raw = (position - self._positions[-1]) / (stamp_s - self._stamps[-1])
             self._now = raw if self._now is None else 0.5 * self._now + 0.5 * raw
@@ -109,7 +109,7 @@ class RecentMotion:
             return False
         slope, noise = self._fit()
         period = (self._stamps[-1] - self._stamps[0]) / (len(self._stamps) - 1)
-        margin = 3.0 * np.sqrt(2.0) * noise / period          # ~3 sigma of the low-passed difference
+        margin = 3.0 * np.sqrt(2.0) * noise / period  # ~3 sigma of the low-passed difference
         return bool(np.all(np.abs(slope) < speed) and np.all(np.abs(self._now) < speed + margin))
 
     def position(self) -> np.ndarray:
@@ -143,22 +143,58 @@ class TimeInvariant(ControllerPlugin):
     interface_version = 3
     summary = "time-invariant point-to-point set-points along the path (thesis algorithm 1)"
     parameters = (
-        ParameterSpec("sample_spacing_rad", 0.1, "Set-points every this much of the largest joint motion, rad.",
-                      min_value=0.001, max_value=1.0),
-        ParameterSpec("approach_rad", 0.02, "Tracking accuracy: the next set-point is fed once the robot is "
-                      "this close to the current one, rad (largest joint error).", min_value=1e-4, max_value=1.0),
-        ParameterSpec("smoothness", 1.0, "Feed the next set-point within this x the braking distance v^2/2a: "
-                      "1 = the latest moment before a trapezoidal servo ramps down (thesis figure 5.8), > 1 "
-                      "earlier; below 1 the servo is already braking, so it stops at every set-point like 0.",
-                      min_value=0.0, max_value=3.0),
-        ParameterSpec("corner_approach_rad", 0.005, "At a waypoint of the planned path the robot must come "
-                      "this close before it is sent on, rad.", min_value=1e-4, max_value=0.5),
-        ParameterSpec("rest_speed_rad_s", 0.01, "At a corner the robot counts as at rest below this speed, "
-                      "rad/s.", min_value=1e-4, max_value=1.0),
-        ParameterSpec("gripper_tolerance_rad", 0.02, "A passive (gripper) joint that moves more than this "
-                      "aborts the motion, rad.", min_value=1e-4, max_value=1.0),
-        ParameterSpec("stuck_time_s", 2.0, "No motion for this long before the end: the robot is stuck, s.",
-                      min_value=0.05, max_value=60.0),
+        ParameterSpec(
+            "sample_spacing_rad",
+            0.1,
+            "Set-points every this much of the largest joint motion, rad.",
+            min_value=0.001,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "approach_rad",
+            0.02,
+            "Tracking accuracy: the next set-point is fed once the robot is "
+            "this close to the current one, rad (largest joint error).",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "smoothness",
+            1.0,
+            "Feed the next set-point within this x the braking distance v^2/2a: "
+            "1 = the latest moment before a trapezoidal servo ramps down (thesis figure 5.8), > 1 "
+            "earlier; below 1 the servo is already braking, so it stops at every set-point like 0.",
+            min_value=0.0,
+            max_value=3.0,
+        ),
+        ParameterSpec(
+            "corner_approach_rad",
+            0.005,
+            "At a waypoint of the planned path the robot must come this close before it is sent on, rad.",
+            min_value=1e-4,
+            max_value=0.5,
+        ),
+        ParameterSpec(
+            "rest_speed_rad_s",
+            0.01,
+            "At a corner the robot counts as at rest below this speed, rad/s.",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "gripper_tolerance_rad",
+            0.02,
+            "A passive (gripper) joint that moves more than this aborts the motion, rad.",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "stuck_time_s",
+            2.0,
+            "No motion for this long before the end: the robot is stuck, s.",
+            min_value=0.05,
+            max_value=60.0,
+        ),
     )
 
     def erase_path(self) -> None:
@@ -170,8 +206,11 @@ class TimeInvariant(ControllerPlugin):
     def set_path(self, waypoints: np.ndarray, limits: ControlLimits, position_tolerance: float) -> int:
         points = np.asarray(waypoints, float)
         if points.ndim != 2 or len(points) < 1 or not np.all(np.isfinite(points)):
-            raise SarathiError(f"a path of shape {points.shape} with finite values is needed",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="give (n, dof) joint positions, rad")
+            raise SarathiError(
+                f"a path of shape {points.shape} with finite values is needed",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="give (n, dof) joint positions, rad",
+            )
         self._points, self._corner = sample_segments(points, self.settings["sample_spacing_rad"])
         self._limits = limits
         self._tolerance = position_tolerance
@@ -192,25 +231,28 @@ class TimeInvariant(ControllerPlugin):
     # ------------------------------------------------------------------ step
     def update(self, sample: RobotSample) -> ControlStep:
         if self._points is None:
-            raise SarathiError("no path to follow", code=ErrorCode.INVALID_REQUEST,
-                               hint="give the path with execute_path or set_path first")
+            raise SarathiError(
+                "no path to follow",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give the path with execute_path or set_path first",
+            )
         q = sample.position
         self._estimate_velocity(sample)
         last = len(self._points) - 1
         command = None
-        if self._passive_reference is None:                       # lines 2-5: moving for the first time
+        if self._passive_reference is None:  # lines 2-5: moving for the first time
             self._passive_reference = sample.passive.copy()
             self._last_motion_s, self._moved_from = sample.stamp_s, self._motion.position()
             if last > 0:
                 self._index = 1
                 command = self._set_point(self._points[0], self._points[1], q, from_rest=True)
         self._check_gripper(sample)
-        if self._speed == 0.0:                                     # paused: not stuck, nothing fed
+        if self._speed == 0.0:  # paused: not stuck, nothing fed
             self._last_motion_s = sample.stamp_s
-        self._check_stuck(sample)                                  # line 6
+        self._check_stuck(sample)  # line 6
         target = self._points[self._index]
         error = float(np.max(np.abs(q - target)))
-        if self._index == last:                                    # lines 7-9
+        if self._index == last:  # lines 7-9
             if error <= self._tolerance and self._at_rest():
                 return self._step(ControlStatus.FINISHED, None, q)
         elif command is None and self._speed > 0.0 and error <= self._threshold() and self._may_leave():  # 10-13
@@ -231,7 +273,7 @@ class TimeInvariant(ControllerPlugin):
     def _threshold(self) -> float:
         if self._corner[self._index]:
             return self.settings["corner_approach_rad"]
-        braking = float(np.max(self._velocity ** 2 / (2.0 * self._limits.acceleration)))
+        braking = float(np.max(self._velocity**2 / (2.0 * self._limits.acceleration)))
         return max(self.settings["approach_rad"], self.settings["smoothness"] * braking)
 
     def _set_point(self, start: np.ndarray, goal: np.ndarray, actual: np.ndarray, from_rest: bool = False) -> SetPoint:
@@ -258,8 +300,9 @@ class TimeInvariant(ControllerPlugin):
         over = (speed > speeds) & from_rest
         if np.any(over):
             to_go = np.maximum(np.abs(goal - actual), 1e-6)
-            accelerations[over] = np.minimum(np.maximum(accelerations[over], speed[over] ** 2 / (2.0 * to_go[over])),
-                                             amax[over])
+            accelerations[over] = np.minimum(
+                np.maximum(accelerations[over], speed[over] ** 2 / (2.0 * to_go[over])), amax[over]
+            )
         return SetPoint(goal.copy(), speeds, accelerations)
 
     def _estimate_velocity(self, sample: RobotSample) -> None:
@@ -273,14 +316,16 @@ class TimeInvariant(ControllerPlugin):
         check_gripper(self._passive_reference, sample.passive, self.settings["gripper_tolerance_rad"])
 
     def _check_stuck(self, sample: RobotSample) -> None:
-        here = self._motion.position()                              # noise-free enough to tell 1 mrad
+        here = self._motion.position()  # noise-free enough to tell 1 mrad
         if float(np.max(np.abs(here - self._moved_from))) > 1e-3:
             self._last_motion_s, self._moved_from = sample.stamp_s, here
         elif sample.stamp_s - self._last_motion_s > self.settings["stuck_time_s"]:
-            raise SarathiError(f"the robot has not moved for {sample.stamp_s - self._last_motion_s:.1f} s, "
-                               f"{float(np.max(np.abs(sample.position - self._points[-1]))):.3f} rad from the end",
-                               code=ErrorCode.ROBOT_STUCK,
-                               hint="is a joint blocked or the robot stopped? see './sarathi status robot'")
+            raise SarathiError(
+                f"the robot has not moved for {sample.stamp_s - self._last_motion_s:.1f} s, "
+                f"{float(np.max(np.abs(sample.position - self._points[-1]))):.3f} rad from the end",
+                code=ErrorCode.ROBOT_STUCK,
+                hint="is a joint blocked or the robot stopped? see './sarathi status robot'",
+            )
 
     def _step(self, status: ControlStatus, command: SetPoint | None, q: np.ndarray) -> ControlStep:
         i = self._index
@@ -290,5 +335,6 @@ class TimeInvariant(ControllerPlugin):
         first = max(int(corners[-1]) if len(corners) else 0, i - _TRACKING_WINDOW)
         tracking = min(segment_distance(q, self._points[j], self._points[min(j + 1, i)]) for j in range(first, i + 1))
         progress = 1.0 if status is ControlStatus.FINISHED else (i - 1) / max(1, len(self._points) - 1)
-        return ControlStep(status, command, i, len(self._points), max(0.0, progress), tracking,
-                           speed_factor=self._speed)
+        return ControlStep(
+            status, command, i, len(self._points), max(0.0, progress), tracking, speed_factor=self._speed
+        )

@@ -58,33 +58,90 @@ class TrajectoryTracking(ControllerPlugin):
     COMMAND_MODE = "stream"
     summary = "streams the interpolated trajectory every control period, with bounded feedback"
     parameters = (
-        ParameterSpec("lookahead_s", 0.004, "Set-points are sent this far ahead of the trajectory time, s "
-                      "(the delay to the robot's servo).", min_value=0.0, max_value=0.1),
-        ParameterSpec("feedback_gain", 0.0, "Fraction of the tracking error added to the set-point, 0..1 "
-                      "(0: the robot's own servo closes the loop, as on a position interface).",
-                      min_value=0.0, max_value=1.0),
-        ParameterSpec("feedback_delay_s", 0.012, "The measured state lags the commanded one by about this, s.",
-                      min_value=0.0, max_value=0.2),
-        ParameterSpec("max_correction_rad", 0.01, "Largest feedback correction per joint, rad.",
-                      min_value=0.0, max_value=0.1),
-        ParameterSpec("lag_window_s", 0.2, "The tracking error is the distance from the trajectory's states of "
-                      "the last this many seconds (the robot follows a few cycles late by design), s.",
-                      min_value=0.0, max_value=2.0),
-        ParameterSpec("lag_slow_s", 0.04, "The trajectory time slows down once the robot is this late on it, s "
-                      "(the measurement and the servo lag by 10-20 ms by design).", min_value=0.0, max_value=1.0),
-        ParameterSpec("lag_stop_s", 0.12, "... and stands still once the robot is this late, s (at most "
-                      "lag_window_s).", min_value=0.005, max_value=2.0),
-        ParameterSpec("max_clock_step_s", 0.012, "One step advances the trajectory time by at most this, s "
-                      "(a stalled loop does not make the robot catch up).", min_value=0.001, max_value=0.1),
-        ParameterSpec("stall_timeout_s", 2.0, "The trajectory time held by a robot that does not follow for this "
-                      "long: ROBOT_STUCK, s.", min_value=0.05, max_value=60.0),
-        ParameterSpec("speed_ramp_s", 0.5, "A change of the speed factor by 1 takes this long, s (also the "
-                      "speed-up once a late robot has caught up).",
-                      min_value=0.01, max_value=10.0),
-        ParameterSpec("settle_time_s", 2.0, "After the trajectory's end the robot has this long to come "
-                      "within the position tolerance, s.", min_value=0.05, max_value=60.0),
-        ParameterSpec("gripper_tolerance_rad", 0.02, "A passive (gripper) joint that moves more than this "
-                      "aborts the motion, rad.", min_value=1e-4, max_value=1.0),
+        ParameterSpec(
+            "lookahead_s",
+            0.004,
+            "Set-points are sent this far ahead of the trajectory time, s (the delay to the robot's servo).",
+            min_value=0.0,
+            max_value=0.1,
+        ),
+        ParameterSpec(
+            "feedback_gain",
+            0.0,
+            "Fraction of the tracking error added to the set-point, 0..1 "
+            "(0: the robot's own servo closes the loop, as on a position interface).",
+            min_value=0.0,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "feedback_delay_s",
+            0.012,
+            "The measured state lags the commanded one by about this, s.",
+            min_value=0.0,
+            max_value=0.2,
+        ),
+        ParameterSpec(
+            "max_correction_rad", 0.01, "Largest feedback correction per joint, rad.", min_value=0.0, max_value=0.1
+        ),
+        ParameterSpec(
+            "lag_window_s",
+            0.2,
+            "The tracking error is the distance from the trajectory's states of "
+            "the last this many seconds (the robot follows a few cycles late by design), s.",
+            min_value=0.0,
+            max_value=2.0,
+        ),
+        ParameterSpec(
+            "lag_slow_s",
+            0.04,
+            "The trajectory time slows down once the robot is this late on it, s "
+            "(the measurement and the servo lag by 10-20 ms by design).",
+            min_value=0.0,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "lag_stop_s",
+            0.12,
+            "... and stands still once the robot is this late, s (at most lag_window_s).",
+            min_value=0.005,
+            max_value=2.0,
+        ),
+        ParameterSpec(
+            "max_clock_step_s",
+            0.012,
+            "One step advances the trajectory time by at most this, s "
+            "(a stalled loop does not make the robot catch up).",
+            min_value=0.001,
+            max_value=0.1,
+        ),
+        ParameterSpec(
+            "stall_timeout_s",
+            2.0,
+            "The trajectory time held by a robot that does not follow for this long: ROBOT_STUCK, s.",
+            min_value=0.05,
+            max_value=60.0,
+        ),
+        ParameterSpec(
+            "speed_ramp_s",
+            0.5,
+            "A change of the speed factor by 1 takes this long, s (also the speed-up once a late robot has caught up).",
+            min_value=0.01,
+            max_value=10.0,
+        ),
+        ParameterSpec(
+            "settle_time_s",
+            2.0,
+            "After the trajectory's end the robot has this long to come within the position tolerance, s.",
+            min_value=0.05,
+            max_value=60.0,
+        ),
+        ParameterSpec(
+            "gripper_tolerance_rad",
+            0.02,
+            "A passive (gripper) joint that moves more than this aborts the motion, rad.",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
     )
 
     #: the trajectory time runs with this clock (s): the loop's, not the samples' arrival, which comes in
@@ -96,20 +153,25 @@ class TrajectoryTracking(ControllerPlugin):
 
     def set_trajectory(self, set_points: Trajectory, limits: ControlLimits, position_tolerance: float) -> int:
         times = np.asarray(set_points.times, float)
-        arrays = [np.asarray(a, float) for a in (set_points.positions, set_points.velocities,
-                                                  set_points.accelerations)]
+        arrays = [np.asarray(a, float) for a in (set_points.positions, set_points.velocities, set_points.accelerations)]
         if times.ndim != 1 or len(times) < 2 or any(a.shape != (len(times), len(limits.velocity)) for a in arrays):
-            raise SarathiError(f"set-points of shapes {times.shape}, {[a.shape for a in arrays]} do not fit "
-                               f"{len(limits.velocity)} joints", code=ErrorCode.INVALID_REQUEST,
-                               hint="times (m,) and positions/velocities/accelerations (m, dof), m >= 2")
+            raise SarathiError(
+                f"set-points of shapes {times.shape}, {[a.shape for a in arrays]} do not fit "
+                f"{len(limits.velocity)} joints",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="times (m,) and positions/velocities/accelerations (m, dof), m >= 2",
+            )
         if not all(np.all(np.isfinite(a)) for a in [times, *arrays]) or np.any(np.diff(times) <= 0.0):
-            raise SarathiError("the set-points hold a value that is not finite, or times that do not increase",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="check the interpolator's output")
+            raise SarathiError(
+                "the set-points hold a value that is not finite, or times that do not increase",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="check the interpolator's output",
+            )
         self._set_points = Trajectory(times - times[0], *arrays)
         self._limits, self._tolerance = limits, position_tolerance
         self._t = 0.0
         self._speed, self._target_speed = 1.0, 1.0
-        self._rate = 1.0                    # the governor's factor on the clock, 0..1
+        self._rate = 1.0  # the governor's factor on the clock, 0..1
         self._held_since: float | None = None
         self._clock: float | None = None
         self._passive_reference: np.ndarray | None = None
@@ -127,7 +189,7 @@ class TrajectoryTracking(ControllerPlugin):
         linear between the dense set-points, held at the ends."""
         sp = self._set_points
         k, w = self._segments(np.array([t]))
-        blend = lambda a: a[k[0]] + w[0] * (a[k[0] + 1] - a[k[0]])     # noqa: E731
+        blend = lambda a: a[k[0]] + w[0] * (a[k[0] + 1] - a[k[0]])  # noqa: E731
         return blend(sp.positions), blend(sp.velocities), blend(sp.accelerations)
 
     def _segments(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -139,8 +201,11 @@ class TrajectoryTracking(ControllerPlugin):
 
     def update(self, sample: RobotSample) -> ControlStep:
         if self._set_points is None:
-            raise SarathiError("no trajectory to follow", code=ErrorCode.INVALID_REQUEST,
-                               hint="execute a path or trajectory with this controller first")
+            raise SarathiError(
+                "no trajectory to follow",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="execute a path or trajectory with this controller first",
+            )
         settings, sp = self.settings, self._set_points
         if self._passive_reference is None:
             self._passive_reference = sample.passive.copy()
@@ -157,7 +222,7 @@ class TrajectoryTracking(ControllerPlugin):
         self._speed += float(np.clip(self._target_speed - self._speed, -ramp, ramp))
         self._t = min(sp.duration, self._t + dt * self._rate * 0.5 * (speed_before + self._speed))
         ds = self._rate * (self._speed - speed_before) / dt if dt > 0.0 else 0.0
-        rate = self._rate * self._speed              # trajectory seconds per second, now
+        rate = self._rate * self._speed  # trajectory seconds per second, now
 
         progress = self._t / sp.duration if sp.duration > 0.0 else 1.0
         final = sp.positions[-1]
@@ -167,28 +232,66 @@ class TrajectoryTracking(ControllerPlugin):
                 self._ended_s = now
             at_goal = float(np.max(np.abs(sample.position - final))) <= self._tolerance
             if at_goal and float(np.max(np.abs(velocity))) < _REST_SPEED:
-                return ControlStep(ControlStatus.FINISHED, None, len(sp.times) - 1, len(sp.times), 1.0,
-                                   tracking, desired, self._t, self._speed, lag, self._rate)
+                return ControlStep(
+                    ControlStatus.FINISHED,
+                    None,
+                    len(sp.times) - 1,
+                    len(sp.times),
+                    1.0,
+                    tracking,
+                    desired,
+                    self._t,
+                    self._speed,
+                    lag,
+                    self._rate,
+                )
             if now - self._ended_s > settings["settle_time_s"]:
                 worst = float(np.max(np.abs(sample.position - final)))
-                raise SarathiError(f"the robot is {worst:.4f} rad from the goal {settings['settle_time_s']:.1f} s "
-                                   f"after the trajectory's end (tolerance {self._tolerance:.4f} rad)",
-                                   code=ErrorCode.GOAL_TOLERANCE_VIOLATED,
-                                   hint="raise position_tolerance or settle_time_s, or check the robot's servo")
+                raise SarathiError(
+                    f"the robot is {worst:.4f} rad from the goal {settings['settle_time_s']:.1f} s "
+                    f"after the trajectory's end (tolerance {self._tolerance:.4f} rad)",
+                    code=ErrorCode.GOAL_TOLERANCE_VIOLATED,
+                    hint="raise position_tolerance or settle_time_s, or check the robot's servo",
+                )
             command = SetPoint(final.copy(), np.zeros_like(final), np.zeros_like(final))
-            return ControlStep(ControlStatus.WORKING, command, len(sp.times) - 1, len(sp.times), 1.0,
-                               tracking, desired, self._t, self._speed, lag, self._rate)
+            return ControlStep(
+                ControlStatus.WORKING,
+                command,
+                len(sp.times) - 1,
+                len(sp.times),
+                1.0,
+                tracking,
+                desired,
+                self._t,
+                self._speed,
+                lag,
+                self._rate,
+            )
 
         ahead = min(sp.duration, self._t + rate * settings["lookahead_s"])
         position, vel, acc = self.sample(ahead)
         lagged, _, _ = self.sample(self._t - rate * settings["feedback_delay_s"])
-        correction = np.clip(settings["feedback_gain"] * (lagged - sample.position),
-                             -settings["max_correction_rad"], settings["max_correction_rad"])
+        correction = np.clip(
+            settings["feedback_gain"] * (lagged - sample.position),
+            -settings["max_correction_rad"],
+            settings["max_correction_rad"],
+        )
         position = np.clip(position + correction, self._limits.lower, self._limits.upper)
-        command = SetPoint(position, vel * rate, acc * rate ** 2 + vel * ds)
+        command = SetPoint(position, vel * rate, acc * rate**2 + vel * ds)
         index = int(np.searchsorted(sp.times, self._t))
-        return ControlStep(ControlStatus.WORKING, command, index, len(sp.times), progress, tracking,
-                           desired, self._t, self._speed, lag, self._rate)
+        return ControlStep(
+            ControlStatus.WORKING,
+            command,
+            index,
+            len(sp.times),
+            progress,
+            tracking,
+            desired,
+            self._t,
+            self._speed,
+            lag,
+            self._rate,
+        )
 
     def _nearest(self, position: np.ndarray) -> tuple[np.ndarray, float, float]:
         """The trajectory's state within `lag_window_s` before now nearest to `position`, that distance
@@ -220,11 +323,13 @@ class TrajectoryTracking(ControllerPlugin):
         if self._held_since is None:
             self._held_since = now
         elif now - self._held_since > settings["stall_timeout_s"]:
-            raise SarathiError(f"the robot has not followed its set-points for {now - self._held_since:.1f} s "
-                               f"({lag:.3f} s late on the trajectory at t = {self._t:.2f} s)",
-                               code=ErrorCode.ROBOT_STUCK,
-                               hint="check for a blocked joint or a robot that does not take stream commands; "
-                                    "on a loaded machine raise lag_stop_s or stall_timeout_s")
+            raise SarathiError(
+                f"the robot has not followed its set-points for {now - self._held_since:.1f} s "
+                f"({lag:.3f} s late on the trajectory at t = {self._t:.2f} s)",
+                code=ErrorCode.ROBOT_STUCK,
+                hint="check for a blocked joint or a robot that does not take stream commands; "
+                "on a loaded machine raise lag_stop_s or stall_timeout_s",
+            )
 
     def _estimate_velocity(self, sample: RobotSample) -> np.ndarray:
         if sample.velocity is not None:

@@ -40,7 +40,7 @@ class Action(enum.Enum):
 @dataclasses.dataclass(frozen=True)
 class Decision:
     action: Action
-    speed_factor: float = 1.0           # for SLOW / PAUSE / RESUME
+    speed_factor: float = 1.0  # for SLOW / PAUSE / RESUME
     reason: str = ""
 
 
@@ -70,7 +70,7 @@ class TrackingMonitor:
     def restart(self, goal_id: str) -> None:
         """A new motion: nothing is slowed or paused, nothing violated yet."""
         self.goal_id = goal_id
-        self.mode = Action.NONE            # NONE, SLOW or PAUSE: what the monitor has done to the motion
+        self.mode = Action.NONE  # NONE, SLOW or PAUSE: what the monitor has done to the motion
         self._since_s: float | None = None  # when the error fell below the recovery level / the pause began
         self._paused_s: float | None = None
         self.finished = False
@@ -86,15 +86,21 @@ class TrackingMonitor:
         where = f" ({joint})" if joint else ""
         if not np.isfinite(error_rad) or error_rad > s.abort_factor * s.path_tolerance:
             self.finished = True
-            return Decision(Action.ABORT, reason=f"the robot is {error_rad:.4f} rad{where} off the trajectory, beyond "
-                                                 f"{s.abort_factor:g} x path_tolerance ({s.path_tolerance:g} rad)")
+            return Decision(
+                Action.ABORT,
+                reason=f"the robot is {error_rad:.4f} rad{where} off the trajectory, beyond "
+                f"{s.abort_factor:g} x path_tolerance ({s.path_tolerance:g} rad)",
+            )
         if error_rad > s.path_tolerance:
             self._since_s = None
             if self.mode is not Action.NONE:
                 if self.mode is Action.PAUSE and stamp_s - self._paused_s > s.pause_timeout_s:
                     self.finished = True
-                    return Decision(Action.ABORT, reason=f"paused {s.pause_timeout_s:g} s and the robot is still "
-                                                         f"{error_rad:.4f} rad{where} off the trajectory")
+                    return Decision(
+                        Action.ABORT,
+                        reason=f"paused {s.pause_timeout_s:g} s and the robot is still "
+                        f"{error_rad:.4f} rad{where} off the trajectory",
+                    )
                 return NOTHING
             self.violations += 1
             reason = f"tracking error {error_rad:.4f} rad{where} > path_tolerance {s.path_tolerance:g} rad"
@@ -123,8 +129,9 @@ class TrackingMonitor:
         return NOTHING
 
 
-def remaining_path(points: np.ndarray, times: np.ndarray | None, actual: np.ndarray,
-                   trajectory_time: float) -> np.ndarray:
+def remaining_path(
+    points: np.ndarray, times: np.ndarray | None, actual: np.ndarray, trajectory_time: float
+) -> np.ndarray:
     """What is left to do: `actual` (dof,) followed by the points (n, dof) still ahead.
 
     A timed trajectory (`times` (n,), s) is cut at `trajectory_time`; a path at the
@@ -135,7 +142,7 @@ def remaining_path(points: np.ndarray, times: np.ndarray | None, actual: np.ndar
     else:
         distances = [segment_distance(actual, a, b) for a, b in zip(points[:-1], points[1:])]
         nearest = int(np.argmin(distances)) if distances else 0
-        ahead = points[nearest + 1:]
+        ahead = points[nearest + 1 :]
     if len(ahead) == 0:
         ahead = points[-1:]
     return np.vstack((actual, ahead))

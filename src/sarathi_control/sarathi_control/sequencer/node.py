@@ -50,35 +50,64 @@ _PENDING_FOR_S = 5.0
 class Sequencer(Component):
     COMPONENT = "sequencer"
     PARAMETERS = (
-        ParameterSpec("path_tolerance", 0.15, "Largest allowed deviation from the trajectory, rad (it is there to "
-                      "catch a blocked or stuck joint, not fine tracking: on a busy machine the robot's state "
-                      "can arrive tens of milliseconds late).",
-                      min_value=1e-4, max_value=1.0),
-        ParameterSpec("violation_action", "abort", "What to do on a violation: slow, pause, abort, or replan "
-                      "(abort and ask for a new plan).", choices=("slow", "pause", "abort", "replan")),
+        ParameterSpec(
+            "path_tolerance",
+            0.15,
+            "Largest allowed deviation from the trajectory, rad (it is there to "
+            "catch a blocked or stuck joint, not fine tracking: on a busy machine the robot's state "
+            "can arrive tens of milliseconds late).",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "violation_action",
+            "abort",
+            "What to do on a violation: slow, pause, abort, or replan (abort and ask for a new plan).",
+            choices=("slow", "pause", "abort", "replan"),
+        ),
         ParameterSpec("slow_factor", 0.5, "Speed while slowed, x the timed speed.", min_value=0.05, max_value=1.0),
-        ParameterSpec("recover_fraction", 0.5, "Back to full speed once the error is below this x path_tolerance.",
-                      min_value=0.05, max_value=1.0),
+        ParameterSpec(
+            "recover_fraction",
+            0.5,
+            "Back to full speed once the error is below this x path_tolerance.",
+            min_value=0.05,
+            max_value=1.0,
+        ),
         ParameterSpec("recover_time_s", 0.3, "... and has stayed there this long, s.", min_value=0.0, max_value=10.0),
-        ParameterSpec("pause_timeout_s", 5.0, "A pause that has not brought the robot back within this: abort, s.",
-                      min_value=0.1, max_value=600.0),
-        ParameterSpec("abort_factor", 3.0, "An error beyond this x path_tolerance aborts whatever the action.",
-                      min_value=1.0, max_value=100.0),
-        ParameterSpec("scene_change_action", "replan", "A changed scene blocks the rest of a motion: stop it and "
-                      "ask for a new plan (replan, SCENE_CHANGED) or just stop (stop, PATH_IN_COLLISION); "
-                      "ignore does not re-check.", choices=("replan", "stop", "ignore")),
+        ParameterSpec(
+            "pause_timeout_s",
+            5.0,
+            "A pause that has not brought the robot back within this: abort, s.",
+            min_value=0.1,
+            max_value=600.0,
+        ),
+        ParameterSpec(
+            "abort_factor",
+            3.0,
+            "An error beyond this x path_tolerance aborts whatever the action.",
+            min_value=1.0,
+            max_value=100.0,
+        ),
+        ParameterSpec(
+            "scene_change_action",
+            "replan",
+            "A changed scene blocks the rest of a motion: stop it and "
+            "ask for a new plan (replan, SCENE_CHANGED) or just stop (stop, PATH_IN_COLLISION); "
+            "ignore does not re-check.",
+            choices=("replan", "stop", "ignore"),
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.monitor = TrackingMonitor(self._monitor_settings())
-        self._tracking: tuple[Tracking, float] | None = None     # newest sample, monotonic receipt
+        self._tracking: tuple[Tracking, float] | None = None  # newest sample, monotonic receipt
         self._active: JointTrajectory | None = None
         self._scene_revision: str | None = None
-        self._executing = ""                 # the ExecutePath goal the motion controller is busy with, hex
+        self._executing = ""  # the ExecutePath goal the motion controller is busy with, hex
         # a scene change that came while no motion was seen running: checked at the next motion sample
         # within _PENDING_FOR_S (the controller's status or its samples can reach a loaded sequencer late)
-        self._pending: tuple[str, float] | None = None      # (revision, monotonic time of the change)
+        self._pending: tuple[str, float] | None = None  # (revision, monotonic time of the change)
         self._checking = threading.Lock()
         calls = ReentrantCallbackGroup()
         self._speed_client = self.create_client(SetSpeed, f"{CONTROLLER}/set_speed", callback_group=calls)
@@ -94,7 +123,7 @@ class Sequencer(Component):
         return MonitorSettings(**{n: self.param(n) for n in names})
 
     def on_parameters_changed(self, changed: dict) -> None:
-        self.monitor.settings = self._monitor_settings()          # live, from the next sample
+        self.monitor.settings = self._monitor_settings()  # live, from the next sample
 
     # ----------------------------------------------------------------- inputs
     def _on_active(self, msg: JointTrajectory) -> None:
@@ -108,14 +137,17 @@ class Sequencer(Component):
         if pending is not None and msg.progress < 1.0:
             self._pending = None
             if time.monotonic() - pending[1] <= _PENDING_FOR_S:
-                self._start_recheck(pending[0])     # the scene changed just before this motion's sample
+                self._start_recheck(pending[0])  # the scene changed just before this motion's sample
         if msg.goal_id != self.monitor.goal_id:
             self.state.values.update(watching=f"goal {msg.goal_id[:8]} ({msg.controller})")
         if not msg.desired:
-            return      # a path controller (time_invariant) has no trajectory to be off; it checks itself
+            return  # a path controller (time_invariant) has no trajectory to be off; it checks itself
         errors = np.abs(np.subtract(msg.desired, msg.actual)) if len(msg.desired) == len(msg.actual) else None
-        joint = msg.joint_names[int(np.argmax(errors))] if errors is not None and len(errors) and \
-            len(msg.joint_names) == len(errors) else ""
+        joint = (
+            msg.joint_names[int(np.argmax(errors))]
+            if errors is not None and len(errors) and len(msg.joint_names) == len(errors)
+            else ""
+        )
         decision = self.monitor.update(msg.goal_id, time.monotonic(), msg.tracking_error, joint)
         if decision.action is not Action.NONE:
             self._act(decision)
@@ -146,8 +178,13 @@ class Sequencer(Component):
     def _running(self) -> Tracking | None:
         """The newest tracking sample of the motion that runs, None if none does (`still_running`)."""
         tracking = self._tracking
-        if tracking is None or not still_running(tracking[0].progress, time.monotonic() - tracking[1],
-                                                 tracking[0].goal_id, self._executing, _RUNNING_WITHIN_S):
+        if tracking is None or not still_running(
+            tracking[0].progress,
+            time.monotonic() - tracking[1],
+            tracking[0].goal_id,
+            self._executing,
+            _RUNNING_WITHIN_S,
+        ):
             return None
         return tracking[0]
 
@@ -156,19 +193,25 @@ class Sequencer(Component):
         self.state.values["last_action"] = f"{decision.action.value}: {decision.reason}"
         if decision.action in (Action.SLOW, Action.PAUSE, Action.RESUME):
             severity = Event.INFO if decision.action is Action.RESUME else Event.WARN
-            kind = {Action.SLOW: "motion_slowed", Action.PAUSE: "motion_paused",
-                    Action.RESUME: "motion_resumed"}[decision.action]
+            kind = {Action.SLOW: "motion_slowed", Action.PAUSE: "motion_paused", Action.RESUME: "motion_resumed"}[
+                decision.action
+            ]
             self.emit(severity, kind, message=decision.reason, data={"speed_factor": decision.speed_factor})
-            self._call(self._speed_client, SetSpeed.Request(speed_factor=decision.speed_factor,
-                                                            reason=decision.reason))
+            self._call(self._speed_client, SetSpeed.Request(speed_factor=decision.speed_factor, reason=decision.reason))
         elif decision.action is Action.REPLAN:
-            self._abort(ErrorCode.TRACKING_ERROR, decision.reason,
-                        "the robot was stopped where it is; plan again from there (the command processor "
-                        "re-plans a move_to)", replan=True)
+            self._abort(
+                ErrorCode.TRACKING_ERROR,
+                decision.reason,
+                "the robot was stopped where it is; plan again from there (the command processor re-plans a move_to)",
+                replan=True,
+            )
         else:
-            self._abort(ErrorCode.TRACKING_ERROR, decision.reason,
-                        "raise the sequencer's path_tolerance, lower the velocity scaling, or check for "
-                        "something blocking the robot")
+            self._abort(
+                ErrorCode.TRACKING_ERROR,
+                decision.reason,
+                "raise the sequencer's path_tolerance, lower the velocity scaling, or check for "
+                "something blocking the robot",
+            )
         self.publish_status()
 
     def _abort(self, code: int, message: str, hint: str, replan: bool = False) -> None:
@@ -180,8 +223,13 @@ class Sequencer(Component):
 
     def _call(self, client, request) -> None:
         if not client.service_is_ready():
-            self.emit(Event.ERROR, "controller_unreachable", ErrorCode.NOT_READY,
-                      f"cannot reach {client.srv_name}", "is the motion controller running?")
+            self.emit(
+                Event.ERROR,
+                "controller_unreachable",
+                ErrorCode.NOT_READY,
+                f"cannot reach {client.srv_name}",
+                "is the motion controller running?",
+            )
             return
         client.call_async(request)
 
@@ -190,43 +238,69 @@ class Sequencer(Component):
         with self._checking:
             tracking, active = self._running(), self._active
             if tracking is None:
-                self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the motion "
-                          "ended before its rest was checked")
+                self.emit(
+                    Event.INFO,
+                    "motion_rechecked",
+                    message=f"scene revision {revision}: the motion ended before its rest was checked",
+                )
                 return
             names = list(active.joint_names) if active is not None else []
             if not names or not active.points or len(tracking.actual) == 0 or names != list(tracking.joint_names):
-                self.emit(Event.WARN, "motion_not_rechecked", ErrorCode.NOT_READY,
-                          f"the scene changed (revision {revision}), but the path of the running motion is not "
-                          "known here", "it goes on unchecked: does the motion controller publish "
-                          "/sarathi/active_trajectory?")
+                self.emit(
+                    Event.WARN,
+                    "motion_not_rechecked",
+                    ErrorCode.NOT_READY,
+                    f"the scene changed (revision {revision}), but the path of the running motion is not known here",
+                    "it goes on unchecked: does the motion controller publish /sarathi/active_trajectory?",
+                )
                 return
             points = np.array([p.positions for p in active.points])
             times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in active.points])
             timed = len(times) > 1 and times[-1] > 0.0
-            rest = remaining_path(points, times if timed else None, np.asarray(tracking.actual),
-                                  tracking.trajectory_time)
-            checked = answer_of(self._check_client, check_path_request(names, rest), 10.0, attempts=2) \
-                if self._check_client.wait_for_service(timeout_sec=1.0) else None
+            rest = remaining_path(
+                points, times if timed else None, np.asarray(tracking.actual), tracking.trajectory_time
+            )
+            checked = (
+                answer_of(self._check_client, check_path_request(names, rest), 10.0, attempts=2)
+                if self._check_client.wait_for_service(timeout_sec=1.0)
+                else None
+            )
             if checked is None:
-                self._abort(ErrorCode.SCENE_CHANGED, f"the scene changed (revision {revision}) and the rest of "
-                            "the motion could not be re-checked", "is the path planner running?")
+                self._abort(
+                    ErrorCode.SCENE_CHANGED,
+                    f"the scene changed (revision {revision}) and the rest of the motion could not be re-checked",
+                    "is the path planner running?",
+                )
                 return
             if checked.error_code.val == ErrorCode.SUCCESS:
-                self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the rest of the "
-                          f"motion ({len(rest)} points) is still free")
+                self.emit(
+                    Event.INFO,
+                    "motion_rechecked",
+                    message=f"scene revision {revision}: the rest of the motion ({len(rest)} points) is still free",
+                )
                 return
             if self._running() is None:
-                self.emit(Event.INFO, "motion_rechecked", message=f"scene revision {revision}: the rest of the "
-                          f"motion collides ({checked.error_code.message}), but it ended meanwhile")
+                self.emit(
+                    Event.INFO,
+                    "motion_rechecked",
+                    message=f"scene revision {revision}: the rest of the "
+                    f"motion collides ({checked.error_code.message}), but it ended meanwhile",
+                )
                 return
             why = checked.error_code.message or "a segment is no longer free"
             if self.param("scene_change_action") == "replan":
-                self._abort(ErrorCode.SCENE_CHANGED, f"the scene changed (revision {revision}): the rest of the "
-                            f"motion collides ({why})", "the robot was stopped; plan again from where it is "
-                            "(the command processor re-plans a move_to)", replan=True)
+                self._abort(
+                    ErrorCode.SCENE_CHANGED,
+                    f"the scene changed (revision {revision}): the rest of the motion collides ({why})",
+                    "the robot was stopped; plan again from where it is (the command processor re-plans a move_to)",
+                    replan=True,
+                )
             else:
-                self._abort(ErrorCode.PATH_IN_COLLISION, f"the scene changed (revision {revision}): the rest of "
-                            f"the motion collides ({why})", "the robot was stopped; plan again from where it is")
+                self._abort(
+                    ErrorCode.PATH_IN_COLLISION,
+                    f"the scene changed (revision {revision}): the rest of the motion collides ({why})",
+                    "the robot was stopped; plan again from where it is",
+                )
 
 
 def main(args=None) -> int:

@@ -18,7 +18,7 @@ from sarathi_planner.trajectory_generator.time_optimal import Toppra
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, urdf_path
 
 TIMING_LAWS = {"toppra": Toppra, "spline_scaling": SplineScaling, "ruckig": RuckigTiming}
-SLACK = 1e-9                 # relative numerical slack on the limits
+SLACK = 1e-9  # relative numerical slack on the limits
 
 
 @functools.cache
@@ -60,10 +60,17 @@ def timed(law: str, seed: int = 3, period_s: float = 0.05, scaling: float = 1.0)
     sampled every `period_s`."""
     limits = robot_limits()
     generator = TIMING_LAWS[law]()
-    generator.configure(PluginContext("trajectory_generator", {s.name: s.default for s in generator.parameters},
-                                      pathlib.Path("."), logging.getLogger("trajectory_generator")))
-    scaled = type(limits)(limits.velocity * scaling, limits.acceleration * scaling, limits.position_lower,
-                          limits.position_upper)
+    generator.configure(
+        PluginContext(
+            "trajectory_generator",
+            {s.name: s.default for s in generator.parameters},
+            pathlib.Path("."),
+            logging.getLogger("trajectory_generator"),
+        )
+    )
+    scaled = type(limits)(
+        limits.velocity * scaling, limits.acceleration * scaling, limits.position_lower, limits.position_upper
+    )
     result = generator.generate(path(seed), scaled, period_s)
     return TimedTrajectory(result.times, result.positions, result.velocities, result.accelerations)
 
@@ -77,7 +84,7 @@ def check_set_points(set_points: SetPoints, trajectory: TimedTrajectory, limits:
     assert times[0] == 0.0 and np.allclose(steps[:-1], period_s, rtol=0.0, atol=1e-12)
     assert 0.0 < steps[-1] <= period_s * (1.0 + 1e-6)
     assert np.array_equal(q[0], trajectory.positions[0]) and np.array_equal(q[-1], trajectory.positions[-1])
-    assert not v[-1].any() and not a[-1].any()                       # these trajectories end at rest
+    assert not v[-1].any() and not a[-1].any()  # these trajectories end at rest
     assert np.allclose(v[0], 0.0, atol=1e-9)
     assert np.max(np.abs(v) / limits.velocity) <= 1.0 + SLACK
     assert np.max(np.abs(a) / limits.acceleration) <= 1.0 + SLACK

@@ -41,8 +41,14 @@ class ScriptedRobot:
         assert not stream and sequence == self.commands + 1
         self.commands += 1
         if self.refuse_after is not None and self.commands > self.refuse_after:
-            self._control.append(("abort", ErrorCode.JOINT_LIMITS_VIOLATED,
-                                  "the robot refused a set-point: a1 beyond its limit", "keep inside the limits"))
+            self._control.append(
+                (
+                    "abort",
+                    ErrorCode.JOINT_LIMITS_VIOLATED,
+                    "the robot refused a set-point: a1 beyond its limit",
+                    "keep inside the limits",
+                )
+            )
             return
         self.target = np.asarray(set_point.positions, float)
 
@@ -58,13 +64,29 @@ class ScriptedRobot:
 
 
 def job(goal) -> Job:
-    return Job(goal_id="g", plugin="time_invariant",
-               parameters={"sample_spacing_rad": 0.05, "approach_rad": 0.02, "smoothness": 1.0,
-                           "corner_approach_rad": 0.005, "rest_speed_rad_s": 0.01, "gripper_tolerance_rad": 0.02,
-                           "stuck_time_s": 2.0},
-               limits=limits(DOF), position_tolerance=0.005, control_period_s=PERIOD, link_timeout_s=0.5,
-               timeout_s=20.0, realtime_priority=0, tracking_every=10, joint_names=JOINTS, robot_joints=JOINTS,
-               waypoints=np.array([np.zeros(DOF), goal]))
+    return Job(
+        goal_id="g",
+        plugin="time_invariant",
+        parameters={
+            "sample_spacing_rad": 0.05,
+            "approach_rad": 0.02,
+            "smoothness": 1.0,
+            "corner_approach_rad": 0.005,
+            "rest_speed_rad_s": 0.01,
+            "gripper_tolerance_rad": 0.02,
+            "stuck_time_s": 2.0,
+        },
+        limits=limits(DOF),
+        position_tolerance=0.005,
+        control_period_s=PERIOD,
+        link_timeout_s=0.5,
+        timeout_s=20.0,
+        realtime_priority=0,
+        tracking_every=10,
+        joint_names=JOINTS,
+        robot_joints=JOINTS,
+        waypoints=np.array([np.zeros(DOF), goal]),
+    )
 
 
 def test_a_followed_path_ends_at_its_goal():
@@ -72,7 +94,7 @@ def test_a_followed_path_ends_at_its_goal():
     outcome = run(job([0.2, -0.1]), robot)
     assert outcome.code == ErrorCode.SUCCESS, outcome.message
     assert np.max(np.abs(np.array(outcome.final_position) - [0.2, -0.1])) <= 0.005
-    assert robot.commands >= 4                     # 0.2 rad in set-points 0.05 rad apart
+    assert robot.commands >= 4  # 0.2 rad in set-points 0.05 rad apart
 
 
 def test_without_a_robot_subscription_nothing_is_sent_and_the_error_says_why(monkeypatch):
@@ -101,8 +123,8 @@ def test_a_refused_set_point_ends_the_motion_with_the_robots_reason(refuse_after
     outcome = run(job([0.3, 0.0]), robot)
     assert outcome.code == ErrorCode.JOINT_LIMITS_VIOLATED
     assert outcome.message.startswith("the robot refused a set-point") and outcome.hint == "keep inside the limits"
-    assert robot.commands == refuse_after + 1                  # nothing sent after the refusal
-    assert time.monotonic() - began < 1.5                      # not the stuck check's 2 s
+    assert robot.commands == refuse_after + 1  # nothing sent after the refusal
+    assert time.monotonic() - began < 1.5  # not the stuck check's 2 s
 
 
 def test_the_estimate_is_fed_only_while_it_estimates_the_newest_measurement():
@@ -113,7 +135,7 @@ def test_the_estimate_is_fed_only_while_it_estimates_the_newest_measurement():
     behind = Feedback(["j1", "j2"], np.array([0.2, 0.0]), np.array([0.1, 0.0]), received_s=100.001, stamp_s=9.5)
     other = Feedback(["j1"], np.array([0.49]), np.array([0.1]), received_s=100.0, stamp_s=10.0)
     assert feedback(state, current, "estimate") is current
-    assert feedback(state, behind, "estimate") is state         # received just now, but of 0.5 s ago
+    assert feedback(state, behind, "estimate") is state  # received just now, but of 0.5 s ago
     assert feedback(state, other, "estimate") is state
     assert feedback(state, current, "joint_states") is state
     assert feedback(None, current, "estimate") is None and feedback(state, None, "estimate") is state
@@ -125,7 +147,7 @@ def test_only_the_robots_own_refusals_during_the_motion_end_it():
     from sarathi_control.motion_controller.loop_process import _RosIO
     from sarathi_msgs.msg import Event
 
-    io = object.__new__(_RosIO)               # its input side only: no rclpy context
+    io = object.__new__(_RosIO)  # its input side only: no rclpy context
     io._lock, io._refusals, io._since_s = threading.Lock(), [], 5.0
 
     def event(severity, source="/sarathi/robot", kind="command_rejected", sec=6, code=ErrorCode.JOINT_LIMITS_VIOLATED):
@@ -134,12 +156,18 @@ def test_only_the_robots_own_refusals_during_the_motion_end_it():
         msg.error.val, msg.error.message, msg.error.hint = int(code), "step of a1 too large", "stream smoothly"
         return msg
 
-    io._on_event(event(Event.WARN, code=ErrorCode.FAILURE))      # dropped after a stop: not the reason
+    io._on_event(event(Event.WARN, code=ErrorCode.FAILURE))  # dropped after a stop: not the reason
     io._on_event(event(Event.ERROR, source="/sarathi/sequencer"))
     io._on_event(event(Event.ERROR, kind="link_lost"))
-    io._on_event(event(Event.ERROR, sec=4))                     # before this motion began
+    io._on_event(event(Event.ERROR, sec=4))  # before this motion began
     assert io._refusals == []
     io._on_event(event(Event.ERROR))
-    io._on_event(event(Event.ERROR, code=ErrorCode.BUSY))       # the first refusal is the reason
-    assert io._refusals == [("abort", ErrorCode.JOINT_LIMITS_VIOLATED,
-                             "the robot refused a set-point: step of a1 too large", "stream smoothly")]
+    io._on_event(event(Event.ERROR, code=ErrorCode.BUSY))  # the first refusal is the reason
+    assert io._refusals == [
+        (
+            "abort",
+            ErrorCode.JOINT_LIMITS_VIOLATED,
+            "the robot refused a set-point: step of a1 too large",
+            "stream smoothly",
+        )
+    ]

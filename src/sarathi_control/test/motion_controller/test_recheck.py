@@ -17,10 +17,13 @@ def test_a_free_path_passes():
     assert recheck_refusal(answer(ErrorCode.SUCCESS)) is None
 
 
-@pytest.mark.parametrize("code, message", [
-    (ErrorCode.PATH_IN_COLLISION, "the edge from point 2 to 3 of 4 is not free: link_6 touches block at 40% of it"),
-    (ErrorCode.START_STATE_IN_COLLISION, "the start is in collision: link_6 touches block"),
-])
+@pytest.mark.parametrize(
+    "code, message",
+    [
+        (ErrorCode.PATH_IN_COLLISION, "the edge from point 2 to 3 of 4 is not free: link_6 touches block at 40% of it"),
+        (ErrorCode.START_STATE_IN_COLLISION, "the start is in collision: link_6 touches block"),
+    ],
+)
 def test_a_path_the_scene_blocks_is_in_collision(code, message):
     refused = recheck_refusal(answer(code, message))
     assert refused.code == ErrorCode.PATH_IN_COLLISION and "link_6 touches block" in refused.message

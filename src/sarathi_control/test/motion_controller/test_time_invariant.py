@@ -32,7 +32,7 @@ class Servo:
     def step(self, dt: float) -> None:
         a = self.amax
         to_go = self.target - self.q
-        braking = np.sqrt(2.0 * a * np.abs(to_go))                 # the speed that still stops at the target
+        braking = np.sqrt(2.0 * a * np.abs(to_go))  # the speed that still stops at the target
         wanted = np.sign(to_go) * np.minimum(self.vmax, braking)
         self.v = self.v + np.clip(wanted - self.v, -a * dt, a * dt)
         self.q = self.q + self.v * dt
@@ -69,7 +69,7 @@ def test_it_follows_the_path_and_finishes_at_its_end_within_the_tolerance():
     steps, errors = run(controller, servo)
     assert np.max(np.abs(servo.q - PATH[-1])) <= 0.002
     assert steps[-1].progress == 1.0 and steps[-1].index == count - 1
-    assert max(errors) < 0.005                   # proportional profiles keep the blended motion on the edges
+    assert max(errors) < 0.005  # proportional profiles keep the blended motion on the edges
 
 
 def test_corners_are_not_cut_by_more_than_the_corner_approach():
@@ -110,7 +110,7 @@ def test_a_moved_gripper_and_a_stuck_robot_abort_with_their_codes():
     controller = make(stuck_time_s=0.5)
     controller.set_path(PATH, LIMITS, 0.002)
     frozen = Servo(PATH[0])
-    frozen.step = lambda dt: None                                # the robot never moves
+    frozen.step = lambda dt: None  # the robot never moves
     with pytest.raises(SarathiError) as caught:
         run(controller, frozen)
     assert caught.value.code == ErrorCode.ROBOT_STUCK and caught.value.hint
@@ -124,6 +124,7 @@ def noisy(seed: int, noise_rad: float = 1e-3, velocity_noise: float | None = 0.1
     def measure(servo, t):
         velocity = None if velocity_noise is None else servo.v + rng.normal(0.0, velocity_noise, DOF)
         return RobotSample(servo.q + rng.normal(0.0, noise_rad, DOF), np.zeros(2), t, velocity)
+
     return measure
 
 
@@ -136,7 +137,7 @@ def test_with_1_mrad_encoder_noise_it_still_sees_rest_finishes_and_tells_a_stuck
     assert steps[-1].status is ControlStatus.FINISHED and np.max(np.abs(servo.q - PATH[-1])) <= 0.005
     exact_controller = make()
     exact_controller.set_path(PATH, LIMITS, 0.005)
-    assert len(steps) < 1.5 * len(run(exact_controller, Servo(PATH[0]))[0])      # corners not held long
+    assert len(steps) < 1.5 * len(run(exact_controller, Servo(PATH[0]))[0])  # corners not held long
 
     controller = make(stuck_time_s=0.5)
     controller.set_path(PATH, LIMITS, 0.005)

@@ -42,7 +42,7 @@ class LaggingServo:
 
 def run(controller, servo, seconds=20.0, speed_at=None):
     t, steps = 0.0, []
-    controller.clock = lambda: t             # simulated time
+    controller.clock = lambda: t  # simulated time
     while t < seconds:
         if speed_at is not None:
             factor = speed_at(t)
@@ -80,6 +80,7 @@ def recording_lag(servo, controller, lags):
     def step(dt):
         lags.append(np.max(np.abs(servo.q - controller.sample(controller._t)[0])))
         step_servo(dt)
+
     return step
 
 
@@ -96,7 +97,7 @@ def test_feedback_reduces_the_lag_and_is_bounded():
     assert errors[0.5] < 0.8 * errors[0.0]
     controller = make(feedback_gain=1.0, max_correction_rad=0.001)
     controller.set_trajectory(trajectory, LIMITS, 0.002)
-    step = controller.update(RobotSample(np.array([0.2, 0.2]), np.zeros(1), 0.0))    # far off: clipped
+    step = controller.update(RobotSample(np.array([0.2, 0.2]), np.zeros(1), 0.0))  # far off: clipped
     assert np.max(np.abs(step.command.positions - trajectory.positions[1])) <= 0.001 + 0.002
 
 
@@ -119,9 +120,9 @@ def test_pausing_stops_on_the_trajectory_and_resuming_finishes_it():
     paused = [s for s in steps if s.speed_factor == 0.0]
     assert paused and all(s.status is ControlStatus.WORKING for s in paused)
     times = [s.trajectory_time for s in paused]
-    assert max(times) - min(times) < 1e-9                 # the trajectory time stood still
+    assert max(times) - min(times) < 1e-9  # the trajectory time stood still
     assert np.allclose(held[0], trajectory.positions[np.searchsorted(trajectory.times, times[0])], atol=0.01)
-    assert finished_at > 2.0 + 1.0                        # paused ~1.2 s minus the ramps
+    assert finished_at > 2.0 + 1.0  # paused ~1.2 s minus the ramps
     assert np.max(np.abs(servo.q - [1.0, -1.0])) <= 0.002
     # the speed ramps: commanded velocities change by at most the ramp's share per cycle
     speeds = [s.speed_factor for s in steps]
@@ -143,7 +144,7 @@ def stuck_at(controller, position, seconds=5.0):
 def test_a_robot_that_does_not_arrive_violates_the_goal_tolerance():
     controller = make(settle_time_s=0.2)
     controller.set_trajectory(cosine_move([0.0, 0.0], [0.5, 0.5], 0.5), LIMITS, 0.002)
-    error, t, _ = stuck_at(controller, [0.49, 0.49])                                   # stuck short of the goal
+    error, t, _ = stuck_at(controller, [0.49, 0.49])  # stuck short of the goal
     assert error.code == ErrorCode.GOAL_TOLERANCE_VIOLATED and 0.7 <= t <= 0.8
 
 
@@ -154,7 +155,7 @@ def test_the_trajectory_waits_for_a_stalled_robot_and_a_stuck_one_is_reported():
     servo = LaggingServo([0.0, 0.0])
     stalled = []
 
-    class StallingServo:                    # the servo (or the link to it) stops for 0.4 s mid-motion
+    class StallingServo:  # the servo (or the link to it) stops for 0.4 s mid-motion
         q = property(lambda self: servo.q)
 
         def command(self, set_point):
@@ -169,7 +170,7 @@ def test_the_trajectory_waits_for_a_stalled_robot_and_a_stuck_one_is_reported():
 
     steps, finished_at = run(controller, StallingServo())
     assert stalled and np.max(np.abs(servo.q - [1.0, -1.0])) <= 0.002
-    assert finished_at > 2.0 + 0.25                       # it waited for the robot
+    assert finished_at > 2.0 + 0.25  # it waited for the robot
     # it never ran more than lag_stop_s ahead: the robot resumes near its set-point, not with a jump
     assert max(s.tracking_error for s in steps) < 0.79 * 0.15
     commands = np.array([s.command.positions for s in steps if s.command is not None])
@@ -187,7 +188,7 @@ def test_the_trajectory_waits_for_a_stalled_robot_and_a_stuck_one_is_reported():
 
     stuck = make(stall_timeout_s=0.5)
     stuck.set_trajectory(cosine_move([0.0, 0.0], [0.5, 0.5], 0.5), LIMITS, 0.002)
-    error, t, steps = stuck_at(stuck, [0.1, 0.1])                                      # stuck on the way
+    error, t, steps = stuck_at(stuck, [0.1, 0.1])  # stuck on the way
     assert error.code == ErrorCode.ROBOT_STUCK and "blocked joint" in error.hint and 0.6 <= t <= 1.2
     assert max(step.trajectory_time for step in steps) < 0.5
 
@@ -201,11 +202,13 @@ def test_a_moving_gripper_aborts_and_bad_set_points_are_refused():
     assert caught.value.code == ErrorCode.GRIPPER_MOVED
     bad = cosine_move([0.0, 0.0], [0.5, 0.5], 1.0)
     with pytest.raises(SarathiError):
-        controller.set_trajectory(Trajectory(bad.times[::-1], bad.positions, bad.velocities, bad.accelerations),
-                                  LIMITS, 0.002)
+        controller.set_trajectory(
+            Trajectory(bad.times[::-1], bad.positions, bad.velocities, bad.accelerations), LIMITS, 0.002
+        )
     with pytest.raises(SarathiError):
-        controller.set_trajectory(Trajectory(bad.times, bad.positions[:, :1], bad.velocities, bad.accelerations),
-                                  LIMITS, 0.002)
+        controller.set_trajectory(
+            Trajectory(bad.times, bad.positions[:, :1], bad.velocities, bad.accelerations), LIMITS, 0.002
+        )
     with pytest.raises(SarathiError) as caught:
         make().set_path(np.zeros((2, 2)), LIMITS, 0.002)
     assert caught.value.code == ErrorCode.NOT_AVAILABLE

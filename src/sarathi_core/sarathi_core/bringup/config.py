@@ -57,7 +57,7 @@ _PROCESS_KEYS = {"command", "ready_after_s", "env"}
 @dataclasses.dataclass(frozen=True)
 class ComponentConfig:
     name: str
-    plugin: str | None                   # None: the component's default
+    plugin: str | None  # None: the component's default
     parameters: Mapping[str, Any]
     after: tuple[str, ...]
 
@@ -75,7 +75,7 @@ class SystemConfig:
     name: str
     compose: bool
     startup_timeout_s: float
-    components: tuple[ComponentConfig, ...]     # in bring-up order
+    components: tuple[ComponentConfig, ...]  # in bring-up order
     processes: tuple[ProcessConfig, ...]
     source: str
     max_restarts: int = 3
@@ -94,8 +94,10 @@ def load_config(path: str | pathlib.Path, known_components: Iterable[str]) -> Sy
     try:
         text = path.read_text()
     except OSError as exc:
-        raise ConfigError(f"cannot read the config file {path}: {exc.strerror}",
-                          hint="give the path of an existing config file; examples are in config/") from exc
+        raise ConfigError(
+            f"cannot read the config file {path}: {exc.strerror}",
+            hint="give the path of an existing config file; examples are in config/",
+        ) from exc
     return parse_config(text, known_components, source=str(path))
 
 
@@ -108,42 +110,53 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"{source} is not valid YAML{where}: {problem}",
-                          hint="check the indentation and the ':' after each key there") from exc
+        raise ConfigError(
+            f"{source} is not valid YAML{where}: {problem}",
+            hint="check the indentation and the ':' after each key there",
+        ) from exc
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"{source}: the top level must be a mapping, found {type(data).__name__}",
-                          hint="start the file with keys like 'name:' and 'components:'")
+        raise ConfigError(
+            f"{source}: the top level must be a mapping, found {type(data).__name__}",
+            hint="start the file with keys like 'name:' and 'components:'",
+        )
     _no_unknown_keys(data, _TOP_KEYS, source, "the top level")
     components_raw = data.get("components") or {}
     if not isinstance(components_raw, dict) or not components_raw:
-        raise ConfigError(f"{source}: 'components' must map component names to their settings",
-                          hint=f"list at least one of: {', '.join(known)}")
+        raise ConfigError(
+            f"{source}: 'components' must map component names to their settings",
+            hint=f"list at least one of: {', '.join(known)}",
+        )
     components: dict[str, ComponentConfig] = {}
     for name, entry in components_raw.items():
         name = str(name)
         if name not in known:
-            raise ConfigError(f"{source}: unknown component '{name}'",
-                              hint=f"components are: {', '.join(known)}")
+            raise ConfigError(f"{source}: unknown component '{name}'", hint=f"components are: {', '.join(known)}")
         components[name] = _component(name, entry or {}, source)
     for component in components.values():
         for dep in component.after:
             if dep not in known:
-                raise ConfigError(f"{source}: components.{component.name}.after names an unknown component "
-                                  f"'{dep}'", hint=f"components are: {', '.join(known)}")
+                raise ConfigError(
+                    f"{source}: components.{component.name}.after names an unknown component '{dep}'",
+                    hint=f"components are: {', '.join(known)}",
+                )
     processes = tuple(_process(str(n), e or {}, source) for n, e in (data.get("processes") or {}).items())
     timeout = data.get("startup_timeout_s", 20.0)
     if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or timeout <= 0:
-        raise ConfigError(f"{source}: startup_timeout_s must be a positive number of seconds",
-                          hint="for example: startup_timeout_s: 20")
+        raise ConfigError(
+            f"{source}: startup_timeout_s must be a positive number of seconds",
+            hint="for example: startup_timeout_s: 20",
+        )
     compose = data.get("compose", False)
     if not isinstance(compose, bool):
         raise ConfigError(f"{source}: compose must be true or false", hint="compose: false")
     restarts = data.get("max_restarts", 3)
     if not isinstance(restarts, int) or isinstance(restarts, bool) or restarts < 0:
-        raise ConfigError(f"{source}: max_restarts must be a whole number >= 0",
-                          hint="for example: max_restarts: 3 (0: a component that dies stays down)")
+        raise ConfigError(
+            f"{source}: max_restarts must be a whole number >= 0",
+            hint="for example: max_restarts: 3 (0: a component that dies stays down)",
+        )
     return SystemConfig(
         name=str(data.get("name") or pathlib.Path(source).stem),
         compose=compose,
@@ -158,15 +171,16 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
 def bringup_order(components: Mapping[str, ComponentConfig]) -> list[str]:
     """Component names so that each comes after those it depends on (stable, cycle-checked)."""
     order: list[str] = []
-    state: dict[str, int] = {}   # 1 = visiting, 2 = done
+    state: dict[str, int] = {}  # 1 = visiting, 2 = done
 
     def visit(name: str, chain: tuple[str, ...]) -> None:
         if state.get(name) == 2:
             return
         if state.get(name) == 1:
             cycle = " -> ".join(chain + (name,))
-            raise ConfigError(f"components depend on each other in a cycle: {cycle}",
-                              hint="remove one of these from an 'after:' list")
+            raise ConfigError(
+                f"components depend on each other in a cycle: {cycle}", hint="remove one of these from an 'after:' list"
+            )
         state[name] = 1
         for dep in components[name].after:
             if dep in components:
@@ -182,52 +196,70 @@ def bringup_order(components: Mapping[str, ComponentConfig]) -> list[str]:
 def _component(name: str, entry: Any, source: str) -> ComponentConfig:
     where = f"components.{name}"
     if not isinstance(entry, dict):
-        raise ConfigError(f"{source}: {where} must be a mapping (plugin, parameters, after)",
-                          hint=f"write '{name}: {{plugin: NAME}}' or leave it empty for defaults")
+        raise ConfigError(
+            f"{source}: {where} must be a mapping (plugin, parameters, after)",
+            hint=f"write '{name}: {{plugin: NAME}}' or leave it empty for defaults",
+        )
     _no_unknown_keys(entry, _COMPONENT_KEYS, source, where)
     plugin = entry.get("plugin")
     if plugin is not None and (not isinstance(plugin, str) or not plugin):
-        raise ConfigError(f"{source}: {where}.plugin must be a plugin name",
-                          hint="run './sarathi plugins' to list installed plugins")
+        raise ConfigError(
+            f"{source}: {where}.plugin must be a plugin name", hint="run './sarathi plugins' to list installed plugins"
+        )
     parameters = entry.get("parameters") or {}
     if not isinstance(parameters, dict):
-        raise ConfigError(f"{source}: {where}.parameters must map names to values",
-                          hint="for example: parameters: {position_tolerance: 0.01}")
+        raise ConfigError(
+            f"{source}: {where}.parameters must map names to values",
+            hint="for example: parameters: {position_tolerance: 0.01}",
+        )
     for key, value in parameters.items():
         if not _is_parameter_value(value):
-            raise ConfigError(f"{source}: {where}.parameters.{key} has an unsupported value {value!r}",
-                              hint="parameter values are booleans, numbers, strings or lists of one of those")
+            raise ConfigError(
+                f"{source}: {where}.parameters.{key} has an unsupported value {value!r}",
+                hint="parameter values are booleans, numbers, strings or lists of one of those",
+            )
     after = entry.get("after", DEFAULT_AFTER.get(name, ()))
     if not isinstance(after, (list, tuple)) or not all(isinstance(a, str) for a in after):
-        raise ConfigError(f"{source}: {where}.after must be a list of component names",
-                          hint="for example: after: [robot]")
+        raise ConfigError(
+            f"{source}: {where}.after must be a list of component names", hint="for example: after: [robot]"
+        )
     return ComponentConfig(name, plugin, dict(parameters), tuple(after))
 
 
 def _process(name: str, entry: Any, source: str) -> ProcessConfig:
     where = f"processes.{name}"
     if not isinstance(entry, dict):
-        raise ConfigError(f"{source}: {where} must be a mapping with a 'command' list",
-                          hint="for example: command: [python, -m, sarathi_sim.node]")
+        raise ConfigError(
+            f"{source}: {where} must be a mapping with a 'command' list",
+            hint="for example: command: [python, -m, sarathi_sim.node]",
+        )
     _no_unknown_keys(entry, _PROCESS_KEYS, source, where)
     command = entry.get("command")
     if isinstance(command, str):
         command = command.split()
     if not command or not all(isinstance(c, (str, int, float)) for c in command):
-        raise ConfigError(f"{source}: {where}.command must be a non-empty list of words",
-                          hint="for example: command: [python, -m, sarathi_sim.node]")
+        raise ConfigError(
+            f"{source}: {where}.command must be a non-empty list of words",
+            hint="for example: command: [python, -m, sarathi_sim.node]",
+        )
     env = entry.get("env") or {}
     if not isinstance(env, dict):
         raise ConfigError(f"{source}: {where}.env must map variable names to values", hint="env: {FOO: bar}")
-    return ProcessConfig(name, tuple(str(c) for c in command), float(entry.get("ready_after_s", 0.0)),
-                         {str(k): str(v) for k, v in env.items()})
+    return ProcessConfig(
+        name,
+        tuple(str(c) for c in command),
+        float(entry.get("ready_after_s", 0.0)),
+        {str(k): str(v) for k, v in env.items()},
+    )
 
 
 def _no_unknown_keys(entry: Mapping[str, Any], allowed: set[str], source: str, where: str) -> None:
     unknown = sorted(set(map(str, entry)) - allowed)
     if unknown:
-        raise ConfigError(f"{source}: unknown key(s) {', '.join(unknown)} in {where}",
-                          hint=f"allowed there: {', '.join(sorted(allowed))}")
+        raise ConfigError(
+            f"{source}: unknown key(s) {', '.join(unknown)} in {where}",
+            hint=f"allowed there: {', '.join(sorted(allowed))}",
+        )
 
 
 def _is_parameter_value(value: Any) -> bool:
@@ -235,8 +267,7 @@ def _is_parameter_value(value: Any) -> bool:
         return True
     if isinstance(value, list):
         kinds = {type(v) for v in value}
-        return all(isinstance(v, (bool, int, float, str)) for v in value) and len(kinds) <= 1 or \
-            kinds <= {int, float}
+        return all(isinstance(v, (bool, int, float, str)) for v in value) and len(kinds) <= 1 or kinds <= {int, float}
     return False
 
 
@@ -258,14 +289,17 @@ def check_parameters(config: SystemConfig, specs_of: Mapping[str, Mapping[str, A
             where = f"{config.source}: components.{component.name}.parameters.{name}"
             if spec is None:
                 own = sorted(n for n in specs if "." not in n)
-                raise ConfigError(f"{where}: {component.name} has no parameter '{name}'",
-                                  hint=f"its parameters: {', '.join(own)}; a plugin's are '<plugin>.<name>' "
-                                       f"(see './sarathi param list {component.name}' on a running system)")
+                raise ConfigError(
+                    f"{where}: {component.name} has no parameter '{name}'",
+                    hint=f"its parameters: {', '.join(own)}; a plugin's are '<plugin>.<name>' "
+                    f"(see './sarathi param list {component.name}' on a running system)",
+                )
             value = spec.coerce(value)
             reason = spec.check(value)
             if reason is not None:
-                raise ConfigError(f"{where}: {reason}",
-                                  hint=spec.description + (f" Allowed: {spec.allowed}." if spec.allowed else ""))
+                raise ConfigError(
+                    f"{where}: {reason}", hint=spec.description + (f" Allowed: {spec.allowed}." if spec.allowed else "")
+                )
             parameters[name] = value
         checked.append(dataclasses.replace(component, parameters=parameters))
     return dataclasses.replace(config, components=tuple(checked))

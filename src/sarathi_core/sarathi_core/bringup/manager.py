@@ -51,7 +51,7 @@ class Outcome:
 
 @dataclasses.dataclass
 class Child:
-    name: str                      # process name: a component, "composed" or a helper
+    name: str  # process name: a component, "composed" or a helper
     components: tuple[str, ...]
     process: subprocess.Popen
     log_path: pathlib.Path
@@ -69,8 +69,7 @@ class Child:
 class Bringup:
     """Start, bring up, watch and stop one system."""
 
-    def __init__(self, config: SystemConfig, log_dir: pathlib.Path | None = None,
-                 verbose: bool = False) -> None:
+    def __init__(self, config: SystemConfig, log_dir: pathlib.Path | None = None, verbose: bool = False) -> None:
         self.config = config
         stamp = time.strftime("%Y%m%d-%H%M%S")
         self.log_dir = log_dir or state_dir() / "logs" / f"{stamp}-{config.name}-{os.getpid()}"
@@ -95,21 +94,27 @@ class Bringup:
         path.write_text(yaml.safe_dump(data) if data else "{}\n")
         return path
 
-    def _spawn(self, name: str, command: list[str], components: tuple[str, ...],
-               env: dict[str, str] | None = None) -> Child:
+    def _spawn(
+        self, name: str, command: list[str], components: tuple[str, ...], env: dict[str, str] | None = None
+    ) -> Child:
         log_path = self.log_dir / f"{name}.log"
-        child = Child(name, components, self._popen(command, log_path, env, "wb"), log_path, tuple(command),
-                      dict(env or {}))
+        child = Child(
+            name, components, self._popen(command, log_path, env, "wb"), log_path, tuple(command), dict(env or {})
+        )
         self.children.append(child)
         return child
 
     def _popen(self, command, log_path: pathlib.Path, env: dict[str, str] | None, mode: str) -> subprocess.Popen:
         log = open(log_path, mode)
         process = subprocess.Popen(
-            list(command), stdin=subprocess.DEVNULL,
-            stdout=None if self.verbose else log, stderr=subprocess.STDOUT if not self.verbose else None,
-            env={**os.environ, **(env or {})}, preexec_fn=_die_with_parent,
-            process_group=0)   # a terminal's Ctrl-C reaches only the manager, which stops them in order
+            list(command),
+            stdin=subprocess.DEVNULL,
+            stdout=None if self.verbose else log,
+            stderr=subprocess.STDOUT if not self.verbose else None,
+            env={**os.environ, **(env or {})},
+            preexec_fn=_die_with_parent,
+            process_group=0,
+        )  # a terminal's Ctrl-C reaches only the manager, which stops them in order
         log.close()
         return process
 
@@ -117,8 +122,9 @@ class Bringup:
         """Start every process and bring every component up; returns each one's outcome."""
         began = time.monotonic()
         self.graph = GraphClient("sarathi_lifecycle_manager")
-        running = [node for node in sorted(set(self.graph.sarathi_nodes(settle_s=1.0)))
-                   if self._answers(node)]     # discovery may still list nodes that are gone
+        running = [
+            node for node in sorted(set(self.graph.sarathi_nodes(settle_s=1.0))) if self._answers(node)
+        ]  # discovery may still list nodes that are gone
         if running:
             self.graph.close()
             self.graph = None
@@ -126,11 +132,12 @@ class Bringup:
             raise SarathiError(
                 f"a Sarathi system is already running on ROS_DOMAIN_ID={domain} "
                 f"({', '.join(n.rsplit('/', 1)[-1] for n in running)})",
-                hint="stop it first (Ctrl-C where './sarathi up' runs), or start this one with another "
-                     "ROS_DOMAIN_ID", code=ErrorCode.BUSY)
+                hint="stop it first (Ctrl-C where './sarathi up' runs), or start this one with another ROS_DOMAIN_ID",
+                code=ErrorCode.BUSY,
+            )
         for helper in self.config.processes:
             command = list(helper.command)
-            if command[0] in ("python", "python3"):   # the environment's interpreter
+            if command[0] in ("python", "python3"):  # the environment's interpreter
                 command[0] = sys.executable
             self._spawn(helper.name, command, (), dict(helper.env))
             if helper.ready_after_s:
@@ -144,7 +151,7 @@ class Bringup:
             for name in names:
                 params = self._params_file((name,), name)
                 self._spawn(name, runner + [name, "--ros-args", "--params-file", str(params)], (name,))
-        for component in self.config.components:    # clients now: they are matched while the processes start
+        for component in self.config.components:  # clients now: they are matched while the processes start
             node = f"{NAMESPACE}/{component.name}"
             self.graph.wait_service(f"{node}/change_state", _change_state_type(), timeout_s=0.0)
             self.graph.wait_service(f"{node}/get_status", _get_status_type(), timeout_s=0.0)
@@ -167,8 +174,10 @@ class Bringup:
             finally:
                 done[component.name].set()
 
-        threads = [threading.Thread(target=bring, args=(c,), name=f"bringup-{c.name}", daemon=True)
-                   for c in self.config.components]
+        threads = [
+            threading.Thread(target=bring, args=(c,), name=f"bringup-{c.name}", daemon=True)
+            for c in self.config.components
+        ]
         for thread in threads:
             thread.start()
         for thread in threads:
@@ -201,7 +210,7 @@ class Bringup:
                 outcome.hint = f"see {child.log_path if child else self.log_dir}"
                 return
         try:
-            self.graph.lifecycle_state(node)     # also after a restart: the server is new (see change_state)
+            self.graph.lifecycle_state(node)  # also after a restart: the server is new (see change_state)
             for transition in ("configure", "activate"):
                 if not self.graph.change_state(node, transition):
                     self._record_failure(outcome, node, transition)
@@ -239,11 +248,17 @@ class Bringup:
         if self._events_pub is None:
             self._events_pub = self.graph.node.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
         for name in child.components:
-            event = Event(source=f"{NAMESPACE}/lifecycle_manager", severity=Event.CRITICAL, type="component_crashed",
-                          error=error_msg(ErrorCode.COMPONENT_CRASHED,
-                                          f"{name}'s process exited with code {child.process.returncode}",
-                                          f"see {child.log_path}; the lifecycle manager restarts it"),
-                          data=[KeyValue(key="component", value=name), KeyValue(key="node", value=f"{NAMESPACE}/{name}")])
+            event = Event(
+                source=f"{NAMESPACE}/lifecycle_manager",
+                severity=Event.CRITICAL,
+                type="component_crashed",
+                error=error_msg(
+                    ErrorCode.COMPONENT_CRASHED,
+                    f"{name}'s process exited with code {child.process.returncode}",
+                    f"see {child.log_path}; the lifecycle manager restarts it",
+                ),
+                data=[KeyValue(key="component", value=name), KeyValue(key="node", value=f"{NAMESPACE}/{name}")],
+            )
             event.header.stamp = self.graph.node.get_clock().now().to_msg()
             self._events_pub.publish(event)
 

@@ -83,8 +83,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         index = argv.index("--ros-args")
         argv, ros_args = argv[:index], argv[index:]
     if not argv:
-        print(f"usage: runner COMPONENT... [--ros-args ...]; components: {', '.join(component_classes())}",
-              file=sys.stderr)
+        print(
+            f"usage: runner COMPONENT... [--ros-args ...]; components: {', '.join(component_classes())}",
+            file=sys.stderr,
+        )
         return 2
     try:
         classes = [load_component(name) for name in argv]

@@ -58,14 +58,16 @@ def find_bag(name: str) -> pathlib.Path:
         return path
     bags = default_bag_dir()
     if name == "latest":
-        found = sorted((p for p in bags.iterdir() if (p / "metadata.yaml").is_file()),
-                       key=lambda p: p.stat().st_mtime)
+        found = sorted((p for p in bags.iterdir() if (p / "metadata.yaml").is_file()), key=lambda p: p.stat().st_mtime)
         if found:
             return found[-1]
     elif (bags / name).exists():
         return bags / name
-    raise RecordingError(f"no bag '{name}'", code=ErrorCode.INVALID_REQUEST,
-                         hint=f"give a bag's directory, or the name of one under {bags} (or 'latest')")
+    raise RecordingError(
+        f"no bag '{name}'",
+        code=ErrorCode.INVALID_REQUEST,
+        hint=f"give a bag's directory, or the name of one under {bags} (or 'latest')",
+    )
 
 
 def _stop_on_signals() -> threading.Event:
@@ -85,8 +87,13 @@ def record(args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
     path = bag_path_for(args.out)
     recording = Recording(path, BagFormat.parse(args.format), custom_data={"recorder": "sarathi record"})
     with GraphClient("sarathi_cli_record") as graph:
-        recorder = TopicRecorder(graph.node, recording, args.topics or DEFAULT_TOPICS,
-                                 requests=not args.no_requests, on_problem=lambda text: out(f"  ! {text}"))
+        recorder = TopicRecorder(
+            graph.node,
+            recording,
+            args.topics or DEFAULT_TOPICS,
+            requests=not args.no_requests,
+            on_problem=lambda text: out(f"  ! {text}"),
+        )
         out(f"recording into {path} ({recording.format.value}); Ctrl-C stops")
         deadline = time.monotonic() + args.duration if args.duration else None
         try:
@@ -103,8 +110,11 @@ def record(args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
 # ------------------------------------------------------------------------ replay
 def replay(args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
     if not (args.rate > 0):
-        raise SarathiError(f"--rate {args.rate} is not positive", code=ErrorCode.INVALID_REQUEST,
-                           hint="1 plays at the recorded speed, 2 twice as fast, 0.5 at half speed")
+        raise SarathiError(
+            f"--rate {args.rate} is not positive",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="1 plays at the recorded speed, 2 twice as fast, 0.5 at half speed",
+        )
     with Bag(find_bag(args.bag)) as bag:
         if args.requests:
             return replay_requests(bag, args, out)
@@ -117,9 +127,11 @@ def _publisher_qos(topic: Any) -> Any:
     offered = topic.qos
     reliable = not offered or all(q.reliable for q in offered)
     latched = bool(offered) and all(q.transient_local for q in offered)
-    return QoSProfile(depth=max([PUBLISH_DEPTH, *(q.depth for q in offered)]),
-                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    return QoSProfile(
+        depth=max([PUBLISH_DEPTH, *(q.depth for q in offered)]),
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 def replay_topics(bag: Bag, args: argparse.Namespace, out: Callable[[str], None] = print) -> int:
@@ -131,22 +143,32 @@ def replay_topics(bag: Bag, args: argparse.Namespace, out: Callable[[str], None]
     if args.topics:
         unknown = [t for t in args.topics if t not in topics]
         if unknown:
-            raise RecordingError(f"the bag has no topic {', '.join(unknown)}", code=ErrorCode.INVALID_REQUEST,
-                                 hint=f"its topics: {', '.join(sorted(topics))}")
+            raise RecordingError(
+                f"the bag has no topic {', '.join(unknown)}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint=f"its topics: {', '.join(sorted(topics))}",
+            )
         chosen = list(args.topics)
-    else:           # requests are re-issued with --requests, not published as topics
+    else:  # requests are re-issued with --requests, not published as topics
         chosen = [t for t in topics if not is_request_topic(t, "/")]
     chosen = [t for t in chosen if topics[t].message_count]
     if not chosen:
-        raise RecordingError(f"{bag.path} holds no messages to publish", code=ErrorCode.INVALID_REQUEST,
-                             hint="choose topics with --topics")
+        raise RecordingError(
+            f"{bag.path} holds no messages to publish",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="choose topics with --topics",
+        )
     stop = _stop_on_signals()
     with GraphClient("sarathi_cli_replay") as graph:
-        publishers = {t: graph.node.create_publisher(message_class(topics[t].type_name), t,
-                                                     _publisher_qos(topics[t])) for t in chosen}
-        out(f"replaying {sum(topics[t].message_count for t in chosen)} messages on {len(chosen)} topics "
-            f"of {bag.path} at {args.rate:g}x{' in a loop' if args.loop else ''}")
-        stop.wait(args.delay)              # let subscribers discover the new publishers
+        publishers = {
+            t: graph.node.create_publisher(message_class(topics[t].type_name), t, _publisher_qos(topics[t]))
+            for t in chosen
+        }
+        out(
+            f"replaying {sum(topics[t].message_count for t in chosen)} messages on {len(chosen)} topics "
+            f"of {bag.path} at {args.rate:g}x{' in a loop' if args.loop else ''}"
+        )
+        stop.wait(args.delay)  # let subscribers discover the new publishers
         passes, published = 0, 0
         began = time.monotonic()
         while not stop.is_set():
@@ -196,8 +218,9 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
     from sarathi_core.ros.recorder import message_class
 
     topics = bag.topics
-    interfaces = {t: found[1] for t, info in topics.items()
-                  if (found := request_log.request_topic(t, info.type_name)) is not None}
+    interfaces = {
+        t: found[1] for t, info in topics.items() if (found := request_log.request_topic(t, info.type_name)) is not None
+    }
     request_topics = [t for t, interface in interfaces.items() if not args.topics or interface in args.topics]
 
     def decoded(topic: str, stamp_ns: int, data: bytes) -> Any:
@@ -206,9 +229,10 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
         except Exception as exc:  # rclpy raises its RMWError on bytes that are not the type's CDR
             raise RecordingError(
                 f"the bag {bag.path} is damaged: a message of {topic} (received at {stamp_ns} ns) is not a "
-                f"{topics[topic].type_name}: {exc}", code=ErrorCode.INVALID_REQUEST,
-                hint=f"nothing was re-issued; leave {interfaces[topic]} out (--topics the others), or: "
-                     f"{DAMAGED_HINT}") from exc
+                f"{topics[topic].type_name}: {exc}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint=f"nothing was re-issued; leave {interfaces[topic]} out (--topics the others), or: {DAMAGED_HINT}",
+            ) from exc
 
     def events():
         return ((t, topics[t].type_name, decoded(t, stamp, data)) for t, stamp, data in bag.messages(request_topics))
@@ -218,14 +242,19 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
         which = f" of {', '.join(args.topics)}" if args.topics else ""
         earlier = len(request_log.collect(events()))
         if earlier:
-            raise RecordingError(f"{bag.path} holds no requests{which} made while it recorded: its {earlier} "
-                                 "are from before it began (the latched history a recording starts with)",
-                                 code=ErrorCode.INVALID_REQUEST,
-                                 hint="start the recording, then make the requests to re-issue later")
-        raise RecordingError(f"{bag.path} holds no requests{which}", code=ErrorCode.INVALID_REQUEST,
-                             hint="requests are recorded with the reporter's record_requests (default true) "
-                                  "or by 'sarathi record'" + ("; --topics names the services and actions "
-                                                              "(e.g. /sarathi/move_to)" if args.topics else ""))
+            raise RecordingError(
+                f"{bag.path} holds no requests{which} made while it recorded: its {earlier} "
+                "are from before it began (the latched history a recording starts with)",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="start the recording, then make the requests to re-issue later",
+            )
+        raise RecordingError(
+            f"{bag.path} holds no requests{which}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="requests are recorded with the reporter's record_requests (default true) "
+            "or by 'sarathi record'"
+            + ("; --topics names the services and actions (e.g. /sarathi/move_to)" if args.topics else ""),
+        )
     steps = request_log.schedule(requests, args.rate)
     stop = _stop_on_signals()
     failures = 0
@@ -240,16 +269,24 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
             table = actions if request.kind != request_log.RequestKind.CALL else services
             if request.interface not in table:
                 cls = message_class(request.interface_type)
-                client = ActionClient(graph.node, cls, request.interface) if table is actions else \
-                    graph.node.create_client(cls, request.interface)
+                client = (
+                    ActionClient(graph.node, cls, request.interface)
+                    if table is actions
+                    else graph.node.create_client(cls, request.interface)
+                )
                 patience = min(args.timeout, SERVER_WAIT_S)
-                ready = client.wait_for_server(timeout_sec=patience) if table is actions else \
-                    client.wait_for_service(timeout_sec=patience)
+                ready = (
+                    client.wait_for_server(timeout_sec=patience)
+                    if table is actions
+                    else client.wait_for_service(timeout_sec=patience)
+                )
                 if not ready:
-                    raise SarathiError(f"{request.interface} is not available", code=ErrorCode.NOT_READY,
-                                       hint="start the system first ('./sarathi up'), with the components the "
-                                            "recording used")
-                time.sleep(0.3)      # let the server discover this client too (a first answer can be lost)
+                    raise SarathiError(
+                        f"{request.interface} is not available",
+                        code=ErrorCode.NOT_READY,
+                        hint="start the system first ('./sarathi up'), with the components the recording used",
+                    )
+                time.sleep(0.3)  # let the server discover this client too (a first answer can be lost)
                 table[request.interface] = client
             return table[request.interface]
 
@@ -260,10 +297,13 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
                 reported.add(index)
                 request = requests[index]
                 took = goal.finished_s - goal.sent_s
-                got = goal.error or (f"{request_log.GOAL_STATUS.get(goal.status, goal.status)}: "
-                                     f"{request_log.describe(goal.result)}")
-                out(f"[{goal.finished_s - began:8.2f} s]   result of goal {index + 1} ({request.interface}) "
-                    f"after {took:.2f} s: {got}")
+                got = goal.error or (
+                    f"{request_log.GOAL_STATUS.get(goal.status, goal.status)}: {request_log.describe(goal.result)}"
+                )
+                out(
+                    f"[{goal.finished_s - began:8.2f} s]   result of goal {index + 1} ({request.interface}) "
+                    f"after {took:.2f} s: {got}"
+                )
                 out(f"{'':14}recorded: {request_log.outcome(request)}{_recorded_duration(request)}")
 
         def wait(until_s: float, goals: Sequence[int] = ()) -> None:
@@ -283,8 +323,8 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
                     continue
                 stop.wait(min(0.02, max(0.0, until_s - now)) if not pending else 0.02)
 
-        missing: dict[str, str] = {}        # interface -> why it cannot be reached
-        for request in requests:            # find every server first, so that the spacing holds
+        missing: dict[str, str] = {}  # interface -> why it cannot be reached
+        for request in requests:  # find every server first, so that the spacing holds
             if request.kind != request_log.RequestKind.CANCEL and request.interface not in missing:
                 try:
                     client_for(request)
@@ -307,8 +347,10 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
             shift = max(shift, now - began - step.offset_s)
             number = f"{step.index + 1}"
             if request.interface in missing:
-                out(f"[{now - began:8.2f} s] {number}. {request.kind.value} {request.interface}: not sent, "
-                    "the server is not available")
+                out(
+                    f"[{now - began:8.2f} s] {number}. {request.kind.value} {request.interface}: not sent, "
+                    "the server is not available"
+                )
                 failures += 1
                 continue
             client = client_for(request) if request.kind != request_log.RequestKind.CANCEL else None
@@ -316,35 +358,43 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
                 goal = replayed[step.index] = _Replayed()
                 goal.sent_s = time.monotonic()
                 by_goal_id[(request.interface, request.goal_id)] = step.index
-                out(f"[{goal.sent_s - began:8.2f} s] {number}. goal {request.interface} "
-                    f"({request.interface_type.rsplit('/', 1)[-1]})")
+                out(
+                    f"[{goal.sent_s - began:8.2f} s] {number}. goal {request.interface} "
+                    f"({request.interface_type.rsplit('/', 1)[-1]})"
+                )
                 _send_goal(client, request.message, goal)
             elif request.kind == request_log.RequestKind.CANCEL:
                 index = by_goal_id.get((request.interface, request.goal_id))
                 target = replayed.get(index) if index is not None else None
                 if target is None or target.handle is None:
-                    out(f"[{now - began:8.2f} s] {number}. cancel on {request.interface}: its goal was not "
-                        "re-issued (or not accepted yet); skipped")
+                    out(
+                        f"[{now - began:8.2f} s] {number}. cancel on {request.interface}: its goal was not "
+                        "re-issued (or not accepted yet); skipped"
+                    )
                     continue
                 target.handle.cancel_goal_async()
                 out(f"[{now - began:8.2f} s] {number}. cancel goal {index + 1} ({request.interface})")
             else:
-                out(f"[{now - began:8.2f} s] {number}. call {request.interface} "
-                    f"({request.interface_type.rsplit('/', 1)[-1]})")
+                out(
+                    f"[{now - began:8.2f} s] {number}. call {request.interface} "
+                    f"({request.interface_type.rsplit('/', 1)[-1]})"
+                )
                 response = _call(client, request.message, args.timeout)
-                got = request_log.describe(response) if response is not None else \
-                    f"no answer within {args.timeout:g} s"
+                got = request_log.describe(response) if response is not None else f"no answer within {args.timeout:g} s"
                 failures += response is None
                 out(f"{'':14}returned: {got}")
                 out(f"{'':14}recorded: {request_log.outcome(request)}")
-        wait(0.0, [j for j in replayed])     # the goals still running
+        wait(0.0, [j for j in replayed])  # the goals still running
         report_finished()
         failures += sum(1 for g in replayed.values() if g.error)
     if stop.is_set():
         out("stopped")
     if failures:
-        raise SarathiError(f"{failures} of {len(requests)} requests got no answer", code=ErrorCode.TIMEOUT,
-                           hint="is every component the recording used up? see the lines above")
+        raise SarathiError(
+            f"{failures} of {len(requests)} requests got no answer",
+            code=ErrorCode.TIMEOUT,
+            hint="is every component the recording used up? see the lines above",
+        )
     out(f"re-issued {len(requests)} requests")
     return 0
 

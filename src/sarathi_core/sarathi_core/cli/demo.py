@@ -53,8 +53,11 @@ def _action(node, action_type, name: str, goal, timeout_s: float, component: str
     if client is None:
         client = ActionClient(node, action_type, name)
         if not client.wait_for_server(timeout_sec=10.0):
-            raise SarathiError(f"{name} is not available", code=ErrorCode.NOT_READY,
-                               hint=f"is the {component} component active? see './sarathi status {component}'")
+            raise SarathiError(
+                f"{name} is not available",
+                code=ErrorCode.NOT_READY,
+                hint=f"is the {component} component active? see './sarathi status {component}'",
+            )
         time.sleep(0.3)
         _CLIENTS[name] = client
     result = result_of(client, goal, timeout_s, feedback)
@@ -87,7 +90,7 @@ def move_behind_the_cylinder(graph) -> Any | None:
     goal = GotoPosition.Goal(velocity_scaling=SCALING, timeout=60.0)
     goal.target.type, goal.target.positions = KeyPoint.JOINT, HOME
     moved = _goto(graph.node, goal)
-    if moved.error_code.val != ErrorCode.SUCCESS:            # e.g. a link hiccup while everything starts
+    if moved.error_code.val != ErrorCode.SUCCESS:  # e.g. a link hiccup while everything starts
         time.sleep(1.0)
         moved = _goto(graph.node, goal)
     if moved.error_code.val != ErrorCode.SUCCESS:
@@ -101,10 +104,13 @@ def move_behind_the_cylinder(graph) -> Any | None:
             return None
         poses.append(KeyPoint(type=KeyPoint.CARTESIAN, pose=fk.poses[0]))
     key_points = [poses[0], KeyPoint(type=KeyPoint.JOINT, positions=VIA_JOINTS), poses[1]]
-    where = ", ".join(f"({p.pose.pose.position.x:.2f}, {p.pose.pose.position.y:.2f}, {p.pose.pose.position.z:.2f}) m"
-                      for p in poses)
-    print(f"\nmove_to from home through a tcp pose, a joint position and to a tcp pose behind the appendix B "
-          f"cylinder (poses {where}):")
+    where = ", ".join(
+        f"({p.pose.pose.position.x:.2f}, {p.pose.pose.position.y:.2f}, {p.pose.pose.position.z:.2f}) m" for p in poses
+    )
+    print(
+        f"\nmove_to from home through a tcp pose, a joint position and to a tcp pose behind the appendix B "
+        f"cylinder (poses {where}):"
+    )
     stages: list[str] = []
 
     def progress(message) -> None:
@@ -117,12 +123,18 @@ def move_behind_the_cylinder(graph) -> Any | None:
     if result.error_code.val != ErrorCode.SUCCESS:
         print(f"  FAILED: {result.error_code.message} (hint: {result.error_code.hint})")
         return None
-    print(f"  planned by {result.planner} in {result.planning_time * 1000:.0f} ms: {len(result.planned_path.points)} "
-          f"waypoints, every edge certified collision-free")
-    print(f"  timed by {result.trajectory_generator}: {result.trajectory_duration:.2f} s "
-          f"(computed in {result.timing_time * 1000:.0f} ms)")
-    print(f"  executed by {result.controller} in {result.execution_time:.2f} s; final joint error "
-          f"{result.final_position_error * 1000:.2f} mrad")
+    print(
+        f"  planned by {result.planner} in {result.planning_time * 1000:.0f} ms: {len(result.planned_path.points)} "
+        f"waypoints, every edge certified collision-free"
+    )
+    print(
+        f"  timed by {result.trajectory_generator}: {result.trajectory_duration:.2f} s "
+        f"(computed in {result.timing_time * 1000:.0f} ms)"
+    )
+    print(
+        f"  executed by {result.controller} in {result.execution_time:.2f} s; final joint error "
+        f"{result.final_position_error * 1000:.2f} mrad"
+    )
     return result
 
 
@@ -158,12 +170,15 @@ def recording_into(config, folder: pathlib.Path):
     """
     reporter = config.component("reporter")
     if reporter is None:
-        raise SarathiError(f"{config.source} runs no reporter, which records", code=ErrorCode.NOT_AVAILABLE,
-                           hint="add 'reporter:' to the config's components")
-    changed = dataclasses.replace(reporter, parameters={**reporter.parameters, "bag_dir": str(folder),
-                                                         "record": False})
-    return dataclasses.replace(config, components=tuple(changed if c.name == "reporter" else c
-                                                        for c in config.components))
+        raise SarathiError(
+            f"{config.source} runs no reporter, which records",
+            code=ErrorCode.NOT_AVAILABLE,
+            hint="add 'reporter:' to the config's components",
+        )
+    changed = dataclasses.replace(reporter, parameters={**reporter.parameters, "bag_dir": str(folder), "record": False})
+    return dataclasses.replace(
+        config, components=tuple(changed if c.name == "reporter" else c for c in config.components)
+    )
 
 
 def _values(status) -> dict[str, str]:
@@ -196,14 +211,20 @@ def stop_recording(graph, bag: pathlib.Path) -> None:
 
     params.set_(graph, REPORTER, "record", "false")
     if not (bag / "metadata.yaml").is_file():
-        raise _reporter_failed(graph.status(REPORTER), f"did not close the bag {bag}",
-                               "see the reporter's log; 'mcap recover' saves what an unclosed MCAP file holds")
+        raise _reporter_failed(
+            graph.status(REPORTER),
+            f"did not close the bag {bag}",
+            "see the reporter's log; 'mcap recover' saves what an unclosed MCAP file holds",
+        )
 
 
 def _reporter_failed(status, what: str, hint: str) -> SarathiError:
     """The reporter's failure to do `what`, with its last error's reason and hint (else `hint`)."""
-    return SarathiError(f"the reporter {what}: {status.last_error.message or 'no reason given'}",
-                        code=ErrorCode.FAILURE, hint=status.last_error.hint or hint)
+    return SarathiError(
+        f"the reporter {what}: {status.last_error.message or 'no reason given'}",
+        code=ErrorCode.FAILURE,
+        hint=status.last_error.hint or hint,
+    )
 
 
 def robot_description(graph, timeout_s: float = 5.0) -> str:
@@ -218,12 +239,16 @@ def robot_description(graph, timeout_s: float = 5.0) -> str:
 
     got: list[str] = []
     arrived = threading.Event()
-    subscription = graph.node.create_subscription(String, "/robot_description",
-                                                  lambda msg: (got.append(msg.data), arrived.set()), LATCHED)
+    subscription = graph.node.create_subscription(
+        String, "/robot_description", lambda msg: (got.append(msg.data), arrived.set()), LATCHED
+    )
     try:
         if not arrived.wait(timeout_s):
-            raise SarathiError(f"nothing on /robot_description within {timeout_s:g} s", code=ErrorCode.TIMEOUT,
-                               hint="is the robot component active? it publishes the robot's description")
+            raise SarathiError(
+                f"nothing on /robot_description within {timeout_s:g} s",
+                code=ErrorCode.TIMEOUT,
+                hint="is the robot component active? it publishes the robot's description",
+            )
     finally:
         graph.node.destroy_subscription(subscription)
     return got[0]
@@ -237,16 +262,17 @@ def _parameter(graph, node: str, name: str) -> Any:
     return value_of(values[0]) if values else None
 
 
-def timing_limits(graph, urdf: str, joint_names, generator: str, velocity_scaling: float,
-                  acceleration_scaling: float):
+def timing_limits(graph, urdf: str, joint_names, generator: str, velocity_scaling: float, acceleration_scaling: float):
     """The limits the trajectory generator timed a trajectory of `joint_names` within: the URDF's
     velocity limits and its acceleration rule (``acceleration_ratio``, ``acceleration_limits``),
     scaled as the request was, and `generator`'s jerk limits (None if it keeps none)."""
     from sarathi_core.robot.limits import RobotLimits
 
     robot = RobotLimits.from_urdf(urdf)
-    acceleration = robot.acceleration(_parameter(graph, TRAJECTORY_GENERATOR, "acceleration_ratio"),
-                                      _parameter(graph, TRAJECTORY_GENERATOR, "acceleration_limits") or ())
+    acceleration = robot.acceleration(
+        _parameter(graph, TRAJECTORY_GENERATOR, "acceleration_ratio"),
+        _parameter(graph, TRAJECTORY_GENERATOR, "acceleration_limits") or (),
+    )
     limits = robot.for_joints(list(joint_names), acceleration, velocity_scaling, acceleration_scaling)
     jerk_ratio = _parameter(graph, TRAJECTORY_GENERATOR, f"{generator}.jerk_ratio") or 0.0
     return limits, (np.asarray(limits.acceleration) * jerk_ratio if jerk_ratio > 0.0 else None)
@@ -286,13 +312,21 @@ def executed_motion(bag_path: str | pathlib.Path, joint_names) -> ExecutedMotion
     with Bag(bag_path) as bag:
         topics = bag.topics
         store = bag.typestore()
-        events = ((t, topics[t].type_name, store.deserialize_cdr(d, topics[t].type_name))
-                  for t, _stamp, d in bag.messages([t for t in goal_topics if t in topics]))
-        runs = [r for r in request_log.collect(events, since_ns=bag.started_ns)
-                if r.kind == request_log.RequestKind.GOAL and r.answered_ns is not None]
+        events = (
+            (t, topics[t].type_name, store.deserialize_cdr(d, topics[t].type_name))
+            for t, _stamp, d in bag.messages([t for t in goal_topics if t in topics])
+        )
+        runs = [
+            r
+            for r in request_log.collect(events, since_ns=bag.started_ns)
+            if r.kind == request_log.RequestKind.GOAL and r.answered_ns is not None
+        ]
         if not runs:
-            raise SarathiError(f"{bag.path} holds no finished {EXECUTE_PATH} goal", code=ErrorCode.INVALID_REQUEST,
-                               hint="record while the robot moves, with the reporter's record_requests on")
+            raise SarathiError(
+                f"{bag.path} holds no finished {EXECUTE_PATH} goal",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="record while the robot moves, with the reporter's record_requests on",
+            )
         run = runs[-1]
         begin_ns, end_ns = run.stamp_ns - int(PLOT_MARGIN_S * 1e9), run.answered_ns + int(PLOT_MARGIN_S * 1e9)
         stamps, rows = [], []
@@ -306,14 +340,17 @@ def executed_motion(bag_path: str | pathlib.Path, joint_names) -> ExecutedMotion
             stamps.append(stamp_ns)
             rows.append([msg.position[index[name]] for name in joint_names])
     if not stamps:
-        raise SarathiError(f"{bag.path} holds no /joint_states of {', '.join(joint_names)} while the path was "
-                           "executed", code=ErrorCode.INVALID_REQUEST,
-                           hint="record /joint_states (the reporter's record_topics)")
+        raise SarathiError(
+            f"{bag.path} holds no /joint_states of {', '.join(joint_names)} while the path was executed",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="record /joint_states (the reporter's record_topics)",
+        )
     order = np.argsort(stamps, kind="stable")
     times = (np.asarray(stamps, dtype=np.int64)[order] - run.stamp_ns) * 1e-9
     controller = getattr(run.answer, "controller", "") or ""
-    return ExecutedMotion(times, np.asarray(rows, dtype=float)[order], (run.answered_ns - run.stamp_ns) * 1e-9,
-                          controller)
+    return ExecutedMotion(
+        times, np.asarray(rows, dtype=float)[order], (run.answered_ns - run.stamp_ns) * 1e-9, controller
+    )
 
 
 def failed(what: str, exc: Exception) -> str:
@@ -323,8 +360,9 @@ def failed(what: str, exc: Exception) -> str:
     return f"{what} FAILED: {exc} (hint: is the run folder writable, and the disk not full?)"
 
 
-def write_run_plots(folder: pathlib.Path, result, limits, jerk_limits, bag: pathlib.Path | None,
-                    problems: list[str]) -> list[tuple[pathlib.Path, str]]:
+def write_run_plots(
+    folder: pathlib.Path, result, limits, jerk_limits, bag: pathlib.Path | None, problems: list[str]
+) -> list[tuple[pathlib.Path, str]]:
     """The plots of one move_to `result` in `folder`: the executed joint positions against the planned
     trajectory (from the `bag`, if there is one) and the trajectory against its `limits`.
     (path, what it shows) of each plot written; what could not be drawn is added to `problems`."""
@@ -337,25 +375,37 @@ def write_run_plots(folder: pathlib.Path, result, limits, jerk_limits, bag: path
     if bag is not None:
         try:
             motion = executed_motion(bag, names)
-            note = f"executed by {motion.controller or result.controller} in {motion.duration_s:.2f} s, " \
-                   f"recorded in {bag.name}"
-            path = plots.write_execution_plot(planned, motion.times_s, motion.positions, names,
-                                              folder / "execution.png", note)
+            note = (
+                f"executed by {motion.controller or result.controller} in {motion.duration_s:.2f} s, "
+                f"recorded in {bag.name}"
+            )
+            path = plots.write_execution_plot(
+                planned, motion.times_s, motion.positions, names, folder / "execution.png", note
+            )
             written.append((path, "the executed joint positions against the planned trajectory"))
         except (SarathiError, OSError) as exc:
             problems.append(failed("execution plot", exc))
     if timed.velocities.shape[0] == 0 or timed.accelerations.shape[0] == 0:
-        problems.append("limits plot FAILED: the trajectory has no velocities or accelerations (hint: time it "
-                        "with a trajectory generator)")
+        problems.append(
+            "limits plot FAILED: the trajectory has no velocities or accelerations (hint: time it "
+            "with a trajectory generator)"
+        )
         return written
     generator = result.trajectory_generator or "trajectory"
     scaling = "" if np.isclose(SCALING, 1.0) else f" x {SCALING:g}"
     try:
-        for path in plots.write_plots({generator: planned}, limits, names, folder,
-                                      {generator: jerk_limits}, f"the demo's move_to, joint limits{scaling}",
-                                      comparison=False):
-            written.append((path, f"the trajectory's position, velocity, acceleration and jerk against the "
-                                  f"limits{scaling}"))
+        for path in plots.write_plots(
+            {generator: planned},
+            limits,
+            names,
+            folder,
+            {generator: jerk_limits},
+            f"the demo's move_to, joint limits{scaling}",
+            comparison=False,
+        ):
+            written.append(
+                (path, f"the trajectory's position, velocity, acceleration and jerk against the limits{scaling}")
+            )
     except (SarathiError, OSError) as exc:
         problems.append(failed("limits plot", exc))
     return written
@@ -394,16 +444,24 @@ def run(graph, folder: pathlib.Path | None, record: bool = True, problems: list[
                 counts = {t: info.message_count for t, info in recorded.topics.items()}
                 span_s = (recorded.end_ns - recorded.start_ns) * 1e-9
             print(f"  recorded to {bag}")
-            print(f"    {sum(counts.values())} messages on {len(counts)} topics over {span_s:.1f} s "
-                  f"(/joint_states: {counts.get('/joint_states', 0)}); './sarathi replay {bag}' plays it")
+            print(
+                f"    {sum(counts.values())} messages on {len(counts)} topics over {span_s:.1f} s "
+                f"(/joint_states: {counts.get('/joint_states', 0)}); './sarathi replay {bag}' plays it"
+            )
         except SarathiError as exc:
             problems.append(failed("recording", exc))
             bag = None
     if result is not None and folder is not None:
         written = []
         try:
-            limits, jerk = timing_limits(graph, robot_description(graph), result.trajectory.joint_names,
-                                         result.trajectory_generator, SCALING, SCALING)
+            limits, jerk = timing_limits(
+                graph,
+                robot_description(graph),
+                result.trajectory.joint_names,
+                result.trajectory_generator,
+                SCALING,
+                SCALING,
+            )
             written = write_run_plots(folder, result, limits, jerk, bag, problems)
         except (SarathiError, OSError) as exc:
             problems.append(failed("plots", exc))

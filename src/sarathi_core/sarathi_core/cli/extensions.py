@@ -43,6 +43,9 @@ def load_extensions() -> list[CommandExtension]:
                 raise TypeError(f"{entry.value} is not a CommandExtension")
             found.append(cls())
         except Exception as exc:  # noqa: BLE001 - a broken extension must not break the CLI
-            print(f"sarathi: warning: the command '{entry.name}' ({entry.value}) is left out: "
-                  f"{type(exc).__name__}: {exc}", file=sys.stderr)
+            print(
+                f"sarathi: warning: the command '{entry.name}' ({entry.value}) is left out: "
+                f"{type(exc).__name__}: {exc}",
+                file=sys.stderr,
+            )
     return sorted(found, key=lambda command: command.NAME)

@@ -56,14 +56,17 @@ def status_row(status) -> dict[str, str]:
     note = status.activity_detail
     if status.last_error.val not in (0, 1):
         note = status.last_error.message + (f" (hint: {status.last_error.hint})" if status.last_error.hint else "")
-    return {"component": status.name, "state": status.lifecycle_state.label,
-            "plugin": status.plugin or "-", "activity": ACTIVITY_NAMES.get(status.activity, "?"),
-            "note": note}
+    return {
+        "component": status.name,
+        "state": status.lifecycle_state.label,
+        "plugin": status.plugin or "-",
+        "activity": ACTIVITY_NAMES.get(status.activity, "?"),
+        "note": note,
+    }
 
 
 # --------------------------------------------------------------------- commands
-def collect_statuses(graph, only: str | None = None, names: list[str] | None = None,
-                     settle_s: float = 1.0) -> list:
+def collect_statuses(graph, only: str | None = None, names: list[str] | None = None, settle_s: float = 1.0) -> list:
     """Latest status of every running component (or of `only`, or of the given `names`).
 
     The event processor's /sarathi/get_status knows every component that has
@@ -83,14 +86,14 @@ def collect_statuses(graph, only: str | None = None, names: list[str] | None = N
             pass
     if names is not None:
         nodes = [f"{NAMESPACE}/{n}" for n in names]
-    else:   # and what discovery finds that the event processor has not heard from yet
+    else:  # and what discovery finds that the event processor has not heard from yet
         nodes = graph.sarathi_nodes(settle_s=1.0)
     for node in nodes:
         if node not in statuses:
             try:
                 statuses[node] = graph.status(node, timeout_s=3.0)
             except GraphError as exc:
-                if names is not None:     # asked for by name: say what went wrong in its row
+                if names is not None:  # asked for by name: say what went wrong in its row
                     statuses[node] = _unreachable(node, exc)
                 # else discovery listed a node that has just gone; it is not running
     return [statuses[k] for k in sorted(statuses)]
@@ -115,8 +118,7 @@ def cmd_status(args: argparse.Namespace) -> int:
         except GraphError as exc:
             return fail(exc)
     if not statuses:
-        return fail("no Sarathi component is running",
-                    "start one with './sarathi up' (or './sarathi demo')")
+        return fail("no Sarathi component is running", "start one with './sarathi up' (or './sarathi demo')")
     print(status_table([status_row(s) for s in statuses]))
     return 0
 
@@ -147,8 +149,7 @@ def cmd_lifecycle(args: argparse.Namespace) -> int:
     from sarathi_core.ros.graph import TRANSITIONS, GraphClient, GraphError
 
     if args.transition not in TRANSITIONS:
-        return fail(f"unknown transition '{args.transition}'",
-                    f"transitions: {', '.join(TRANSITIONS)}", USAGE_ERROR)
+        return fail(f"unknown transition '{args.transition}'", f"transitions: {', '.join(TRANSITIONS)}", USAGE_ERROR)
     with GraphClient() as graph:
         try:
             node = graph.resolve(args.node)
@@ -157,8 +158,10 @@ def cmd_lifecycle(args: argparse.Namespace) -> int:
         except GraphError as exc:
             return fail(exc)
     if not ok:
-        return fail(f"{args.transition} of {node} failed: {status.last_error.message or 'no reason given'}",
-                    status.last_error.hint)
+        return fail(
+            f"{args.transition} of {node} failed: {status.last_error.message or 'no reason given'}",
+            status.last_error.hint,
+        )
     print(f"{node}: {status.lifecycle_state.label}")
     return 0
 
@@ -168,9 +171,11 @@ def cmd_param(args: argparse.Namespace) -> int:
     from sarathi_core.ros.graph import GraphClient, GraphError
 
     if args.action in ("get", "set") and not args.name:
-        return fail(f"param {args.action} needs a parameter name",
-                    f"./sarathi param {args.action} {args.node} NAME" + (" VALUE" if args.action == "set" else ""),
-                    USAGE_ERROR)
+        return fail(
+            f"param {args.action} needs a parameter name",
+            f"./sarathi param {args.action} {args.node} NAME" + (" VALUE" if args.action == "set" else ""),
+            USAGE_ERROR,
+        )
     if args.action == "set" and args.value is None:
         return fail("param set needs a value", f"./sarathi param set {args.node} {args.name} VALUE", USAGE_ERROR)
     with GraphClient() as graph:
@@ -222,8 +227,15 @@ def _print_outcomes(bringup) -> bool:
     for outcome in bringup.outcomes.values():
         ok &= outcome.ok
         note = "" if outcome.ok else outcome.message + (f" (hint: {outcome.hint})" if outcome.hint else "")
-        rows.append({"component": outcome.name, "state": outcome.state, "plugin": outcome.plugin or "-",
-                     "activity": f"{outcome.seconds:5.2f} s" if outcome.ok else "failed", "note": note})
+        rows.append(
+            {
+                "component": outcome.name,
+                "state": outcome.state,
+                "plugin": outcome.plugin or "-",
+                "activity": f"{outcome.seconds:5.2f} s" if outcome.ok else "failed",
+                "note": note,
+            }
+        )
     print(status_table(rows).replace("ACTIVITY", "UP AFTER"))
     return ok
 
@@ -240,8 +252,10 @@ def cmd_up(args: argparse.Namespace) -> int:
         signal.signal(sig, lambda *_: stop.set())
     bringup = Bringup(config, verbose=args.verbose)
     try:
-        print(f"bringing up '{config.name}' from {config.source} "
-              f"({'one process' if config.compose else 'one process per component'}); logs in {bringup.log_dir}")
+        print(
+            f"bringing up '{config.name}' from {config.source} "
+            f"({'one process' if config.compose else 'one process per component'}); logs in {bringup.log_dir}"
+        )
         try:
             bringup.start()
         except SarathiError as exc:
@@ -259,17 +273,22 @@ def cmd_up(args: argparse.Namespace) -> int:
             for child in bringup.dead_children():
                 if child.name in reported:
                     continue
-                print(f"process {child.name} exited with code {child.process.returncode}; log: {child.log_path}",
-                      file=sys.stderr)
+                print(
+                    f"process {child.name} exited with code {child.process.returncode}; log: {child.log_path}",
+                    file=sys.stderr,
+                )
                 if not child.components or child.restarts >= config.max_restarts:
-                    reported.add(child.name)       # a helper (the simulator) or restarted too often: left down
+                    reported.add(child.name)  # a helper (the simulator) or restarted too often: left down
                     if child.components:
-                        print(f"  not restarted: it died {child.restarts + 1} times (max_restarts "
-                              f"{config.max_restarts})", file=sys.stderr)
+                        print(
+                            f"  not restarted: it died {child.restarts + 1} times (max_restarts {config.max_restarts})",
+                            file=sys.stderr,
+                        )
                     continue
                 outcomes = bringup.restart(child)
-                print(f"  restarted {child.name}: " + ", ".join(f"{o.name} {o.state}" for o in outcomes),
-                      file=sys.stderr)
+                print(
+                    f"  restarted {child.name}: " + ", ".join(f"{o.name} {o.state}" for o in outcomes), file=sys.stderr
+                )
         return 0
     finally:
         bringup.stop()
@@ -290,11 +309,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
     try:
         folder = demo.run_folder(args.out)
         config, record = demo.recording_into(config, folder), True
-    except SarathiError as exc:          # the demo still runs: only its recording is lost
+    except SarathiError as exc:  # the demo still runs: only its recording is lost
         problems.append(demo.failed("recording", exc))
         print(f"! not recording: {exc.message} (hint: {exc.hint})")
-    print(f"Sarathi demo: bringing up '{config.name}' ({config.source})"
-          + (f"; the run is recorded and plotted into {folder}" if folder is not None else ""))
+    print(
+        f"Sarathi demo: bringing up '{config.name}' ({config.source})"
+        + (f"; the run is recorded and plotted into {folder}" if folder is not None else "")
+    )
     with Bringup(config) as bringup:
         try:
             bringup.start()
@@ -361,8 +382,17 @@ def cmd_config_check(args: argparse.Namespace) -> int:
         config = _load_system(args.config)
     except SarathiError as exc:
         return fail(exc)
-    print(yaml.safe_dump({"file": config.source, "name": config.name, "compose": config.compose,
-                          "bring-up order": [c.name for c in config.components]}, sort_keys=False).strip())
+    print(
+        yaml.safe_dump(
+            {
+                "file": config.source,
+                "name": config.name,
+                "compose": config.compose,
+                "bring-up order": [c.name for c in config.components],
+            },
+            sort_keys=False,
+        ).strip()
+    )
     return 0
 
 
@@ -372,8 +402,7 @@ def cmd_docs(args: argparse.Namespace) -> int:
 
     docs_dir = pathlib.Path(args.docs_dir) if args.docs_dir else _root() / "docs"
     if not (docs_dir / "components").is_dir():
-        return fail(f"no {docs_dir / 'components'} directory", "run from the checkout, or give --docs-dir",
-                    USAGE_ERROR)
+        return fail(f"no {docs_dir / 'components'} directory", "run from the checkout, or give --docs-dir", USAGE_ERROR)
     try:
         components = params.declared_parameters()
         if args.check:
@@ -415,12 +444,21 @@ class _ViaPoint(argparse.Action):
 def _key_point_options(parser: argparse.ArgumentParser) -> None:
     """The key points of move and plan (read by `sarathi_core.cli.motion.key_points_of`)."""
     parser.add_argument("--joint", metavar="Q1,Q2,...", help="destination in joint space, rad")
-    parser.add_argument("--pose", metavar="X,Y,Z[,QX,QY,QZ,QW]",
-                        help="destination pose of --link in the robot's base frame, m (quaternion default: none)")
-    parser.add_argument("--via", metavar="Q1,Q2,...", action=_ViaPoint, dest="via",
-                        help="a joint key point on the way (repeat for more; in order with --via-pose)")
-    parser.add_argument("--via-pose", metavar="X,Y,Z[,...]", action=_ViaPoint, dest="via",
-                        help="a Cartesian key point on the way")
+    parser.add_argument(
+        "--pose",
+        metavar="X,Y,Z[,QX,QY,QZ,QW]",
+        help="destination pose of --link in the robot's base frame, m (quaternion default: none)",
+    )
+    parser.add_argument(
+        "--via",
+        metavar="Q1,Q2,...",
+        action=_ViaPoint,
+        dest="via",
+        help="a joint key point on the way (repeat for more; in order with --via-pose)",
+    )
+    parser.add_argument(
+        "--via-pose", metavar="X,Y,Z[,...]", action=_ViaPoint, dest="via", help="a Cartesian key point on the way"
+    )
     parser.add_argument("--link", default="", help="the link of the poses (default: the robot's tip, the tcp)")
     parser.add_argument("--planner", default="", help="planner plugin for this request (default: the planner's)")
     parser.add_argument("--planning-time", type=float, default=0.0, help="s (default: the planner's)")
@@ -438,8 +476,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="the main job on the simulator")
     demo.add_argument("--config", help="system config YAML (default: config/sim.yaml)")
-    demo.add_argument("--out", help="folder of the run's bag and plots (default: a new "
-                                    "$SARATHI_STATE_DIR/runs/demo-<time>/)")
+    demo.add_argument(
+        "--out", help="folder of the run's bag and plots (default: a new $SARATHI_STATE_DIR/runs/demo-<time>/)"
+    )
     demo.set_defaults(func=cmd_demo)
 
     status = sub.add_parser("status", help="every component's state, plugin and activity")
@@ -470,40 +509,73 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("config", nargs="?")
     check.set_defaults(func=cmd_config_check)
 
-    record = sub.add_parser("record", help="record topics and requests of the running system into a rosbag2 "
-                                           "bag until Ctrl-C")
-    record.add_argument("--out", help="the bag's directory (a new bag inside it if it is an existing directory; "
-                                      "default: a new one under $SARATHI_STATE_DIR/bags)")
-    record.add_argument("--topics", nargs="+", metavar="TOPIC",
-                        help="topics to record (default: those of the reporter's record_topics default)")
+    record = sub.add_parser(
+        "record", help="record topics and requests of the running system into a rosbag2 bag until Ctrl-C"
+    )
+    record.add_argument(
+        "--out",
+        help="the bag's directory (a new bag inside it if it is an existing directory; "
+        "default: a new one under $SARATHI_STATE_DIR/bags)",
+    )
+    record.add_argument(
+        "--topics",
+        nargs="+",
+        metavar="TOPIC",
+        help="topics to record (default: those of the reporter's record_topics default)",
+    )
     record.add_argument("--format", default="mcap", choices=("mcap", "sqlite3"), help="storage (default mcap)")
-    record.add_argument("--no-requests", action="store_true",
-                        help="leave out the requests (action goals, cancels, results, service calls)")
+    record.add_argument(
+        "--no-requests",
+        action="store_true",
+        help="leave out the requests (action goals, cancels, results, service calls)",
+    )
     record.add_argument("--duration", type=float, default=0.0, help="stop after this many seconds (default: Ctrl-C)")
     record.set_defaults(func=cmd_record)
 
-    replay = sub.add_parser("replay", help="publish a bag's topics again with their timing, or re-issue its "
-                                           "requests against the running system (--requests)")
+    replay = sub.add_parser(
+        "replay",
+        help="publish a bag's topics again with their timing, or re-issue its "
+        "requests against the running system (--requests)",
+    )
     replay.add_argument("bag", help="the bag's directory, its name under $SARATHI_STATE_DIR/bags, or 'latest'")
     replay.add_argument("--rate", type=float, default=1.0, help="speed factor (default 1: as recorded)")
     replay.add_argument("--loop", action="store_true", help="play the topics again and again until Ctrl-C")
-    replay.add_argument("--topics", nargs="+", metavar="TOPIC",
-                        help="only these topics (with --requests: only the requests of these actions/services)")
-    replay.add_argument("--requests", action="store_true",
-                        help="re-issue the recorded goals and service calls, in order and with their spacing, "
-                             "waiting for each goal's result, and print what each returned")
-    replay.add_argument("--delay", type=float, default=1.0,
-                        help="s to wait after creating the publishers, so that subscribers match (default 1)")
-    replay.add_argument("--timeout", type=float, default=120.0,
-                        help="longest wait for each goal's result and each call's answer, s (default 120)")
+    replay.add_argument(
+        "--topics",
+        nargs="+",
+        metavar="TOPIC",
+        help="only these topics (with --requests: only the requests of these actions/services)",
+    )
+    replay.add_argument(
+        "--requests",
+        action="store_true",
+        help="re-issue the recorded goals and service calls, in order and with their spacing, "
+        "waiting for each goal's result, and print what each returned",
+    )
+    replay.add_argument(
+        "--delay",
+        type=float,
+        default=1.0,
+        help="s to wait after creating the publishers, so that subscribers match (default 1)",
+    )
+    replay.add_argument(
+        "--timeout",
+        type=float,
+        default=120.0,
+        help="longest wait for each goal's result and each call's answer, s (default 120)",
+    )
     replay.set_defaults(func=cmd_replay)
 
     move = sub.add_parser("move", help="plan, time and move through key points (/sarathi/move_to)")
     _key_point_options(move)
     move.add_argument("--generator", default="", help="trajectory generator plugin for this request")
     move.add_argument("--controller", default="", help="controller plugin for this request")
-    move.add_argument("--scaling", type=float, default=0.0,
-                      help="fraction of the joint velocity and acceleration limits, [0, 1] (0: the default)")
+    move.add_argument(
+        "--scaling",
+        type=float,
+        default=0.0,
+        help="fraction of the joint velocity and acceleration limits, [0, 1] (0: the default)",
+    )
     move.add_argument("--plan-only", action="store_true", help="plan and time, do not move")
     move.add_argument("--out", help="also write the planned path to this YAML file")
     move.set_defaults(func=cmd_move)
@@ -516,8 +588,12 @@ def build_parser() -> argparse.ArgumentParser:
     execute = sub.add_parser("execute", help="move along a path from a YAML file (/sarathi/execute_path)")
     execute.add_argument("file", help="YAML: joint_names: [...], points: [[...], ...] (rad), e.g. from 'plan --out'")
     execute.add_argument("--controller", default="", help="controller plugin for this request")
-    execute.add_argument("--scaling", type=float, default=0.0,
-                         help="fraction of the joint velocity limits, [0, 1] (0: the controller's default)")
+    execute.add_argument(
+        "--scaling",
+        type=float,
+        default=0.0,
+        help="fraction of the joint velocity limits, [0, 1] (0: the controller's default)",
+    )
     execute.set_defaults(func=cmd_execute)
 
     scene = sub.add_parser("scene", help="load, show or change the planning scene")
@@ -526,8 +602,11 @@ def build_parser() -> argparse.ArgumentParser:
     load.add_argument("file")
     load.add_argument("--add", action="store_true", help="add the file's obstacles to the scene instead")
     actions.add_parser("show", help="the scene's obstacles")
-    add = actions.add_parser("add", help="add an obstacle (m, robot base frame): box NAME X,Y,Z SX,SY,SZ, "
-                                         "sphere NAME X,Y,Z R, cylinder NAME X,Y,Z R,H")
+    add = actions.add_parser(
+        "add",
+        help="add an obstacle (m, robot base frame): box NAME X,Y,Z SX,SY,SZ, "
+        "sphere NAME X,Y,Z R, cylinder NAME X,Y,Z R,H",
+    )
     add.add_argument("kind", choices=("box", "sphere", "cylinder"))
     add.add_argument("name")
     add.add_argument("xyz", metavar="X,Y,Z")
@@ -537,14 +616,13 @@ def build_parser() -> argparse.ArgumentParser:
     scene.set_defaults(func=cmd_scene)
 
     docs = sub.add_parser("docs", help="rewrite the parameter tables in docs/components/ from the code")
-    docs.add_argument("--check", action="store_true",
-                      help="change nothing; exit 1 naming the stale pages")
+    docs.add_argument("--check", action="store_true", help="change nothing; exit 1 naming the stale pages")
     docs.add_argument("--docs-dir", help="the docs directory (default: docs/ of the checkout)")
     docs.set_defaults(func=cmd_docs)
 
     from sarathi_core.cli.extensions import load_extensions
 
-    for extension in load_extensions():     # commands of other packages (group sarathi.cli)
+    for extension in load_extensions():  # commands of other packages (group sarathi.cli)
         if extension.NAME in sub.choices:
             continue
         own = sub.add_parser(extension.NAME, help=extension.HELP)
@@ -561,8 +639,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return USAGE_ERROR
     choices = parser._subparsers._group_actions[0].choices  # noqa: SLF001 (argparse has no API)
     if argv[0] not in choices and not argv[0].startswith("-"):
-        return fail(f"unknown command '{argv[0]}'",
-                    f"commands: {', '.join(choices)}, test, exec, bench, setup", USAGE_ERROR)
+        return fail(
+            f"unknown command '{argv[0]}'", f"commands: {', '.join(choices)}, test, exec, bench, setup", USAGE_ERROR
+        )
     args = parser.parse_args(protect_negative_lists(argv))
     if not hasattr(args, "func"):
         parser.print_help()

@@ -31,8 +31,10 @@ def numbers(text: str, what: str) -> list[float]:
     try:
         values = [float(v) for v in text.strip().split(",")]
     except ValueError:
-        raise InvalidRequestError(f"{what} {text.strip()!r} is not a comma-separated list of numbers",
-                                  hint="e.g. 0,-1.57,1.57,0,1.2,0 (no spaces)") from None
+        raise InvalidRequestError(
+            f"{what} {text.strip()!r} is not a comma-separated list of numbers",
+            hint="e.g. 0,-1.57,1.57,0,1.2,0 (no spaces)",
+        ) from None
     return values
 
 
@@ -43,19 +45,25 @@ def joint_point(text: str, what: str = "--joint") -> t.JointKeyPoint:
 def pose_point(text: str, link: str = "", what: str = "--pose") -> t.PoseKeyPoint:
     values = numbers(text, what)
     if len(values) not in (3, 7):
-        raise InvalidRequestError(f"{what} takes x,y,z or x,y,z,qx,qy,qz,qw, not {len(values)} numbers",
-                                  hint="metres in the robot's base frame, then a unit quaternion "
-                                       "(default 0,0,0,1: the base frame's own orientation)")
+        raise InvalidRequestError(
+            f"{what} takes x,y,z or x,y,z,qx,qy,qz,qw, not {len(values)} numbers",
+            hint="metres in the robot's base frame, then a unit quaternion "
+            "(default 0,0,0,1: the base frame's own orientation)",
+        )
     return t.pose(values[:3], values[3:] or (0.0, 0.0, 0.0, 1.0), link=link)
 
 
 def key_points_of(args: argparse.Namespace) -> list[t.KeyPoint]:
     """The via points in the order given, then the destination (``--joint`` or ``--pose``)."""
     if (args.joint is None) == (args.pose is None):
-        raise InvalidRequestError("give the destination: --joint Q1,Q2,... or --pose X,Y,Z[,QX,QY,QZ,QW]",
-                                  hint="and optionally --via / --via-pose key points on the way")
-    points = [joint_point(text, "--via") if kind == "joint" else pose_point(text, args.link, "--via-pose")
-              for kind, text in args.via or ()]
+        raise InvalidRequestError(
+            "give the destination: --joint Q1,Q2,... or --pose X,Y,Z[,QX,QY,QZ,QW]",
+            hint="and optionally --via / --via-pose key points on the way",
+        )
+    points = [
+        joint_point(text, "--via") if kind == "joint" else pose_point(text, args.link, "--via-pose")
+        for kind, text in args.via or ()
+    ]
     points.append(joint_point(args.joint) if args.joint is not None else pose_point(args.pose, args.link))
     return points
 
@@ -76,8 +84,10 @@ class Progress:
     def _draw(self, feedback: t.Feedback) -> None:
         filled = round(self.width * min(1.0, max(0.0, feedback.progress)))
         extra = f"  tracking error {feedback.tracking_error * 1000:.1f} mrad" if feedback.stage == "executing" else ""
-        self.stream.write(f"\r{feedback.stage:<10} [{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{feedback.progress * 100:3.0f}%{extra}   ")
+        self.stream.write(
+            f"\r{feedback.stage:<10} [{'#' * filled}{'.' * (self.width - filled)}] "
+            f"{feedback.progress * 100:3.0f}%{extra}   "
+        )
         self.stream.flush()
 
     def update(self, feedback: t.Feedback | None) -> None:
@@ -138,8 +148,10 @@ def _ms(seconds: float) -> str:
 
 def plan_summary(result: t.PlanResult | t.MoveResult) -> str:
     length = result.length if isinstance(result, t.PlanResult) else _joint_length(result.path)
-    return (f"planned with {result.planner} in {_ms(result.planning_time)}: {len(result.path)} waypoints, "
-            f"{length:.2f} rad of joint motion")
+    return (
+        f"planned with {result.planner} in {_ms(result.planning_time)}: {len(result.path)} waypoints, "
+        f"{length:.2f} rad of joint motion"
+    )
 
 
 def _joint_length(path: Any) -> float:
@@ -147,14 +159,17 @@ def _joint_length(path: Any) -> float:
 
 
 def move_summary(result: t.MoveResult) -> list[str]:
-    lines = [plan_summary(result),
-             f"timed with {result.trajectory_generator} in {_ms(result.timing_time)}: trajectory of "
-             f"{result.duration:.2f} s"]
+    lines = [
+        plan_summary(result),
+        f"timed with {result.trajectory_generator} in {_ms(result.timing_time)}: trajectory of {result.duration:.2f} s",
+    ]
     if result.plan_only:
         lines.append("not moved (--plan-only)")
     else:
-        lines.append(f"moved with {result.controller} in {result.execution_time:.2f} s: final error "
-                     f"{result.final_error * 1000:.2f} mrad")
+        lines.append(
+            f"moved with {result.controller} in {result.execution_time:.2f} s: final error "
+            f"{result.final_error * 1000:.2f} mrad"
+        )
     return lines
 
 
@@ -198,10 +213,20 @@ def move(args: argparse.Namespace) -> int:
     except SarathiError as exc:
         return _usage(exc)
     try:
-        result = _goal(lambda sarathi, shown: sarathi.move_to(
-            *points, planner=args.planner, generator=args.generator, controller=args.controller,
-            velocity_scaling=scaling, acceleration_scaling=scaling, planning_time=args.planning_time,
-            plan_only=args.plan_only, on_feedback=shown, wait=False))
+        result = _goal(
+            lambda sarathi, shown: sarathi.move_to(
+                *points,
+                planner=args.planner,
+                generator=args.generator,
+                controller=args.controller,
+                velocity_scaling=scaling,
+                acceleration_scaling=scaling,
+                planning_time=args.planning_time,
+                plan_only=args.plan_only,
+                on_feedback=shown,
+                wait=False,
+            )
+        )
     except SarathiError as exc:
         return fail(exc)
     print("\n".join(move_summary(result)))
@@ -216,8 +241,11 @@ def plan(args: argparse.Namespace) -> int:
     except SarathiError as exc:
         return _usage(exc)
     try:
-        result = _goal(lambda sarathi, shown: sarathi.plan(
-            *points, planner=args.planner, planning_time=args.planning_time, on_feedback=shown, wait=False))
+        result = _goal(
+            lambda sarathi, shown: sarathi.plan(
+                *points, planner=args.planner, planning_time=args.planning_time, on_feedback=shown, wait=False
+            )
+        )
     except SarathiError as exc:
         return fail(exc)
     print(plan_summary(result))
@@ -234,13 +262,22 @@ def execute(args: argparse.Namespace) -> int:
         return _usage(exc)
     try:
         joint_names, path = read_path_file(args.file)
-        result = _goal(lambda sarathi, shown: sarathi.execute(
-            path, joint_names=joint_names, controller=args.controller, velocity_scaling=scaling,
-            on_feedback=shown, wait=False))
+        result = _goal(
+            lambda sarathi, shown: sarathi.execute(
+                path,
+                joint_names=joint_names,
+                controller=args.controller,
+                velocity_scaling=scaling,
+                on_feedback=shown,
+                wait=False,
+            )
+        )
     except SarathiError as exc:
         return fail(exc)
-    print(f"moved with {result.controller} in {result.execution_time:.2f} s: final error "
-          f"{result.final_error * 1000:.2f} mrad, largest tracking error {result.max_tracking_error * 1000:.2f} mrad")
+    print(
+        f"moved with {result.controller} in {result.execution_time:.2f} s: final error "
+        f"{result.final_error * 1000:.2f} mrad, largest tracking error {result.max_tracking_error * 1000:.2f} mrad"
+    )
     return 0
 
 
@@ -265,21 +302,36 @@ def scene_table(scene: t.Scene) -> str:
     rows = [("ID", "SHAPE", "POSITION (m)", "SIZE (m)", "")]
     for obstacle in scene.obstacles:
         for k, part in enumerate(obstacle.parts):
-            size = f"{len(part.triangles)} triangles" if part.kind == "mesh" else \
-                ", ".join(f"{label} {v:.3g}" for label, v in zip(t.SHAPE_DIMENSIONS[part.kind], part.dimensions))
-            rows.append((obstacle.id if k == 0 else "", part.kind, ", ".join(f"{v:.3f}" for v in part.xyz), size,
-                         "visual only" if obstacle.visual_only and k == 0 else ""))
+            size = (
+                f"{len(part.triangles)} triangles"
+                if part.kind == "mesh"
+                else ", ".join(f"{label} {v:.3g}" for label, v in zip(t.SHAPE_DIMENSIONS[part.kind], part.dimensions))
+            )
+            rows.append(
+                (
+                    obstacle.id if k == 0 else "",
+                    part.kind,
+                    ", ".join(f"{v:.3f}" for v in part.xyz),
+                    size,
+                    "visual only" if obstacle.visual_only and k == 0 else "",
+                )
+            )
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     table = "\n".join("  ".join(c.ljust(w) for c, w in zip(r, widths + [0])).rstrip() for r in rows)
-    return (f"scene revision {scene.revision}: {len(scene.obstacles)} obstacle(s) around {scene.robot_name}, "
-            f"positions in {scene.base_frame}\n{table}")
+    return (
+        f"scene revision {scene.revision}: {len(scene.obstacles)} obstacle(s) around {scene.robot_name}, "
+        f"positions in {scene.base_frame}\n{table}"
+    )
 
 
 def scene(args: argparse.Namespace) -> int:
 
     if args.scene_action is None:
-        return fail("scene needs an action", "./sarathi scene load FILE | show | add " + SHAPE_USAGE +
-                    " | remove NAME", USAGE_ERROR)
+        return fail(
+            "scene needs an action",
+            "./sarathi scene load FILE | show | add " + SHAPE_USAGE + " | remove NAME",
+            USAGE_ERROR,
+        )
     try:
         obstacle = obstacle_of(args.kind, args.name, args.xyz, args.size) if args.scene_action == "add" else None
     except SarathiError as exc:
@@ -297,6 +349,8 @@ def scene(args: argparse.Namespace) -> int:
                 change = sarathi.remove_objects(*args.names)
     except SarathiError as exc:
         return fail(exc)
-    print(f"scene revision {change.revision}: {len(change.object_ids)} obstacle(s): "
-          f"{', '.join(change.object_ids) or 'none'}")
+    print(
+        f"scene revision {change.revision}: {len(change.object_ids)} obstacle(s): "
+        f"{', '.join(change.object_ids) or 'none'}"
+    )
     return 0

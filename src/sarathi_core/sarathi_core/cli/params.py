@@ -13,10 +13,14 @@ from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.ros.graph import GraphClient
 
 TYPE_NAMES = {
-    ParameterType.PARAMETER_BOOL: "bool", ParameterType.PARAMETER_INTEGER: "integer",
-    ParameterType.PARAMETER_DOUBLE: "double", ParameterType.PARAMETER_STRING: "string",
-    ParameterType.PARAMETER_BOOL_ARRAY: "bool[]", ParameterType.PARAMETER_INTEGER_ARRAY: "integer[]",
-    ParameterType.PARAMETER_DOUBLE_ARRAY: "double[]", ParameterType.PARAMETER_STRING_ARRAY: "string[]",
+    ParameterType.PARAMETER_BOOL: "bool",
+    ParameterType.PARAMETER_INTEGER: "integer",
+    ParameterType.PARAMETER_DOUBLE: "double",
+    ParameterType.PARAMETER_STRING: "string",
+    ParameterType.PARAMETER_BOOL_ARRAY: "bool[]",
+    ParameterType.PARAMETER_INTEGER_ARRAY: "integer[]",
+    ParameterType.PARAMETER_DOUBLE_ARRAY: "double[]",
+    ParameterType.PARAMETER_STRING_ARRAY: "string[]",
     ParameterType.PARAMETER_NOT_SET: "not set",
 }
 
@@ -47,12 +51,21 @@ def parameter_value(text: str, type_id: int, name: str) -> ParameterValue:
     wanted = TYPE_NAMES.get(type_id, "?")
     out = ParameterValue(type=type_id)
     article = "an" if wanted[0] in "aeiou" else "a"
-    bad = ParamCliError(f"{name} takes {article} {wanted}; {text!r} is not one",
-                        hint={"bool": "use true or false", "integer": "use a whole number, e.g. 5",
-                              "double": "use a number, e.g. 0.5", "string": "quote it if it looks like a number"}
-                        .get(wanted, "give a YAML list, e.g. [1, 2]"))
-    scalar = {ParameterType.PARAMETER_BOOL: bool, ParameterType.PARAMETER_INTEGER: int,
-              ParameterType.PARAMETER_DOUBLE: float, ParameterType.PARAMETER_STRING: str}
+    bad = ParamCliError(
+        f"{name} takes {article} {wanted}; {text!r} is not one",
+        hint={
+            "bool": "use true or false",
+            "integer": "use a whole number, e.g. 5",
+            "double": "use a number, e.g. 0.5",
+            "string": "quote it if it looks like a number",
+        }.get(wanted, "give a YAML list, e.g. [1, 2]"),
+    )
+    scalar = {
+        ParameterType.PARAMETER_BOOL: bool,
+        ParameterType.PARAMETER_INTEGER: int,
+        ParameterType.PARAMETER_DOUBLE: float,
+        ParameterType.PARAMETER_STRING: str,
+    }
     if type_id in scalar:
         kind = scalar[type_id]
         if kind is str:
@@ -61,13 +74,14 @@ def parameter_value(text: str, type_id: int, name: str) -> ParameterValue:
             raw = float(raw)
         if not isinstance(raw, kind) or (kind is int and isinstance(raw, bool)):
             raise bad
-        setattr(out, {bool: "bool_value", int: "integer_value", float: "double_value",
-                      str: "string_value"}[kind], raw)
+        setattr(out, {bool: "bool_value", int: "integer_value", float: "double_value", str: "string_value"}[kind], raw)
         return out
-    arrays = {ParameterType.PARAMETER_BOOL_ARRAY: (bool, "bool_array_value"),
-              ParameterType.PARAMETER_INTEGER_ARRAY: (int, "integer_array_value"),
-              ParameterType.PARAMETER_DOUBLE_ARRAY: (float, "double_array_value"),
-              ParameterType.PARAMETER_STRING_ARRAY: (str, "string_array_value")}
+    arrays = {
+        ParameterType.PARAMETER_BOOL_ARRAY: (bool, "bool_array_value"),
+        ParameterType.PARAMETER_INTEGER_ARRAY: (int, "integer_array_value"),
+        ParameterType.PARAMETER_DOUBLE_ARRAY: (float, "double_array_value"),
+        ParameterType.PARAMETER_STRING_ARRAY: (str, "string_array_value"),
+    }
     if type_id not in arrays or not isinstance(raw, list):
         raise bad
     kind, field = arrays[type_id]
@@ -82,9 +96,11 @@ def _describe(graph: GraphClient, node: str, name: str):
     names = graph.list_parameters(node)
     if name not in names:
         short = node.rsplit("/", 1)[-1]
-        raise ParamCliError(f"{short} has no parameter '{name}'",
-                            hint=f"its parameters: {', '.join(n for n in names if n != 'use_sim_time')}; "
-                                 f"see './sarathi param list {short}'")
+        raise ParamCliError(
+            f"{short} has no parameter '{name}'",
+            hint=f"its parameters: {', '.join(n for n in names if n != 'use_sim_time')}; "
+            f"see './sarathi param list {short}'",
+        )
     return graph.describe_parameters(node, [name])[0]
 
 
@@ -97,8 +113,10 @@ def get(graph: GraphClient, node: str, name: str) -> str:
 def set_(graph: GraphClient, node: str, name: str, text: str) -> str:
     descriptor = _describe(graph, node, name)
     if descriptor.read_only:
-        raise ParamCliError(f"{name} is read-only: it is fixed when the component starts",
-                            hint="set it in the system config and restart the component")
+        raise ParamCliError(
+            f"{name} is read-only: it is fixed when the component starts",
+            hint="set it in the system config and restart the component",
+        )
     value = parameter_value(text, descriptor.type, name)
     if value.type == ParameterType.PARAMETER_DOUBLE and not math.isfinite(value.double_value):
         raise ParamCliError(f"{name} must be a finite number, not {text}", hint=_range_hint(descriptor))
@@ -106,8 +124,11 @@ def set_(graph: GraphClient, node: str, name: str, text: str) -> str:
     ok, reason = graph.set_parameter(node, ParameterMsg(name=name, value=value))
     if not ok:
         reason, _, component_hint = reason.partition(" (hint: ")
-        hint = component_hint.rstrip(")") or _range_hint(descriptor) or \
-            f"'./sarathi param list {short}' shows the allowed values"
+        hint = (
+            component_hint.rstrip(")")
+            or _range_hint(descriptor)
+            or f"'./sarathi param list {short}' shows the allowed values"
+        )
         if name == "plugin":
             hint = "'./sarathi plugins' lists the installed plugins"
         raise ParamCliError(f"{short} refused {name} = {text}: {reason}", hint=hint)
@@ -135,8 +156,9 @@ def list_table(graph: GraphClient, node: str) -> str:
     for name, descriptor, value in zip(names, descriptors, values):
         limits = _range_hint(descriptor).removeprefix("allowed: ")
         flags = " (read-only)" if descriptor.read_only else ""
-        rows.append((name, TYPE_NAMES.get(descriptor.type, "?"), repr(value_of(value)), limits,
-                     descriptor.description + flags))
+        rows.append(
+            (name, TYPE_NAMES.get(descriptor.type, "?"), repr(value_of(value)), limits, descriptor.description + flags)
+        )
     head = ("NAME", "TYPE", "VALUE", "RANGE", "DESCRIPTION")
     widths = [max(len(head[i]), *(len(r[i]) for r in rows)) if rows else len(head[i]) for i in range(4)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths + [0])).rstrip()]

@@ -64,18 +64,55 @@ from sarathi_core.framework.errors import (
 )
 
 __all__ = [
-    "Sarathi", "ActionHandle", "joint", "pose", "box", "sphere", "cylinder",
-    "JointKeyPoint", "PoseKeyPoint", "Obstacle", "Part", "MoveResult", "PlanResult", "Trajectory", "ExecuteResult",
-    "FreeMotionResult", "Position", "LinkPose", "IKResult", "Scene", "SceneChange", "SystemStatus",
-    "ComponentInfo", "ErrorInfo", "Feedback", "ErrorCode",
-    "SarathiError", "InvalidRequestError", "LimitError", "InvalidSceneError", "ParameterError", "NotReadyError",
-    "FaultActiveError", "NotAvailableError", "PluginError", "BusyError", "SarathiTimeout", "CancelledError",
-    "PlanningError", "IKError", "CollisionError", "TrajectoryError", "ControlError", "CommunicationError",
+    "Sarathi",
+    "ActionHandle",
+    "joint",
+    "pose",
+    "box",
+    "sphere",
+    "cylinder",
+    "JointKeyPoint",
+    "PoseKeyPoint",
+    "Obstacle",
+    "Part",
+    "MoveResult",
+    "PlanResult",
+    "Trajectory",
+    "ExecuteResult",
+    "FreeMotionResult",
+    "Position",
+    "LinkPose",
+    "IKResult",
+    "Scene",
+    "SceneChange",
+    "SystemStatus",
+    "ComponentInfo",
+    "ErrorInfo",
+    "Feedback",
+    "ErrorCode",
+    "SarathiError",
+    "InvalidRequestError",
+    "LimitError",
+    "InvalidSceneError",
+    "ParameterError",
+    "NotReadyError",
+    "FaultActiveError",
+    "NotAvailableError",
+    "PluginError",
+    "BusyError",
+    "SarathiTimeout",
+    "CancelledError",
+    "PlanningError",
+    "IKError",
+    "CollisionError",
+    "TrajectoryError",
+    "ControlError",
+    "CommunicationError",
 ]
 
 
 def __getattr__(name: str) -> Any:
-    if name in ("Sarathi", "ActionHandle"):      # rclpy only when a connection is wanted
+    if name in ("Sarathi", "ActionHandle"):  # rclpy only when a connection is wanted
         from sarathi_core.client import sarathi
 
         return getattr(sarathi, name)

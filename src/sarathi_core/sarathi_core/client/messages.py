@@ -47,12 +47,19 @@ def pose_of(msg: Pose) -> tuple[np.ndarray, np.ndarray]:
 
 def key_point_msg(point: KeyPoint) -> KeyPointMsg:
     if isinstance(point, JointKeyPoint):
-        return KeyPointMsg(type=KeyPointMsg.JOINT, joint_names=list(point.names),
-                           positions=point.positions.tolist(), position_tolerance=point.tolerance)
-    msg = KeyPointMsg(type=KeyPointMsg.CARTESIAN, link_name=point.link,
-                      pose=PoseStamped(pose=pose_msg(point.xyz, point.quat_xyzw)),
-                      position_tolerance=point.position_tolerance,
-                      orientation_tolerance=point.orientation_tolerance)
+        return KeyPointMsg(
+            type=KeyPointMsg.JOINT,
+            joint_names=list(point.names),
+            positions=point.positions.tolist(),
+            position_tolerance=point.tolerance,
+        )
+    msg = KeyPointMsg(
+        type=KeyPointMsg.CARTESIAN,
+        link_name=point.link,
+        pose=PoseStamped(pose=pose_msg(point.xyz, point.quat_xyzw)),
+        position_tolerance=point.position_tolerance,
+        orientation_tolerance=point.orientation_tolerance,
+    )
     msg.pose.header.frame_id = point.frame
     return msg
 
@@ -65,8 +72,9 @@ def joint_state_msg(point: JointKeyPoint | None) -> JointState:
 
 
 def path_msg(joint_names: Sequence[str], path: np.ndarray) -> JointTrajectory:
-    return JointTrajectory(joint_names=list(joint_names),
-                           points=[JointTrajectoryPoint(positions=row.tolist()) for row in np.asarray(path)])
+    return JointTrajectory(
+        joint_names=list(joint_names), points=[JointTrajectoryPoint(positions=row.tolist()) for row in np.asarray(path)]
+    )
 
 
 def trajectory_msg(trajectory: Trajectory) -> JointTrajectory:
@@ -112,9 +120,18 @@ def error_info(msg: Any) -> ErrorInfo:
 
 
 def component_info(msg: ComponentStatus) -> ComponentInfo:
-    return ComponentInfo(msg.name, msg.node, msg.lifecycle_state.label, msg.plugin, msg.plugin_loaded,
-                         tuple(msg.available_plugins), ACTIVITY_NAMES.get(msg.activity, "?"), msg.activity_detail,
-                         error_info(msg.last_error), {kv.key: kv.value for kv in msg.values})
+    return ComponentInfo(
+        msg.name,
+        msg.node,
+        msg.lifecycle_state.label,
+        msg.plugin,
+        msg.plugin_loaded,
+        tuple(msg.available_plugins),
+        ACTIVITY_NAMES.get(msg.activity, "?"),
+        msg.activity_detail,
+        error_info(msg.last_error),
+        {kv.key: kv.value for kv in msg.values},
+    )
 
 
 def link_pose(msg: PoseStamped, link: str) -> LinkPose:
@@ -122,8 +139,9 @@ def link_pose(msg: PoseStamped, link: str) -> LinkPose:
     return LinkPose(link, msg.header.frame_id, xyz, quat)
 
 
-def feedback(stage: str, progress: float, tracking_error: float = 0.0, actual: JointState | None = None,
-             detail: str = "") -> Feedback:
+def feedback(
+    stage: str, progress: float, tracking_error: float = 0.0, actual: JointState | None = None, detail: str = ""
+) -> Feedback:
     names = tuple(actual.name) if actual is not None else ()
     positions = frozen(list(actual.position) if actual is not None else [])
     return Feedback(stage, float(progress), float(tracking_error), names, positions, detail)
@@ -136,13 +154,16 @@ def obstacle_msg(obstacle: Obstacle) -> SceneObject:
     msg.pose.orientation.w = 1.0
     for part in obstacle.parts:
         if part.kind == "mesh":
-            msg.meshes.append(Mesh(vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in part.vertices],
-                                   triangles=[MeshTriangle(vertex_indices=[int(i) for i in t])
-                                              for t in part.triangles]))
+            msg.meshes.append(
+                Mesh(
+                    vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in part.vertices],
+                    triangles=[MeshTriangle(vertex_indices=[int(i) for i in t]) for t in part.triangles],
+                )
+            )
             msg.mesh_poses.append(pose_msg(part.xyz, part.quat_xyzw))
             continue
         dimensions = list(part.dimensions)
-        if part.kind == "cylinder":          # ours: (radius, height); shape_msgs: by its index constants
+        if part.kind == "cylinder":  # ours: (radius, height); shape_msgs: by its index constants
             radius, height = dimensions
             dimensions = [0.0, 0.0]
             dimensions[SolidPrimitive.CYLINDER_RADIUS], dimensions[SolidPrimitive.CYLINDER_HEIGHT] = radius, height
@@ -164,7 +185,8 @@ def obstacle_of(msg: SceneObject) -> Obstacle:
         parts.append(Part(kind, tuple(dimensions), *pose_of(pose)))
     for mesh, pose in zip(msg.meshes, msg.mesh_poses):
         vertices = frozen(np.array([[p.x, p.y, p.z] for p in mesh.vertices], float).reshape(-1, 3))
-        triangles = frozen(np.array([list(t.vertex_indices) for t in mesh.triangles], np.int64).reshape(-1, 3),
-                           np.int64)
+        triangles = frozen(
+            np.array([list(t.vertex_indices) for t in mesh.triangles], np.int64).reshape(-1, 3), np.int64
+        )
         parts.append(Part("mesh", (), *pose_of(pose), vertices=vertices, triangles=triangles))
     return Obstacle(msg.id, tuple(parts), msg.header.frame_id, msg.visual_only)

@@ -70,8 +70,10 @@ def _check(error_code: Any) -> None:
 
 def _plugin(name: str, what: str) -> str:
     if not isinstance(name, str):
-        raise InvalidRequestError(f"{what} must be a plugin name (a string), not {name!r}",
-                                  hint="empty = the component's `plugin` parameter; './sarathi plugins' lists them")
+        raise InvalidRequestError(
+            f"{what} must be a plugin name (a string), not {name!r}",
+            hint="empty = the component's `plugin` parameter; './sarathi plugins' lists them",
+        )
     return name
 
 
@@ -84,9 +86,16 @@ class ActionHandle:
     as ``on_feedback`` run in the client's executor thread: keep them short.
     """
 
-    def __init__(self, client: ActionClient, name: str, goal: Any, convert: Callable[[Any], Any],
-                 to_feedback: Callable[[Any], t.Feedback], on_feedback: FeedbackCallback | None,
-                 timeout_s: float) -> None:
+    def __init__(
+        self,
+        client: ActionClient,
+        name: str,
+        goal: Any,
+        convert: Callable[[Any], Any],
+        to_feedback: Callable[[Any], t.Feedback],
+        on_feedback: FeedbackCallback | None,
+        timeout_s: float,
+    ) -> None:
         self.name = name
         self._client, self._convert, self._to_feedback = client, convert, to_feedback
         self._on_feedback, self._timeout_s = on_feedback, timeout_s
@@ -102,14 +111,18 @@ class ActionHandle:
 
         client.send_goal_async(goal, feedback_callback=self._feedback_message).add_done_callback(sent)
         if not taken.wait(timeout_s):
-            raise SarathiTimeout(f"{name} did not take the goal within {timeout_s:.1f} s",
-                                 hint="the goal may run all the same: see './sarathi status'")
+            raise SarathiTimeout(
+                f"{name} did not take the goal within {timeout_s:.1f} s",
+                hint="the goal may run all the same: see './sarathi status'",
+            )
         if holder["future"].exception() is not None:
             raise CommunicationError(f"sending the goal to {name} failed: {holder['future'].exception()}")
         self._handle = holder["future"].result()
         if not self._handle.accepted:
-            raise SarathiError(f"{name} refused the goal", hint="Sarathi's servers take every goal: is this "
-                               "Sarathi's server? see './sarathi status'")
+            raise SarathiError(
+                f"{name} refused the goal",
+                hint="Sarathi's servers take every goal: is this Sarathi's server? see './sarathi status'",
+            )
         self._handle.get_result_async().add_done_callback(self._finished)
 
     def _feedback_message(self, message: Any) -> None:
@@ -141,15 +154,19 @@ class ActionHandle:
         while not self._done.wait(0.1):
             now = time.monotonic()
             if deadline is not None and now > deadline:
-                raise SarathiTimeout(f"{self.name}: no result within {timeout_s:.1f} s",
-                                     hint="the goal is still running: wait longer, or cancel() it")
+                raise SarathiTimeout(
+                    f"{self.name}: no result within {timeout_s:.1f} s",
+                    hint="the goal is still running: wait longer, or cancel() it",
+                )
             if self._client.server_is_ready():
                 unseen_since = None
             elif unseen_since is None:
                 unseen_since = now
             elif now - unseen_since > GONE_AFTER_S:
-                raise CommunicationError(f"{self.name} went away while the goal ran",
-                                         hint="its component may have crashed: see './sarathi status' and its log")
+                raise CommunicationError(
+                    f"{self.name} went away while the goal ran",
+                    hint="its component may have crashed: see './sarathi status' and its log",
+                )
 
     def result(self, timeout: float | None = None) -> Any:
         """The call's result once the goal ends (waiting up to `timeout` s; None: as long as it runs).
@@ -167,11 +184,20 @@ class ActionHandle:
             elif code.val not in (ErrorCode.UNDEFINED, ErrorCode.SUCCESS):
                 self._outcome = (None, error_for(code.val, code.message, code.hint))
             elif status == GoalStatus.STATUS_CANCELED:
-                self._outcome = (None, error_for(ErrorCode.CANCELLED, f"{self.name}: the goal was cancelled",
-                                                 "send a new goal when ready"))
+                self._outcome = (
+                    None,
+                    error_for(
+                        ErrorCode.CANCELLED, f"{self.name}: the goal was cancelled", "send a new goal when ready"
+                    ),
+                )
             else:
-                self._outcome = (None, SarathiError(f"{self.name}: the goal ended with status {status} and no "
-                                                    "error code", hint="see the component's log"))
+                self._outcome = (
+                    None,
+                    SarathiError(
+                        f"{self.name}: the goal ended with status {status} and no error code",
+                        hint="see the component's log",
+                    ),
+                )
         value, error = self._outcome
         if error is not None:
             raise error
@@ -186,8 +212,10 @@ class ActionHandle:
             answered = threading.Event()
             self._handle.cancel_goal_async().add_done_callback(lambda _f: answered.set())
             if not answered.wait(self._timeout_s):
-                raise SarathiTimeout(f"{self.name} did not answer the cancel request within {self._timeout_s:.1f} s",
-                                     hint="the robot may still move: call stop()")
+                raise SarathiTimeout(
+                    f"{self.name} did not answer the cancel request within {self._timeout_s:.1f} s",
+                    hint="the robot may still move: call stop()",
+                )
         self._wait(timeout)
         return self._response.status == GoalStatus.STATUS_CANCELED
 
@@ -241,10 +269,13 @@ class Sarathi:
 
     def _not_running(self, name: str, component: str) -> NotReadyError:
         if not self._graph.sarathi_nodes(settle_s=SETTLE_S):
-            return NotReadyError(f"Sarathi is not running ({name} was not found within {self._discovery_s:.0f} s)",
-                                 hint=START_HINT)
-        return NotReadyError(f"{name} is not available: the {component} component is not running",
-                             hint=f"the system config must list {component}; './sarathi status' shows what runs")
+            return NotReadyError(
+                f"Sarathi is not running ({name} was not found within {self._discovery_s:.0f} s)", hint=START_HINT
+            )
+        return NotReadyError(
+            f"{name} is not available: the {component} component is not running",
+            hint=f"the system config must list {component}; './sarathi status' shows what runs",
+        )
 
     def _discovered(self, wait: Callable[[float], bool], component: str) -> bool:
         """`wait(s)` for a server, for `_discovery_s`; for the rest of `timeout_s` too if any
@@ -291,23 +322,43 @@ class Sarathi:
             _check(response.error_code)
         return response
 
-    def _goal(self, action_type: type, name: str, component: str, goal: Any, convert: Callable[[Any], Any],
-              to_feedback: Callable[[Any], t.Feedback], on_feedback: FeedbackCallback | None, wait: bool) -> Any:
-        handle = ActionHandle(self._action(action_type, name, component), name, goal, convert, to_feedback,
-                              on_feedback, self.timeout_s)
+    def _goal(
+        self,
+        action_type: type,
+        name: str,
+        component: str,
+        goal: Any,
+        convert: Callable[[Any], Any],
+        to_feedback: Callable[[Any], t.Feedback],
+        on_feedback: FeedbackCallback | None,
+        wait: bool,
+    ) -> Any:
+        handle = ActionHandle(
+            self._action(action_type, name, component), name, goal, convert, to_feedback, on_feedback, self.timeout_s
+        )
         if not wait:
             return handle
         try:
             return handle.result()
-        except KeyboardInterrupt:          # Ctrl-C in a blocking call stops what it started
+        except KeyboardInterrupt:  # Ctrl-C in a blocking call stops what it started
             handle.cancel(timeout=10.0)
             raise
 
     # --------------------------------------------------------------- motion
-    def move_to(self, *key_points: Any, planner: str = "", generator: str = "", controller: str = "",
-                velocity_scaling: float = 0.0, acceleration_scaling: float = 0.0, planning_time: float = 0.0,
-                plan_only: bool = False, start: Any = None, on_feedback: FeedbackCallback | None = None,
-                wait: bool = True) -> t.MoveResult | ActionHandle:
+    def move_to(
+        self,
+        *key_points: Any,
+        planner: str = "",
+        generator: str = "",
+        controller: str = "",
+        velocity_scaling: float = 0.0,
+        acceleration_scaling: float = 0.0,
+        planning_time: float = 0.0,
+        plan_only: bool = False,
+        start: Any = None,
+        on_feedback: FeedbackCallback | None = None,
+        wait: bool = True,
+    ) -> t.MoveResult | ActionHandle:
         """Plan a collision-free path through `key_points` (in order; the last is the destination), time
         it and move the robot along it (``/sarathi/move_to``).
 
@@ -322,35 +373,67 @@ class Sarathi:
             on_feedback: called with each `Feedback` (stages queued, planning, timing, executing).
         """
         points = t.key_points(key_points, "move_to")
-        goal = MoveTo.Goal(key_points=[m.key_point_msg(p) for p in points],
-                           start_state=m.joint_state_msg(t.start_state(start)),
-                           planner=_plugin(planner, "planner"), trajectory_generator=_plugin(generator, "generator"),
-                           controller=_plugin(controller, "controller"),
-                           velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"),
-                           acceleration_scaling=t.check_scaling(acceleration_scaling, "acceleration_scaling"),
-                           allowed_planning_time=t.check_non_negative(planning_time, "planning_time"),
-                           plan_only=bool(plan_only))
-        return self._goal(MoveTo, f"{NAMESPACE}/move_to", "command_processor", goal,
-                          lambda result: _move_result(result, goal.plan_only),
-                          lambda f: m.feedback(f.stage_name, f.progress, f.tracking_error, f.actual),
-                          on_feedback, wait)
+        goal = MoveTo.Goal(
+            key_points=[m.key_point_msg(p) for p in points],
+            start_state=m.joint_state_msg(t.start_state(start)),
+            planner=_plugin(planner, "planner"),
+            trajectory_generator=_plugin(generator, "generator"),
+            controller=_plugin(controller, "controller"),
+            velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"),
+            acceleration_scaling=t.check_scaling(acceleration_scaling, "acceleration_scaling"),
+            allowed_planning_time=t.check_non_negative(planning_time, "planning_time"),
+            plan_only=bool(plan_only),
+        )
+        return self._goal(
+            MoveTo,
+            f"{NAMESPACE}/move_to",
+            "command_processor",
+            goal,
+            lambda result: _move_result(result, goal.plan_only),
+            lambda f: m.feedback(f.stage_name, f.progress, f.tracking_error, f.actual),
+            on_feedback,
+            wait,
+        )
 
-    def plan(self, *key_points: Any, planner: str = "", planning_time: float = 0.0, start: Any = None,
-             on_feedback: FeedbackCallback | None = None, wait: bool = True) -> t.PlanResult | ActionHandle:
+    def plan(
+        self,
+        *key_points: Any,
+        planner: str = "",
+        planning_time: float = 0.0,
+        start: Any = None,
+        on_feedback: FeedbackCallback | None = None,
+        wait: bool = True,
+    ) -> t.PlanResult | ActionHandle:
         """A collision-free path through `key_points` from `start` (default: the robot's state), nothing
         moved (``/sarathi/plan_path``); `planning_time` s, 0 = the planner's default."""
         points = t.key_points(key_points, "plan")
-        goal = PlanPath.Goal(key_points=[m.key_point_msg(p) for p in points],
-                             start_state=m.joint_state_msg(t.start_state(start)), planner=_plugin(planner, "planner"),
-                             allowed_planning_time=t.check_non_negative(planning_time, "planning_time"))
+        goal = PlanPath.Goal(
+            key_points=[m.key_point_msg(p) for p in points],
+            start_state=m.joint_state_msg(t.start_state(start)),
+            planner=_plugin(planner, "planner"),
+            allowed_planning_time=t.check_non_negative(planning_time, "planning_time"),
+        )
         count = len(points)
-        return self._goal(PlanPath, f"{NAMESPACE}/plan_path", "path_planner", goal, _plan_result,
-                          lambda f: m.feedback("planning", min(1.0, (f.key_point + 0.5) / count), detail=f.status),
-                          on_feedback, wait)
+        return self._goal(
+            PlanPath,
+            f"{NAMESPACE}/plan_path",
+            "path_planner",
+            goal,
+            _plan_result,
+            lambda f: m.feedback("planning", min(1.0, (f.key_point + 0.5) / count), detail=f.status),
+            on_feedback,
+            wait,
+        )
 
-    def execute(self, path_or_trajectory: Any, controller: str = "", velocity_scaling: float = 0.0,
-                joint_names: Sequence[str] = (), on_feedback: FeedbackCallback | None = None,
-                wait: bool = True) -> t.ExecuteResult | ActionHandle:
+    def execute(
+        self,
+        path_or_trajectory: Any,
+        controller: str = "",
+        velocity_scaling: float = 0.0,
+        joint_names: Sequence[str] = (),
+        on_feedback: FeedbackCallback | None = None,
+        wait: bool = True,
+    ) -> t.ExecuteResult | ActionHandle:
         """Move the robot along a path (``/sarathi/execute_path``); it must start near the robot.
 
         Args:
@@ -363,22 +446,51 @@ class Sarathi:
             velocity_scaling: fraction of the joint velocity limits in [0, 1]; 0 = the controller's default.
         """
         path, trajectory = _execute_input(path_or_trajectory, joint_names)
-        goal = ExecutePath.Goal(path=path, trajectory=trajectory, controller=_plugin(controller, "controller"),
-                                velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"))
-        return self._goal(ExecutePath, f"{NAMESPACE}/execute_path", "motion_controller", goal, _execute_result,
-                          lambda f: m.feedback("executing", f.progress, f.tracking_error, f.actual), on_feedback, wait)
+        goal = ExecutePath.Goal(
+            path=path,
+            trajectory=trajectory,
+            controller=_plugin(controller, "controller"),
+            velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"),
+        )
+        return self._goal(
+            ExecutePath,
+            f"{NAMESPACE}/execute_path",
+            "motion_controller",
+            goal,
+            _execute_result,
+            lambda f: m.feedback("executing", f.progress, f.tracking_error, f.actual),
+            on_feedback,
+            wait,
+        )
 
-    def free_motion(self, positions: Any, velocity_scaling: float = 0.0, skip_collision_check: bool = False,
-                    on_feedback: FeedbackCallback | None = None, wait: bool = True) -> t.FreeMotionResult | ActionHandle:
+    def free_motion(
+        self,
+        positions: Any,
+        velocity_scaling: float = 0.0,
+        skip_collision_check: bool = False,
+        on_feedback: FeedbackCallback | None = None,
+        wait: bool = True,
+    ) -> t.FreeMotionResult | ActionHandle:
         """Move straight in joint space to `positions` (rad; a `joint(...)` to name the joints), bypassing
         planning (``/sarathi/free_motion``). The straight line is checked for collisions first unless
         `skip_collision_check`; the limits always apply."""
         target = positions if isinstance(positions, t.JointKeyPoint) else t.joint(positions)
-        goal = FreeMotion.Goal(joint_names=list(target.names), positions=target.positions.tolist(),
-                               velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"),
-                               skip_collision_check=bool(skip_collision_check))
-        return self._goal(FreeMotion, f"{NAMESPACE}/free_motion", "free_motion", goal, _free_motion_result,
-                          lambda f: m.feedback("moving", f.progress, actual=f.actual), on_feedback, wait)
+        goal = FreeMotion.Goal(
+            joint_names=list(target.names),
+            positions=target.positions.tolist(),
+            velocity_scaling=t.check_scaling(velocity_scaling, "velocity_scaling"),
+            skip_collision_check=bool(skip_collision_check),
+        )
+        return self._goal(
+            FreeMotion,
+            f"{NAMESPACE}/free_motion",
+            "free_motion",
+            goal,
+            _free_motion_result,
+            lambda f: m.feedback("moving", f.progress, actual=f.actual),
+            on_feedback,
+            wait,
+        )
 
     def stop(self) -> str:
         """Stop the robot now (``/sarathi/stop``); the robot component's answer."""
@@ -394,8 +506,9 @@ class Sarathi:
         if robot:
             link = self._call(Trigger, f"{NAMESPACE}/robot/reset", Trigger.Request(), "robot", repeatable=True)
             if not link.success:
-                raise CommunicationError(f"the robot did not reset: {link.message}",
-                                         hint="check that the robot servers run and answer")
+                raise CommunicationError(
+                    f"the robot did not reset: {link.message}", hint="check that the robot servers run and answer"
+                )
         return answer.message
 
     # ---------------------------------------------------------------- scene
@@ -409,14 +522,17 @@ class Sarathi:
         """
         modes = {"replace": SetScene.Request.REPLACE, "add": SetScene.Request.ADD}
         if mode not in modes:
-            raise InvalidRequestError(f"mode {mode!r} is not one of {', '.join(modes)}",
-                                      hint="'replace' replaces every obstacle, 'add' adds to them")
+            raise InvalidRequestError(
+                f"mode {mode!r} is not one of {', '.join(modes)}",
+                hint="'replace' replaces every obstacle, 'add' adds to them",
+            )
         request = SetScene.Request(mode=modes[mode])
         if isinstance(file_or_objects, (str, os.PathLike)):
             path = pathlib.Path(file_or_objects).expanduser().resolve()
             if not path.is_file():
-                raise InvalidSceneError(f"no scene file {path}",
-                                        hint="give the path of a YAML (.yaml) or Open Inventor (.iv) scene file")
+                raise InvalidSceneError(
+                    f"no scene file {path}", hint="give the path of a YAML (.yaml) or Open Inventor (.iv) scene file"
+                )
             request.file_path = str(path)
         else:
             request.objects = [m.obstacle_msg(o) for o in t.obstacles(file_or_objects)]
@@ -426,35 +542,46 @@ class Sarathi:
     def remove_objects(self, *ids: str) -> t.SceneChange:
         """Take the obstacles `ids` out of the planning scene (every other one stays as it is)."""
         if not ids or not all(isinstance(i, str) and i for i in ids):
-            raise InvalidRequestError(f"give the ids of the obstacles to remove, not {ids!r}",
-                                      hint="get_scene().ids() lists them")
+            raise InvalidRequestError(
+                f"give the ids of the obstacles to remove, not {ids!r}", hint="get_scene().ids() lists them"
+            )
         scene = self._call(GetScene, f"{NAMESPACE}/get_scene", GetScene.Request(), "path_planner", repeatable=True)
         present = [o.id for o in scene.objects]
         missing = [i for i in ids if i not in present]
         if missing:
-            raise InvalidSceneError(f"no obstacle {', '.join(repr(i) for i in missing)} in the scene",
-                                    hint=f"obstacles: {', '.join(present) or 'none'}")
+            raise InvalidSceneError(
+                f"no obstacle {', '.join(repr(i) for i in missing)} in the scene",
+                hint=f"obstacles: {', '.join(present) or 'none'}",
+            )
         request = SetScene.Request(mode=SetScene.Request.REPLACE, objects=[o for o in scene.objects if o.id not in ids])
         response = self._call(SetScene, f"{NAMESPACE}/set_scene", request, "path_planner", repeatable=False)
         return t.SceneChange(tuple(response.object_ids), int(response.revision))
 
     def get_scene(self) -> t.Scene:
         """The planning scene: obstacles (in the robot's base frame), revision, the robot's held state."""
-        response = self._call(GetScene, f"{NAMESPACE}/get_scene", GetScene.Request(), "path_planner",
-                              repeatable=True)
-        return t.Scene(response.robot_name, response.base_frame, int(response.revision),
-                       tuple(m.obstacle_of(o) for o in response.objects), tuple(response.robot_state.name),
-                       t.frozen(list(response.robot_state.position)))
+        response = self._call(GetScene, f"{NAMESPACE}/get_scene", GetScene.Request(), "path_planner", repeatable=True)
+        return t.Scene(
+            response.robot_name,
+            response.base_frame,
+            int(response.revision),
+            tuple(m.obstacle_of(o) for o in response.objects),
+            tuple(response.robot_state.name),
+            t.frozen(list(response.robot_state.position)),
+        )
 
     # --------------------------------------------------------------- status
     def status(self, component: str | None = None) -> t.SystemStatus | t.ComponentInfo:
         """Every component's status and the latched fault (from the event processor), or one
         component's own status (`component`: ``robot`` or ``/sarathi/robot``)."""
         if component is None:
-            response = self._call(GetStatus, f"{NAMESPACE}/get_status", GetStatus.Request(), "event_processor",
-                                  repeatable=True)
-            return t.SystemStatus(tuple(m.component_info(s) for s in response.components), response.fault_active,
-                                  m.error_info(response.fault))
+            response = self._call(
+                GetStatus, f"{NAMESPACE}/get_status", GetStatus.Request(), "event_processor", repeatable=True
+            )
+            return t.SystemStatus(
+                tuple(m.component_info(s) for s in response.components),
+                response.fault_active,
+                m.error_info(response.fault),
+            )
         node = self._resolve(component)
         response = self._call(GetStatus, f"{node}/get_status", GetStatus.Request(), component, repeatable=True)
         return m.component_info(response.components[0])
@@ -472,8 +599,9 @@ class Sarathi:
     def get_position(self, link: str = "") -> t.Position:
         """The robot's joints (rad, active then passive) and the pose of `link` (default the tcp)
         in its base frame."""
-        response = self._call(GetPosition, f"{NAMESPACE}/get_position", GetPosition.Request(link_name=link),
-                              "robot", repeatable=True)
+        response = self._call(
+            GetPosition, f"{NAMESPACE}/get_position", GetPosition.Request(link_name=link), "robot", repeatable=True
+        )
         state = response.joint_state
         return t.Position(tuple(state.name), t.frozen(list(state.position)), m.link_pose(response.pose, link))
 
@@ -483,16 +611,23 @@ class Sarathi:
         target = pose if isinstance(pose, t.PoseKeyPoint) else t.pose(pose)
         if not isinstance(max_solutions, int) or max_solutions < 1:
             raise InvalidRequestError(f"max_solutions {max_solutions!r} must be a whole number >= 1", hint="e.g. 1")
-        request = SolveIK.Request(link_name=link or target.link, max_solutions=max_solutions,
-                                  seed=m.joint_state_msg(t.start_state(seed)),
-                                  position_tolerance=target.position_tolerance,
-                                  orientation_tolerance=target.orientation_tolerance)
+        request = SolveIK.Request(
+            link_name=link or target.link,
+            max_solutions=max_solutions,
+            seed=m.joint_state_msg(t.start_state(seed)),
+            position_tolerance=target.position_tolerance,
+            orientation_tolerance=target.orientation_tolerance,
+        )
         request.pose.pose = m.pose_msg(target.xyz, target.quat_xyzw)
         request.pose.header.frame_id = target.frame
         response = self._call(SolveIK, f"{NAMESPACE}/solve_ik", request, "robot", repeatable=True)
         names = tuple(response.solutions[0].name) if response.solutions else ()
-        return t.IKResult(names, t.frozen([list(s.position) for s in response.solutions]),
-                          response.position_error, response.orientation_error)
+        return t.IKResult(
+            names,
+            t.frozen([list(s.position) for s in response.solutions]),
+            response.position_error,
+            response.orientation_error,
+        )
 
     def solve_fk(self, positions: Any, link: str = "") -> t.LinkPose:
         """The pose of `link` (default the tcp) in the base frame for joint values `positions` (rad; the
@@ -527,8 +662,11 @@ class Sarathi:
             value = value.item()
         elif isinstance(value, np.ndarray):
             value = value.tolist()
-        text = value if isinstance(value, str) else \
-            yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+        text = (
+            value
+            if isinstance(value, str)
+            else yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+        )
         node = self._resolve(component)
         try:
             params.set_(self._graph, node, name, text)
@@ -544,22 +682,45 @@ def _final(state: JointState) -> tuple[tuple[str, ...], np.ndarray]:
 def _move_result(result: Any, plan_only: bool) -> t.MoveResult:
     trajectory = m.trajectory_of(result.trajectory)
     names, positions = _final(result.final_state)
-    return t.MoveResult(tuple(result.planned_path.joint_names), m.path_of(result.planned_path), trajectory,
-                        result.planner, result.trajectory_generator, result.controller, result.planning_time,
-                        result.timing_time, result.trajectory_duration or trajectory.duration, result.execution_time,
-                        names, positions, result.final_position_error, plan_only)
+    return t.MoveResult(
+        tuple(result.planned_path.joint_names),
+        m.path_of(result.planned_path),
+        trajectory,
+        result.planner,
+        result.trajectory_generator,
+        result.controller,
+        result.planning_time,
+        result.timing_time,
+        result.trajectory_duration or trajectory.duration,
+        result.execution_time,
+        names,
+        positions,
+        result.final_position_error,
+        plan_only,
+    )
 
 
 def _plan_result(result: Any) -> t.PlanResult:
-    return t.PlanResult(tuple(result.path.joint_names), m.path_of(result.path),
-                        tuple(int(k) for k in result.key_point_indices), result.planner, result.planning_time,
-                        result.path_length)
+    return t.PlanResult(
+        tuple(result.path.joint_names),
+        m.path_of(result.path),
+        tuple(int(k) for k in result.key_point_indices),
+        result.planner,
+        result.planning_time,
+        result.path_length,
+    )
 
 
 def _execute_result(result: Any) -> t.ExecuteResult:
     names, positions = _final(result.final_state)
-    return t.ExecuteResult(result.controller, names, positions, result.final_position_error,
-                           result.max_tracking_error, result.execution_time)
+    return t.ExecuteResult(
+        result.controller,
+        names,
+        positions,
+        result.final_position_error,
+        result.max_tracking_error,
+        result.execution_time,
+    )
 
 
 def _free_motion_result(result: Any) -> t.FreeMotionResult:

@@ -29,27 +29,38 @@ def frozen(values: Any, dtype: type = float) -> np.ndarray:
     return array
 
 
-def finite_vector(values: Any, what: str, length: int | None = None,
-                  code: ErrorCode = ErrorCode.INVALID_JOINT_VALUES) -> np.ndarray:
+def finite_vector(
+    values: Any, what: str, length: int | None = None, code: ErrorCode = ErrorCode.INVALID_JOINT_VALUES
+) -> np.ndarray:
     """`values` as a read-only float vector; refuses a non-number, NaN, infinity or a wrong length
     (with the exception of `code`)."""
     if isinstance(values, (str, bytes)) or not isinstance(values, (Sequence, np.ndarray)):
-        raise error_for(code, f"{what} must be a sequence of numbers, not {type(values).__name__}",
-                        hint="e.g. [0.0, -1.57, 1.57, 0.0, 1.2, 0.0]")
+        raise error_for(
+            code,
+            f"{what} must be a sequence of numbers, not {type(values).__name__}",
+            hint="e.g. [0.0, -1.57, 1.57, 0.0, 1.2, 0.0]",
+        )
     try:
         array = np.array(values, dtype=float)
     except (TypeError, ValueError) as exc:
         raise error_for(code, f"{what} must be numbers: {list(values)!r}", hint="give plain numbers") from exc
     if array.ndim != 1 or array.size == 0:
-        raise error_for(code, f"{what} must be a non-empty flat list of numbers, got shape {array.shape}",
-                        hint="one value per joint (or coordinate)")
+        raise error_for(
+            code,
+            f"{what} must be a non-empty flat list of numbers, got shape {array.shape}",
+            hint="one value per joint (or coordinate)",
+        )
     if length is not None and array.size != length:
-        raise error_for(code, f"{what} has {array.size} values; it takes {length}",
-                        hint=f"give exactly {length} numbers")
+        raise error_for(
+            code, f"{what} has {array.size} values; it takes {length}", hint=f"give exactly {length} numbers"
+        )
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
-        raise error_for(code, f"{what}: value {bad[0] + 1} is {array[bad[0]]}; every value must be a "
-                        "finite number", hint="check for NaN or infinity in what you computed")
+        raise error_for(
+            code,
+            f"{what}: value {bad[0] + 1} is {array[bad[0]]}; every value must be a finite number",
+            hint="check for NaN or infinity in what you computed",
+        )
     array.setflags(write=False)
     return array
 
@@ -57,31 +68,42 @@ def finite_vector(values: Any, what: str, length: int | None = None,
 def check_scaling(value: float, name: str) -> float:
     """`value` if it is a fraction in [0, 1] (0 = the component's default)."""
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not 0.0 <= value <= 1.0:
-        raise InvalidRequestError(f"{name} {value!r} is outside [0, 1]",
-                                  hint="a fraction of the joint limits, e.g. 0.5; 0 = the component's default")
+        raise InvalidRequestError(
+            f"{name} {value!r} is outside [0, 1]",
+            hint="a fraction of the joint limits, e.g. 0.5; 0 = the component's default",
+        )
     return float(value)
 
 
 def check_non_negative(value: float, name: str, unit: str = "s") -> float:
     """`value` if it is a finite number >= 0 (a time in s, a tolerance; 0 = the component's default)."""
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not (math.isfinite(value) and value >= 0):
-        raise InvalidRequestError(f"{name} {value!r} is not a number >= 0",
-                                  hint=f"in {unit}, e.g. 2.0; 0 = the component's default")
+        raise InvalidRequestError(
+            f"{name} {value!r} is not a number >= 0", hint=f"in {unit}, e.g. 2.0; 0 = the component's default"
+        )
     return float(value)
 
 
 def _names(names: Sequence[str], what: str, count: int | None = None) -> tuple[str, ...]:
     if isinstance(names, str) or not all(isinstance(n, str) and n for n in names):
-        raise InvalidRequestError(f"{what}: joint names must be a list of non-empty strings, not {names!r}",
-                                  hint="e.g. names=('a1', 'a2')", code=ErrorCode.INVALID_JOINT_NAMES)
+        raise InvalidRequestError(
+            f"{what}: joint names must be a list of non-empty strings, not {names!r}",
+            hint="e.g. names=('a1', 'a2')",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+        )
     names = tuple(names)
     if len(set(names)) != len(names):
-        raise InvalidRequestError(f"{what}: a joint is named twice in {names}", hint="name every joint once",
-                                  code=ErrorCode.INVALID_JOINT_NAMES)
+        raise InvalidRequestError(
+            f"{what}: a joint is named twice in {names}",
+            hint="name every joint once",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+        )
     if names and count is not None and len(names) != count:
-        raise InvalidRequestError(f"{what}: {len(names)} joint names but {count} values",
-                                  hint="one value per name, or no names (then: the active joints in order)",
-                                  code=ErrorCode.INVALID_JOINT_VALUES)
+        raise InvalidRequestError(
+            f"{what}: {len(names)} joint names but {count} values",
+            hint="one value per name, or no names (then: the active joints in order)",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        )
     return names
 
 
@@ -90,8 +112,10 @@ def unit_quaternion(quat_xyzw: Any, what: str = "quat_xyzw") -> np.ndarray:
     quat = np.array(finite_vector(quat_xyzw, what, 4, ErrorCode.INVALID_REQUEST))
     norm = float(np.linalg.norm(quat))
     if abs(norm - 1.0) > 0.01:
-        raise InvalidRequestError(f"{what} {tuple(quat.tolist())} is not a unit quaternion (norm {norm:.3g})",
-                                  hint="give (x, y, z, w) with x²+y²+z²+w² = 1; (0, 0, 0, 1) is no rotation")
+        raise InvalidRequestError(
+            f"{what} {tuple(quat.tolist())} is not a unit quaternion (norm {norm:.3g})",
+            hint="give (x, y, z, w) with x²+y²+z²+w² = 1; (0, 0, 0, 1) is no rotation",
+        )
     return frozen(quat / norm)
 
 
@@ -139,23 +163,36 @@ KeyPoint = JointKeyPoint | PoseKeyPoint
 def joint(positions: Sequence[float], names: Sequence[str] = (), tolerance: float = 0.0) -> JointKeyPoint:
     """A joint key point: `positions` in rad (m for prismatic joints), of `names` or of the active joints."""
     values = finite_vector(positions, "joint key point")
-    return JointKeyPoint(values, _names(names, "joint key point", values.size),
-                         check_non_negative(tolerance, "tolerance", "rad"))
+    return JointKeyPoint(
+        values, _names(names, "joint key point", values.size), check_non_negative(tolerance, "tolerance", "rad")
+    )
 
 
-def pose(xyz: Sequence[float], quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0), link: str = "",
-         frame: str = "", position_tolerance: float = 0.0, orientation_tolerance: float = 0.0) -> PoseKeyPoint:
+def pose(
+    xyz: Sequence[float],
+    quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    link: str = "",
+    frame: str = "",
+    position_tolerance: float = 0.0,
+    orientation_tolerance: float = 0.0,
+) -> PoseKeyPoint:
     """A Cartesian key point: `link` (default the tcp) at `xyz` (m) turned by `quat_xyzw` in `frame`
     (default the robot's base frame)."""
     for name, text in (("link", link), ("frame", frame)):
         if not isinstance(text, str):
-            raise InvalidRequestError(f"pose key point: {name} must be a string, not {text!r}",
-                                      hint="e.g. link='tcp'; empty = the default")
+            raise InvalidRequestError(
+                f"pose key point: {name} must be a string, not {text!r}", hint="e.g. link='tcp'; empty = the default"
+            )
     check_non_negative(position_tolerance, "position_tolerance", "m")
     check_non_negative(orientation_tolerance, "orientation_tolerance", "rad")
-    return PoseKeyPoint(finite_vector(xyz, "pose key point xyz", 3, ErrorCode.INVALID_REQUEST),
-                        unit_quaternion(quat_xyzw, "pose key point quat_xyzw"), link, frame,
-                        float(position_tolerance), float(orientation_tolerance))
+    return PoseKeyPoint(
+        finite_vector(xyz, "pose key point xyz", 3, ErrorCode.INVALID_REQUEST),
+        unit_quaternion(quat_xyzw, "pose key point quat_xyzw"),
+        link,
+        frame,
+        float(position_tolerance),
+        float(orientation_tolerance),
+    )
 
 
 def key_points(points: Sequence[Any], what: str = "move_to") -> tuple[KeyPoint, ...]:
@@ -164,8 +201,10 @@ def key_points(points: Sequence[Any], what: str = "move_to") -> tuple[KeyPoint, 
     Refuses an empty request and joint key points without names of differing lengths.
     """
     if not points:
-        raise InvalidRequestError(f"{what} needs at least one key point",
-                                  hint="the last key point is the destination, e.g. joint([0, -1.57, 1.57, 0, 1.2, 0])")
+        raise InvalidRequestError(
+            f"{what} needs at least one key point",
+            hint="the last key point is the destination, e.g. joint([0, -1.57, 1.57, 0, 1.2, 0])",
+        )
     out: list[KeyPoint] = []
     for index, point in enumerate(points, 1):
         if isinstance(point, (JointKeyPoint, PoseKeyPoint)):
@@ -173,13 +212,17 @@ def key_points(points: Sequence[Any], what: str = "move_to") -> tuple[KeyPoint, 
         elif isinstance(point, (Sequence, np.ndarray)) and not isinstance(point, (str, bytes)):
             out.append(joint(point))
         else:
-            raise InvalidRequestError(f"{what}: key point {index} is a {type(point).__name__}",
-                                      hint="give joint(positions) or pose(xyz, quat_xyzw), or a list of joint values")
+            raise InvalidRequestError(
+                f"{what}: key point {index} is a {type(point).__name__}",
+                hint="give joint(positions) or pose(xyz, quat_xyzw), or a list of joint values",
+            )
     lengths = {p.positions.size for p in out if isinstance(p, JointKeyPoint) and not p.names}
     if len(lengths) > 1:
-        raise InvalidRequestError(f"{what}: joint key points of different lengths {sorted(lengths)}",
-                                  hint="give every key point one value per active joint (or name the joints)",
-                                  code=ErrorCode.INVALID_JOINT_VALUES)
+        raise InvalidRequestError(
+            f"{what}: joint key points of different lengths {sorted(lengths)}",
+            hint="give every key point one value per active joint (or name the joints)",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        )
     return tuple(out)
 
 
@@ -198,17 +241,25 @@ def waypoints(path: Any, joint_names: Sequence[str] = ()) -> np.ndarray:
     try:
         array = np.array(path, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise InvalidRequestError(f"a path must be rows of numbers (n, dof), not {type(path).__name__}",
-                                  hint="e.g. [[0, -1.57, 1.57, 0, 1.2, 0], [0.5, -1.2, 1.4, 0, 1.0, 0]]",
-                                  code=ErrorCode.INVALID_JOINT_VALUES) from exc
+        raise InvalidRequestError(
+            f"a path must be rows of numbers (n, dof), not {type(path).__name__}",
+            hint="e.g. [[0, -1.57, 1.57, 0, 1.2, 0], [0.5, -1.2, 1.4, 0, 1.0, 0]]",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        ) from exc
     if array.ndim != 2 or array.shape[0] == 0 or array.shape[1] == 0:
-        raise InvalidRequestError(f"a path must have shape (n, dof), one row per waypoint; got {array.shape}",
-                                  hint="one row per waypoint, one value per joint", code=ErrorCode.INVALID_JOINT_VALUES)
+        raise InvalidRequestError(
+            f"a path must have shape (n, dof), one row per waypoint; got {array.shape}",
+            hint="one row per waypoint, one value per joint",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        )
     bad = np.argwhere(~np.isfinite(array))
     if bad.size:
-        raise InvalidRequestError(f"path point {bad[0][0] + 1}, value {bad[0][1] + 1} is {array[tuple(bad[0])]}; "
-                                  "every value must be a finite number", hint="check the path",
-                                  code=ErrorCode.INVALID_JOINT_VALUES)
+        raise InvalidRequestError(
+            f"path point {bad[0][0] + 1}, value {bad[0][1] + 1} is {array[tuple(bad[0])]}; "
+            "every value must be a finite number",
+            hint="check the path",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        )
     _names(joint_names, "path", array.shape[1])
     array.setflags(write=False)
     return array
@@ -256,23 +307,32 @@ class Obstacle:
     visual_only: bool = False
 
 
-def _primitive(kind: str, name: str, dimensions: Sequence[float], xyz: Sequence[float],
-               quat_xyzw: Sequence[float], frame: str) -> Obstacle:
+def _primitive(
+    kind: str, name: str, dimensions: Sequence[float], xyz: Sequence[float], quat_xyzw: Sequence[float], frame: str
+) -> Obstacle:
     if not isinstance(name, str) or not name:
         raise InvalidSceneError(f"an obstacle needs a name (id), not {name!r}", hint="e.g. box('crate', ...)")
     labels = SHAPE_DIMENSIONS[kind]
-    sizes = finite_vector(dimensions, f"{kind} '{name}' dimensions ({', '.join(labels)})", len(labels),
-                          ErrorCode.INVALID_SCENE)
+    sizes = finite_vector(
+        dimensions, f"{kind} '{name}' dimensions ({', '.join(labels)})", len(labels), ErrorCode.INVALID_SCENE
+    )
     if np.any(sizes <= 0):
-        raise InvalidSceneError(f"{kind} '{name}': dimensions must be > 0 m, got {sizes.tolist()}",
-                                hint=f"give {', '.join(labels)} in metres")
-    part = Part(kind, tuple(sizes.tolist()), finite_vector(xyz, f"{kind} '{name}' xyz", 3, ErrorCode.INVALID_SCENE),
-                unit_quaternion(quat_xyzw, f"{kind} '{name}' quat_xyzw"))
+        raise InvalidSceneError(
+            f"{kind} '{name}': dimensions must be > 0 m, got {sizes.tolist()}",
+            hint=f"give {', '.join(labels)} in metres",
+        )
+    part = Part(
+        kind,
+        tuple(sizes.tolist()),
+        finite_vector(xyz, f"{kind} '{name}' xyz", 3, ErrorCode.INVALID_SCENE),
+        unit_quaternion(quat_xyzw, f"{kind} '{name}' quat_xyzw"),
+    )
     return Obstacle(name, (part,), frame)
 
 
-def box(name: str, size: Sequence[float], xyz: Sequence[float], quat_xyzw: Sequence[float] = (0, 0, 0, 1),
-        frame: str = "") -> Obstacle:
+def box(
+    name: str, size: Sequence[float], xyz: Sequence[float], quat_xyzw: Sequence[float] = (0, 0, 0, 1), frame: str = ""
+) -> Obstacle:
     """A box obstacle: full side lengths `size` (m), centred at `xyz` (m) in `frame` (default: robot base)."""
     return _primitive("box", name, size, xyz, quat_xyzw, frame)
 
@@ -282,8 +342,14 @@ def sphere(name: str, radius: float, xyz: Sequence[float], frame: str = "") -> O
     return _primitive("sphere", name, [radius], xyz, (0, 0, 0, 1), frame)
 
 
-def cylinder(name: str, radius: float, height: float, xyz: Sequence[float],
-             quat_xyzw: Sequence[float] = (0, 0, 0, 1), frame: str = "") -> Obstacle:
+def cylinder(
+    name: str,
+    radius: float,
+    height: float,
+    xyz: Sequence[float],
+    quat_xyzw: Sequence[float] = (0, 0, 0, 1),
+    frame: str = "",
+) -> Obstacle:
     """A cylinder obstacle (axis along its z), centred at `xyz` (m)."""
     return _primitive("cylinder", name, [radius, height], xyz, quat_xyzw, frame)
 
@@ -293,8 +359,10 @@ def obstacles(objects: Any) -> tuple[Obstacle, ...]:
     items = (objects,) if isinstance(objects, Obstacle) else tuple(objects)
     for item in items:
         if not isinstance(item, Obstacle):
-            raise InvalidSceneError(f"not an obstacle: {item!r}",
-                                    hint="give a scene file path, or box(...), sphere(...), cylinder(...) objects")
+            raise InvalidSceneError(
+                f"not an obstacle: {item!r}",
+                hint="give a scene file path, or box(...), sphere(...), cylinder(...) objects",
+            )
     ids = [o.id for o in items]
     if len(set(ids)) != len(ids):
         raise InvalidSceneError(f"two obstacles share an id in {ids}", hint="give every obstacle its own id")

@@ -51,24 +51,49 @@ STATUSES = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durabili
 #: the motion controller's plugin group (its plugins say what they follow: INPUT "path" or "trajectory")
 CONTROLLERS_GROUP = "sarathi.controllers"
 GENERATORS_GROUP = "sarathi.trajectory_generators"
-STAGES = {MoveTo.Feedback.STAGE_QUEUED: "queued", MoveTo.Feedback.STAGE_PLANNING: "planning",
-          MoveTo.Feedback.STAGE_TIMING: "timing", MoveTo.Feedback.STAGE_EXECUTING: "executing"}
+STAGES = {
+    MoveTo.Feedback.STAGE_QUEUED: "queued",
+    MoveTo.Feedback.STAGE_PLANNING: "planning",
+    MoveTo.Feedback.STAGE_TIMING: "timing",
+    MoveTo.Feedback.STAGE_EXECUTING: "executing",
+}
 
 
 class CommandProcessor(Component):
     COMPONENT = "command_processor"
     PARAMETERS = (
-        ParameterSpec("queue_size", 0, "Goals that may wait while another runs; 0 refuses (BUSY) a goal that "
-                      "arrives while another runs.", min_value=0, max_value=100),
-        ParameterSpec("default_velocity_scaling", 0.5, "Velocity (and acceleration) scaling used when a goal "
-                      "gives 0.", min_value=0.01, max_value=1.0),
-        ParameterSpec("max_replans", 2, "Plans again from where the robot stopped at most this many times "
-                      "when a changed scene blocks the motion (0: the goal fails with SCENE_CHANGED).",
-                      min_value=0, max_value=20),
-        ParameterSpec("planning_timeout_s", 60.0, "Longest wait for the path planner's answer, s.",
-                      min_value=1.0, max_value=3600.0),
-        ParameterSpec("execution_timeout_s", 600.0, "Longest wait for a motion to end, s.",
-                      min_value=1.0, max_value=86400.0),
+        ParameterSpec(
+            "queue_size",
+            0,
+            "Goals that may wait while another runs; 0 refuses (BUSY) a goal that arrives while another runs.",
+            min_value=0,
+            max_value=100,
+        ),
+        ParameterSpec(
+            "default_velocity_scaling",
+            0.5,
+            "Velocity (and acceleration) scaling used when a goal gives 0.",
+            min_value=0.01,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "max_replans",
+            2,
+            "Plans again from where the robot stopped at most this many times "
+            "when a changed scene blocks the motion (0: the goal fails with SCENE_CHANGED).",
+            min_value=0,
+            max_value=20,
+        ),
+        ParameterSpec(
+            "planning_timeout_s",
+            60.0,
+            "Longest wait for the path planner's answer, s.",
+            min_value=1.0,
+            max_value=3600.0,
+        ),
+        ParameterSpec(
+            "execution_timeout_s", 600.0, "Longest wait for a motion to end, s.", min_value=1.0, max_value=86400.0
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -77,14 +102,15 @@ class CommandProcessor(Component):
         calls = ReentrantCallbackGroup()
         self._plan_client = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=calls)
         self._execute_client = ActionClient(self, ExecutePath, "/sarathi/execute_path", callback_group=calls)
-        self._generate_client = self.create_client(GenerateTrajectory, "/sarathi/generate_trajectory",
-                                                   callback_group=calls)
+        self._generate_client = self.create_client(
+            GenerateTrajectory, "/sarathi/generate_trajectory", callback_group=calls
+        )
         self._position_client = self.create_client(GetPosition, "/sarathi/get_position", callback_group=calls)
         self.action_server(MoveTo, "/sarathi/move_to", self._move_to)
-        self._fault = ""                        # the event processor's latched fault, "" if none
-        self._crashed: dict[str, tuple[str, int]] = {}   # component -> (why, when, ns), until it answers again
-        self._controller = ""                   # the motion controller's plugin, from its status
-        self._controller_inputs: dict[str, str] = {}    # controller plugin -> its INPUT ("path", "trajectory")
+        self._fault = ""  # the event processor's latched fault, "" if none
+        self._crashed: dict[str, tuple[str, int]] = {}  # component -> (why, when, ns), until it answers again
+        self._controller = ""  # the motion controller's plugin, from its status
+        self._controller_inputs: dict[str, str] = {}  # controller plugin -> its INPUT ("path", "trajectory")
         self.create_subscription(ComponentStatus, STATUS_TOPIC, self._on_status, STATUSES)
         self.create_subscription(Event, EVENTS_TOPIC, self._on_event, EVENTS_QOS)
         self.state.values.update(queued="0", last_goal="none")
@@ -96,7 +122,7 @@ class CommandProcessor(Component):
             self._fault = next((kv.value for kv in msg.values if kv.key == "fault"), "")
         crashed = self._crashed.get(msg.name)
         if crashed is not None and _ns(msg.stamp) > crashed[1]:
-            del self._crashed[msg.name]           # it answers again (restarted)
+            del self._crashed[msg.name]  # it answers again (restarted)
 
     def _on_event(self, event: Event) -> None:
         component = next((kv.value for kv in event.data if kv.key == "component"), "")
@@ -112,8 +138,11 @@ class CommandProcessor(Component):
         goal = goal_handle.request
         _check_goal(goal)
         if self._fault:
-            raise SarathiError(f"a fault is latched: {self._fault}", code=ErrorCode.FAULT_ACTIVE,
-                               hint="remove its cause, then './sarathi reset' (service /sarathi/reset)")
+            raise SarathiError(
+                f"a fault is latched: {self._fault}",
+                code=ErrorCode.FAULT_ACTIVE,
+                hint="remove its cause, then './sarathi reset' (service /sarathi/reset)",
+            )
         goal_id = goal_handle.goal_id.uuid.tobytes().hex()
         feedback = MoveTo.Feedback()
 
@@ -141,7 +170,7 @@ class CommandProcessor(Component):
         named = [("timing", GENERATORS_GROUP, goal.trajectory_generator)]
         if not goal.plan_only:
             named.append(("execution", CONTROLLERS_GROUP, goal.controller))
-        for stage, group, name in named:          # asked for by name: must exist, known before planning
+        for stage, group, name in named:  # asked for by name: must exist, known before planning
             unknown = _unknown_plugin(group, name) if name else None
             if unknown is not None:
                 return self._failed(result, stage, unknown, goal_handle)
@@ -170,7 +199,7 @@ class CommandProcessor(Component):
                 return self._cancelled(result, goal_handle, "before the motion started")
 
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, 0.0)
-            if follows_path:               # the motion starts now; the trajectory is for the result,
+            if follows_path:  # the motion starts now; the trajectory is for the result,
                 # timed once the robot moves (timing first would take CPU from the motion's start)
                 executed = self._execute(goal_handle, feedback, plan.path, None, goal, scaling, timing.start)
                 self._timed_alongside(result, timing)
@@ -179,8 +208,12 @@ class CommandProcessor(Component):
             if executed is not None:
                 result.execution_time += executed.execution_time
                 result.final_state, result.final_position_error = executed.final_state, executed.final_position_error
-            replan = (executed is not None and executed.error_code.val == ErrorCode.SCENE_CHANGED
-                      and attempt < self.param("max_replans") and not goal_handle.is_cancel_requested)
+            replan = (
+                executed is not None
+                and executed.error_code.val == ErrorCode.SCENE_CHANGED
+                and attempt < self.param("max_replans")
+                and not goal_handle.is_cancel_requested
+            )
             if not replan:
                 if executed is not None and executed.error_code.val == ErrorCode.SUCCESS:
                     result.controller = executed.controller
@@ -189,34 +222,56 @@ class CommandProcessor(Component):
             path = np.array([p.positions for p in plan.path.points])
             ahead = remaining_key_points(path, list(plan.key_point_indices), self._stopped_at(executed, path.shape[1]))
             key_points, start_state = [key_points[k] for k in ahead], JointState()
-            self.emit(Event.WARN, "replanning", ErrorCode.SCENE_CHANGED, executed.error_code.message,
-                      f"planning again from where the robot stopped (re-plan {attempt + 1} of at most "
-                      f"max_replans {self.param('max_replans')})",
-                      data={"key_points_left": len(key_points), "attempt": attempt + 1})
+            self.emit(
+                Event.WARN,
+                "replanning",
+                ErrorCode.SCENE_CHANGED,
+                executed.error_code.message,
+                f"planning again from where the robot stopped (re-plan {attempt + 1} of at most "
+                f"max_replans {self.param('max_replans')})",
+                data={"key_points_left": len(key_points), "attempt": attempt + 1},
+            )
         raise AssertionError("unreachable: the loop returns")
 
     # --------------------------------------------------------------- stages
     def _plan(self, goal_handle, feedback, key_points, start_state, goal):
-        request = PlanPath.Goal(key_points=key_points, start_state=start_state, planner=goal.planner,
-                                allowed_planning_time=goal.allowed_planning_time)
+        request = PlanPath.Goal(
+            key_points=key_points,
+            start_state=start_state,
+            planner=goal.planner,
+            allowed_planning_time=goal.allowed_planning_time,
+        )
 
         def relay(message) -> None:
             progress = (message.feedback.key_point + 0.5) / max(1, len(key_points))
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_PLANNING, min(1.0, progress))
 
-        return self._sub_goal(self._plan_client, request, goal_handle, relay, self.param("planning_timeout_s"),
-                              "the path planner", "path_planner")
+        return self._sub_goal(
+            self._plan_client,
+            request,
+            goal_handle,
+            relay,
+            self.param("planning_timeout_s"),
+            "the path planner",
+            "path_planner",
+        )
 
     def _time(self, path, generator: str, scaling: float, acceleration: float):
         if not self._generate_client.wait_for_service(timeout_sec=2.0):
-            raise NotReadyError("the trajectory generator does not answer", hint="start the trajectory_generator "
-                                "component (./sarathi status)")
-        request = GenerateTrajectory.Request(path=path, generator=generator, velocity_scaling=scaling,
-                                             acceleration_scaling=acceleration)
-        answer = answer_of(self._generate_client, request, 60.0, attempts=2)   # no side effects: may ask again
+            raise NotReadyError(
+                "the trajectory generator does not answer",
+                hint="start the trajectory_generator component (./sarathi status)",
+            )
+        request = GenerateTrajectory.Request(
+            path=path, generator=generator, velocity_scaling=scaling, acceleration_scaling=acceleration
+        )
+        answer = answer_of(self._generate_client, request, 60.0, attempts=2)  # no side effects: may ask again
         if answer is None:
-            raise SarathiError("the trajectory generator gave no answer within 60 s", code=ErrorCode.TIMEOUT,
-                               hint="is it stuck? './sarathi status trajectory_generator'")
+            raise SarathiError(
+                "the trajectory generator gave no answer within 60 s",
+                code=ErrorCode.TIMEOUT,
+                hint="is it stuck? './sarathi status trajectory_generator'",
+            )
         return answer
 
     def _takes_path(self, controller: str) -> bool:
@@ -224,11 +279,11 @@ class CommandProcessor(Component):
         follows the path itself, needing no trajectory: its plugin class says INPUT = "path"."""
         name = controller or self._controller
         if not name:
-            return False                     # not known yet: time first, as for a trajectory controller
+            return False  # not known yet: time first, as for a trajectory controller
         if name not in self._controller_inputs:
             cls = registered_class(CONTROLLERS_GROUP, name)
             if cls is None:
-                return False                 # the motion controller names the problem when it gets the goal
+                return False  # the motion controller names the problem when it gets the goal
             self._controller_inputs[name] = getattr(cls, "INPUT", "trajectory")
         return self._controller_inputs[name] == "path"
 
@@ -240,27 +295,42 @@ class CommandProcessor(Component):
             result.trajectory, result.trajectory_generator = timed.trajectory, timed.generator
             result.trajectory_duration = timed.duration
             return
-        why = (timing.error.message if isinstance(timing.error, SarathiError) else repr(timing.error)) \
-            if timed is None else timed.error_code.message
-        self.emit(Event.WARN, "trajectory_not_timed", ErrorCode.TRAJECTORY_GENERATION_FAILED if timed is None
-                  else timed.error_code.val, f"the path was followed, but timing it for the result failed: {why}",
-                  "the result carries no trajectory; './sarathi status trajectory_generator'")
+        why = (
+            (timing.error.message if isinstance(timing.error, SarathiError) else repr(timing.error))
+            if timed is None
+            else timed.error_code.message
+        )
+        self.emit(
+            Event.WARN,
+            "trajectory_not_timed",
+            ErrorCode.TRAJECTORY_GENERATION_FAILED if timed is None else timed.error_code.val,
+            f"the path was followed, but timing it for the result failed: {why}",
+            "the result carries no trajectory; './sarathi status trajectory_generator'",
+        )
 
     def _execute(self, goal_handle, feedback, path, trajectory, goal, scaling, on_moving=None):
         """The motion controller's goal; `on_moving()` once its first feedback says the loop runs."""
-        request = ExecutePath.Goal(path=path, trajectory=trajectory or JointTrajectory(), controller=goal.controller,
-                                   velocity_scaling=scaling)
+        request = ExecutePath.Goal(
+            path=path, trajectory=trajectory or JointTrajectory(), controller=goal.controller, velocity_scaling=scaling
+        )
 
         def relay(message) -> None:
             nonlocal on_moving
-            if on_moving is not None:         # told once, at the first feedback
+            if on_moving is not None:  # told once, at the first feedback
                 start, on_moving = on_moving, None
                 start()
             feedback.tracking_error, feedback.actual = message.feedback.tracking_error, message.feedback.actual
             self._feedback(goal_handle, feedback, MoveTo.Feedback.STAGE_EXECUTING, message.feedback.progress)
 
-        return self._sub_goal(self._execute_client, request, goal_handle, relay, self.param("execution_timeout_s"),
-                              "the motion controller", "motion_controller")
+        return self._sub_goal(
+            self._execute_client,
+            request,
+            goal_handle,
+            relay,
+            self.param("execution_timeout_s"),
+            "the motion controller",
+            "motion_controller",
+        )
 
     def _sub_goal(self, client, request, goal_handle, on_feedback, timeout_s: float, who: str, component: str):
         """Run one goal of another component; a cancel of our goal cancels it. None: no answer in time.
@@ -272,7 +342,8 @@ class CommandProcessor(Component):
         def accepted(future) -> None:
             holder["handle"] = future.result()
             holder["handle"].get_result_async().add_done_callback(
-                lambda f: (holder.update(result=f.result().result), done.set()))
+                lambda f: (holder.update(result=f.result().result), done.set())
+            )
 
         client.send_goal_async(request, feedback_callback=on_feedback).add_done_callback(accepted)
         deadline, cancelled = time.monotonic() + timeout_s, False
@@ -285,10 +356,12 @@ class CommandProcessor(Component):
                     holder["handle"].cancel_goal_async()
                 return None
             crashed = self._crashed.get(component)
-            if crashed is not None:                # it died and has not answered since
-                raise SarathiError(f"{who} stopped answering while serving this goal: {crashed[0]}",
-                                   code=ErrorCode.COMPONENT_CRASHED, hint="the lifecycle manager restarts it; "
-                                   "'./sarathi reset', then send the goal again")
+            if crashed is not None:  # it died and has not answered since
+                raise SarathiError(
+                    f"{who} stopped answering while serving this goal: {crashed[0]}",
+                    code=ErrorCode.COMPONENT_CRASHED,
+                    hint="the lifecycle manager restarts it; './sarathi reset', then send the goal again",
+                )
         return holder["result"]
 
     # -------------------------------------------------------------- helpers
@@ -311,8 +384,11 @@ class CommandProcessor(Component):
             return here
         if len(executed.final_state.position) == dof:
             return np.array(executed.final_state.position)
-        raise SarathiError("cannot tell where the robot stopped, so cannot re-plan", code=ErrorCode.SCENE_CHANGED,
-                           hint="is the robot component up? plan again from where it is")
+        raise SarathiError(
+            "cannot tell where the robot stopped, so cannot re-plan",
+            code=ErrorCode.SCENE_CHANGED,
+            hint="is the robot component up? plan again from where it is",
+        )
 
     def _feedback(self, goal_handle, feedback: MoveTo.Feedback, stage: int, progress: float) -> None:
         feedback.stage, feedback.stage_name, feedback.progress = stage, STAGES[stage], float(progress)
@@ -322,16 +398,20 @@ class CommandProcessor(Component):
         if goal_handle.is_cancel_requested:
             return self._cancelled(result, goal_handle, f"during {stage}")
         if answer is None:
-            result.error_code = error_msg(ErrorCode.TIMEOUT, f"{stage}: no answer in time",
-                                          "raise the command processor's planning_timeout_s / execution_timeout_s")
+            result.error_code = error_msg(
+                ErrorCode.TIMEOUT,
+                f"{stage}: no answer in time",
+                "raise the command processor's planning_timeout_s / execution_timeout_s",
+            )
         else:
             code = answer.error_code
             result.error_code = error_msg(code.val, f"{stage}: {code.message}", code.hint)
         return result
 
     def _cancelled(self, result: MoveTo.Result, goal_handle, when: str) -> MoveTo.Result:
-        result.error_code = error_msg(ErrorCode.CANCELLED, f"move_to cancelled {when}; the robot was stopped",
-                                      "send a new goal when ready")
+        result.error_code = error_msg(
+            ErrorCode.CANCELLED, f"move_to cancelled {when}; the robot was stopped", "send a new goal when ready"
+        )
         return result
 
 
@@ -343,9 +423,13 @@ def _unknown_plugin(group: str, name: str):
     if name in installed:
         return None
     listed = ", ".join(installed) or "none"
-    return GenerateTrajectory.Response(error_code=error_msg(
-        ErrorCode.UNKNOWN_PLUGIN, f"no plugin '{name}' is installed in group '{group}'; available: {listed}",
-        f"installed: {listed}"))
+    return GenerateTrajectory.Response(
+        error_code=error_msg(
+            ErrorCode.UNKNOWN_PLUGIN,
+            f"no plugin '{name}' is installed in group '{group}'; available: {listed}",
+            f"installed: {listed}",
+        )
+    )
 
 
 def _ns(stamp) -> int:
@@ -354,16 +438,25 @@ def _ns(stamp) -> int:
 
 def _check_goal(goal) -> None:
     if not goal.key_points:
-        raise SarathiError("move_to needs at least one key point", code=ErrorCode.INVALID_REQUEST,
-                           hint="the last key point is the destination")
+        raise SarathiError(
+            "move_to needs at least one key point",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="the last key point is the destination",
+        )
     for name in ("velocity_scaling", "acceleration_scaling"):
         value = getattr(goal, name)
-        if not 0.0 <= value <= 1.0:         # NaN too
-            raise SarathiError(f"{name} {value} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                               hint="a fraction of the joint limits; 0 = the default")
+        if not 0.0 <= value <= 1.0:  # NaN too
+            raise SarathiError(
+                f"{name} {value} is outside (0, 1]",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="a fraction of the joint limits; 0 = the default",
+            )
     if not goal.allowed_planning_time >= 0.0:
-        raise SarathiError(f"allowed_planning_time {goal.allowed_planning_time} must be >= 0 s",
-                           code=ErrorCode.INVALID_REQUEST, hint="0 = the planner's default")
+        raise SarathiError(
+            f"allowed_planning_time {goal.allowed_planning_time} must be >= 0 s",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="0 = the planner's default",
+        )
 
 
 def main(args=None) -> int:

@@ -32,8 +32,13 @@ class GoalQueue:
         self._running: str | None = None
         self._waiting: list[str] = []
 
-    def enter(self, goal_id: str, cancelled: Callable[[], bool], timeout_s: float = 3600.0,
-              on_wait: Callable[[int], None] | None = None) -> None:
+    def enter(
+        self,
+        goal_id: str,
+        cancelled: Callable[[], bool],
+        timeout_s: float = 3600.0,
+        on_wait: Callable[[int], None] | None = None,
+    ) -> None:
         """Return once `goal_id` may run; raises BUSY if there is no room, CANCELLED if cancelled while waiting.
 
         `on_wait(position)` is called about every 0.1 s while waiting (1 = next)."""
@@ -42,21 +47,32 @@ class GoalQueue:
                 self._running = goal_id
                 return
             if len(self._waiting) >= self.capacity:
-                raise SarathiError(f"busy with goal {self._running[:8]}; "
-                                   + ("no goal may wait (queue_size 0)" if self.capacity == 0 else
-                                      f"{len(self._waiting)} goals wait already (queue_size {self.capacity})"),
-                                   code=ErrorCode.BUSY, hint="wait for the running goal to end, cancel it, or "
-                                   "raise the command processor's queue_size")
+                raise SarathiError(
+                    f"busy with goal {self._running[:8]}; "
+                    + (
+                        "no goal may wait (queue_size 0)"
+                        if self.capacity == 0
+                        else f"{len(self._waiting)} goals wait already (queue_size {self.capacity})"
+                    ),
+                    code=ErrorCode.BUSY,
+                    hint="wait for the running goal to end, cancel it, or raise the command processor's queue_size",
+                )
             self._waiting.append(goal_id)
             try:
                 waited = 0.0
                 while not (self._running is None and self._waiting[0] == goal_id):
                     if cancelled():
-                        raise SarathiError("cancelled while waiting in the queue", code=ErrorCode.CANCELLED,
-                                           hint="nothing had moved for this goal")
+                        raise SarathiError(
+                            "cancelled while waiting in the queue",
+                            code=ErrorCode.CANCELLED,
+                            hint="nothing had moved for this goal",
+                        )
                     if waited > timeout_s:
-                        raise SarathiError(f"waited {timeout_s:.0f} s in the queue", code=ErrorCode.TIMEOUT,
-                                           hint="the goal before it is still running")
+                        raise SarathiError(
+                            f"waited {timeout_s:.0f} s in the queue",
+                            code=ErrorCode.TIMEOUT,
+                            hint="the goal before it is still running",
+                        )
                     if on_wait is not None:
                         on_wait(self._waiting.index(goal_id) + 1)
                     self._lock.wait(0.1)
@@ -115,10 +131,11 @@ class Timing:
 
     def start(self) -> None:
         """Ask on a thread of its own (once: later calls do nothing)."""
+
         def ask() -> None:
             try:
                 self.run()
-            except Exception as exc:          # reported with the result, never lost
+            except Exception as exc:  # reported with the result, never lost
                 self.error = exc
 
         with self._lock:

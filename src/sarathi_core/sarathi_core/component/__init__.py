@@ -12,17 +12,27 @@ from sarathi_core.component.base import Component
 from sarathi_core.component.interface import service_handler
 from sarathi_core.component.parameters import descriptor_for
 from sarathi_core.component.topics import (
-                                           EVENTS_TOPIC,
-                                           NAMESPACE,
-                                           SLOW_ESTIMATE_TOPIC,
-                                           SLOW_JOINT_STATES_TOPIC,
-                                           SLOW_RATE_HZ,
-                                           STATUS_TOPIC,
-                                           Thinned,
+    EVENTS_TOPIC,
+    NAMESPACE,
+    SLOW_ESTIMATE_TOPIC,
+    SLOW_JOINT_STATES_TOPIC,
+    SLOW_RATE_HZ,
+    STATUS_TOPIC,
+    Thinned,
 )
 from sarathi_core.ros.qos import EVENTS_QOS, STATUS_QOS
 
 __all__ = [
-    "Component", "EVENTS_QOS", "EVENTS_TOPIC", "NAMESPACE", "SLOW_ESTIMATE_TOPIC", "SLOW_JOINT_STATES_TOPIC",
-    "SLOW_RATE_HZ", "STATUS_QOS", "STATUS_TOPIC", "Thinned", "descriptor_for", "service_handler",
+    "Component",
+    "EVENTS_QOS",
+    "EVENTS_TOPIC",
+    "NAMESPACE",
+    "SLOW_ESTIMATE_TOPIC",
+    "SLOW_JOINT_STATES_TOPIC",
+    "SLOW_RATE_HZ",
+    "STATUS_QOS",
+    "STATUS_TOPIC",
+    "Thinned",
+    "descriptor_for",
+    "service_handler",
 ]

@@ -45,12 +45,13 @@ from sarathi_msgs.msg import ComponentStatus, Event
 from sarathi_msgs.srv import GetStatus
 
 _TRANSITION_OK = TransitionCallbackReturn.SUCCESS
-_UNCONFIGURED, _INACTIVE, _ACTIVE, _FINALIZED = (1, "unconfigured"), (2, "inactive"), (3, "active"), \
-    (4, "finalized")
+_UNCONFIGURED, _INACTIVE, _ACTIVE, _FINALIZED = (1, "unconfigured"), (2, "inactive"), (3, "active"), (4, "finalized")
 #: transition -> (state after success, state after failure), lifecycle_msgs/State ids and labels
 _ENDS_IN = {
-    "configure": (_INACTIVE, _UNCONFIGURED), "activate": (_ACTIVE, _INACTIVE),
-    "deactivate": (_INACTIVE, _ACTIVE), "cleanup": (_UNCONFIGURED, _INACTIVE),
+    "configure": (_INACTIVE, _UNCONFIGURED),
+    "activate": (_ACTIVE, _INACTIVE),
+    "deactivate": (_INACTIVE, _ACTIVE),
+    "cleanup": (_UNCONFIGURED, _INACTIVE),
     "shutdown": (_FINALIZED, _FINALIZED),
 }
 
@@ -82,12 +83,12 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
         group = self.PLUGIN_INTERFACE.GROUP if self.PLUGIN_INTERFACE else ""
         self.state = ComponentState(name=self.COMPONENT, plugin_group=group)
         self.plugin: Plugin | None = None
-        self._request_plugins: dict[str, Plugin] = {}      # other plugins named by requests
-        self._fast_input = None                             # side node for high-rate subscriptions
-        self._plugin_specs: dict[str, ParameterSpec] = {}   # full name -> spec
+        self._request_plugins: dict[str, Plugin] = {}  # other plugins named by requests
+        self._fast_input = None  # side node for high-rate subscriptions
+        self._plugin_specs: dict[str, ParameterSpec] = {}  # full name -> spec
         self._specs: dict[str, ParameterSpec] = {s.name: s for s in self.parameter_specs()}
         self._events: collections.deque[Event] = collections.deque(maxlen=100)
-        self._quiet_parameters = False    # applying remembered settings: do not re-persist
+        self._quiet_parameters = False  # applying remembered settings: do not re-persist
         self._declaring = False
         self._settings = SettingsStore.for_component(self.COMPONENT)
 
@@ -99,7 +100,7 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
 
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._parameters_changed)
-        self._declaring = True    # declarations are not changes: no hooks, nothing remembered
+        self._declaring = True  # declarations are not changes: no hooks, nothing remembered
         try:
             for spec in self._specs.values():
                 self._declare(spec.name, spec)
@@ -108,8 +109,13 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
             self._declaring = False
         self._warn_unknown_overrides()
         if self._settings.load_error:
-            self.emit(Event.WARN, "settings_damaged", ErrorCode.INVALID_PARAMETER,
-                      self._settings.load_error, "the component started with defaults")
+            self.emit(
+                Event.WARN,
+                "settings_damaged",
+                ErrorCode.INVALID_PARAMETER,
+                self._settings.load_error,
+                "the component started with defaults",
+            )
         self.state.plugin = self.plugin_name
         self.state.available_plugins = list(discover(group)) if group else []
         self._status_timer = self.create_timer(self.STATUS_PERIOD_S, self.publish_status)
@@ -130,8 +136,9 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
             raise NotReadyError(
                 f"{self.COMPONENT} is {label}, not active",
                 hint=f"bring it up with './sarathi lifecycle {self.COMPONENT} "
-                     f"{'configure' if label == 'unconfigured' else 'activate'}' "
-                     "(or start the system with './sarathi up')")
+                f"{'configure' if label == 'unconfigured' else 'activate'}' "
+                "(or start the system with './sarathi up')",
+            )
 
     def _transition(self, name: str, body: Callable[[], None]) -> TransitionCallbackReturn:
         """Run a transition's work; report failures; publish the state it will end in."""
@@ -145,8 +152,12 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
             return TransitionCallbackReturn.FAILURE
         except Exception as exc:
             self.get_logger().error(f"{name} raised:\n{traceback.format_exc()}")
-            self.state.fail(SarathiError(f"{name} raised {type(exc).__name__}: {exc}",
-                                         hint="this is a bug; the component's log has the traceback"))
+            self.state.fail(
+                SarathiError(
+                    f"{name} raised {type(exc).__name__}: {exc}",
+                    hint="this is a bug; the component's log has the traceback",
+                )
+            )
             self.publish_status(_UNCONFIGURED)
             return TransitionCallbackReturn.ERROR
         self.publish_status(after_success)
@@ -159,6 +170,7 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
                 self._load_plugin(self.plugin_name)
             self.on_configure_component()
             self.state.activity, self.state.detail = Activity.INACTIVE, "configured"
+
         return self._transition("configure", body)
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -167,6 +179,7 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
                 self.plugin.activate()
             self.on_activate_component()
             self.state.activity, self.state.detail = Activity.IDLE, ""
+
         result = self._transition("activate", body)
         if result == _TRANSITION_OK:
             super().on_activate(state)
@@ -178,6 +191,7 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
             if self.plugin is not None:
                 self.plugin.deactivate()
             self.state.activity, self.state.detail = Activity.INACTIVE, "deactivated"
+
         result = self._transition("deactivate", body)
         if result == _TRANSITION_OK:
             super().on_deactivate(state)
@@ -185,9 +199,10 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         def body() -> None:
-            self._unload_plugin()          # first: a plugin's threads may still use what cleanup frees
+            self._unload_plugin()  # first: a plugin's threads may still use what cleanup frees
             self.on_cleanup_component()
             self.state.activity, self.state.detail = Activity.INACTIVE, "unconfigured"
+
         return self._transition("cleanup", body)
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -204,8 +219,9 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
         from sarathi_core.ros.fast_input import FastInput
 
         if self._fast_input is None:
-            self._fast_input = FastInput(self.context, f"{NAMESPACE}/{self.COMPONENT}", "input", self.get_logger(),
-                                         self.INPUT_PRIORITY)
+            self._fast_input = FastInput(
+                self.context, f"{NAMESPACE}/{self.COMPONENT}", "input", self.get_logger(), self.INPUT_PRIORITY
+            )
         return self._fast_input.subscribe(msg_type, topic, callback, qos)
 
     def destroy_node(self) -> None:
@@ -221,8 +237,7 @@ class Component(ParametersMixin, PluginHostMixin, StatusMixin, InterfaceMixin, L
             self.on_cleanup_component()
         except Exception:
             self.get_logger().error(f"cleanup raised:\n{traceback.format_exc()}")
-        self.state.activity = Activity.INACTIVE if self.state.activity != Activity.ERROR \
-            else Activity.ERROR
+        self.state.activity = Activity.INACTIVE if self.state.activity != Activity.ERROR else Activity.ERROR
 
     # Hooks for subclasses: create in configure, release in cleanup (lifecycle_py discipline).
     def on_configure_component(self) -> None: ...

@@ -21,8 +21,7 @@ if TYPE_CHECKING:
 class InterfaceMixin:
     """The request side of `Component` (mixed into it; uses `require_active` and `emit`)."""
 
-    def action_server(self, action_type: Any, name: str,
-                      execute: Callable[[Any], Any]) -> Any:
+    def action_server(self, action_type: Any, name: str, execute: Callable[[Any], Any]) -> Any:
         """An action server whose goals are always accepted and answered.
 
         `execute(goal_handle)` returns the result message. A goal that arrives while
@@ -37,7 +36,7 @@ class InterfaceMixin:
 
         from sarathi_core.ros.introspection import ActionIntrospection
 
-        requests = ActionIntrospection(self, action_type, name)   # goals and results, for recordings
+        requests = ActionIntrospection(self, action_type, name)  # goals and results, for recordings
 
         def run(goal_handle: Any) -> Any:
             requests.goal_received(goal_handle)
@@ -74,8 +73,9 @@ class InterfaceMixin:
                     goal_handle.abort()
                 return result
 
-        return ActionServer(self, action_type, name, run, cancel_callback=cancel,
-                            callback_group=ReentrantCallbackGroup())
+        return ActionServer(
+            self, action_type, name, run, cancel_callback=cancel, callback_group=ReentrantCallbackGroup()
+        )
 
     def _report_goal_end(self, action: str, goal_handle: Any, error: Any) -> None:
         """An event for a goal of `action` that did not succeed (`error`: its result's ErrorCode)."""
@@ -83,7 +83,7 @@ class InterfaceMixin:
             return
         try:
             code = ErrorCode(error.val)
-        except ValueError:              # a plugin's own number: still reported
+        except ValueError:  # a plugin's own number: still reported
             code = ErrorCode.FAILURE
         data = {"action": action, "goal": goal_handle.goal_id.uuid.tobytes().hex()[:8]}
         if code == ErrorCode.CANCELLED:
@@ -91,8 +91,7 @@ class InterfaceMixin:
         else:
             self.emit(Event.WARN, "goal_failed", code, error.message, error.hint, data)
 
-    def create_service(self, srv_type: Any, srv_name: str, callback: Callable[[Any, Any], Any],
-                       **kwargs: Any) -> Any:
+    def create_service(self, srv_type: Any, srv_name: str, callback: Callable[[Any, Any], Any], **kwargs: Any) -> Any:
         """`rclpy.node.Node.create_service`; the calls of a service that changes what the framework
         does (`introspection.RECORDED_SERVICES`) are also published on ``<service>/_service_event``."""
         from sarathi_core.ros.introspection import introspect_service

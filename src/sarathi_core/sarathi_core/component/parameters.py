@@ -38,18 +38,31 @@ def descriptor_for(spec: ParameterSpec, name: str | None = None) -> ParameterDes
     if spec.choices:
         description += f" One of: {', '.join(spec.choices)}."
     descriptor = ParameterDescriptor(
-        name=name or spec.name, type=_parameter_type(spec.default).value,
-        description=description, read_only=spec.read_only,
+        name=name or spec.name,
+        type=_parameter_type(spec.default).value,
+        description=description,
+        read_only=spec.read_only,
     )
     if isinstance(spec.default, float) and (spec.min_value is not None or spec.max_value is not None):
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.min_value if spec.min_value is not None else -1e300),
-            to_value=float(spec.max_value if spec.max_value is not None else 1e300), step=0.0)]
-    elif isinstance(spec.default, int) and not isinstance(spec.default, bool) and (
-            spec.min_value is not None or spec.max_value is not None):
-        descriptor.integer_range = [IntegerRange(
-            from_value=int(spec.min_value if spec.min_value is not None else -(2**62)),
-            to_value=int(spec.max_value if spec.max_value is not None else 2**62), step=0)]
+        descriptor.floating_point_range = [
+            FloatingPointRange(
+                from_value=float(spec.min_value if spec.min_value is not None else -1e300),
+                to_value=float(spec.max_value if spec.max_value is not None else 1e300),
+                step=0.0,
+            )
+        ]
+    elif (
+        isinstance(spec.default, int)
+        and not isinstance(spec.default, bool)
+        and (spec.min_value is not None or spec.max_value is not None)
+    ):
+        descriptor.integer_range = [
+            IntegerRange(
+                from_value=int(spec.min_value if spec.min_value is not None else -(2**62)),
+                to_value=int(spec.max_value if spec.max_value is not None else 2**62),
+                step=0,
+            )
+        ]
     return descriptor
 
 
@@ -62,9 +75,11 @@ class ParametersMixin:
         specs = cls.PARAMETERS
         if cls.PLUGIN_INTERFACE is not None:
             plugin = ParameterSpec(
-                "plugin", cls.DEFAULT_PLUGIN,
+                "plugin",
+                cls.DEFAULT_PLUGIN,
                 f"Plugin of group '{cls.PLUGIN_INTERFACE.GROUP}' that does this component's work. "
-                "Changing it on an idle component reloads the plugin.")
+                "Changing it on an idle component reloads the plugin.",
+            )
             specs = (plugin,) + specs
         return specs
 
@@ -90,25 +105,29 @@ class ParametersMixin:
             try:
                 for update, result in zip(updates, self.set_parameters(updates)):
                     if not result.successful:
-                        self.get_logger().warning(
-                            f"ignoring remembered setting {update.name}: {result.reason}")
+                        self.get_logger().warning(f"ignoring remembered setting {update.name}: {result.reason}")
             finally:
                 self._quiet_parameters = False
             self.get_logger().info(
-                f"applied remembered settings from {self._settings.path}: "
-                + ", ".join(u.name for u in updates))
+                f"applied remembered settings from {self._settings.path}: " + ", ".join(u.name for u in updates)
+            )
 
     def _warn_unknown_overrides(self) -> None:
         declared = set(self._specs)
-        prefixes = tuple(f"{name}." for name in discover(self.state.plugin_group)) \
-            if self.PLUGIN_INTERFACE else ()
-        unknown = sorted(n for n in self._parameter_overrides
-                         if n not in declared and not n.startswith(prefixes)
-                         and n != "use_sim_time")
+        prefixes = tuple(f"{name}." for name in discover(self.state.plugin_group)) if self.PLUGIN_INTERFACE else ()
+        unknown = sorted(
+            n
+            for n in self._parameter_overrides
+            if n not in declared and not n.startswith(prefixes) and n != "use_sim_time"
+        )
         for name in unknown:
-            self.emit(Event.WARN, "unknown_parameter", ErrorCode.INVALID_PARAMETER,
-                      f"{self.COMPONENT} has no parameter '{name}'; it is ignored",
-                      f"parameters of {self.COMPONENT}: {', '.join(sorted(declared))}")
+            self.emit(
+                Event.WARN,
+                "unknown_parameter",
+                ErrorCode.INVALID_PARAMETER,
+                f"{self.COMPONENT} has no parameter '{name}'; it is ignored",
+                f"parameters of {self.COMPONENT}: {', '.join(sorted(declared))}",
+            )
 
     def _declare(self, name: str, spec: ParameterSpec) -> None:
         """Declare one parameter; a config value it refuses is reported and the default used."""
@@ -116,10 +135,14 @@ class ParametersMixin:
             self.declare_parameter(name, spec.default, descriptor_for(spec, name))
         except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
             given = self._parameter_overrides.get(name)
-            event = self.emit(Event.ERROR, "config_value_rejected", ErrorCode.INVALID_PARAMETER,
-                              f"{self.COMPONENT}: configured {name} = {given.value if given else '?'!r} "
-                              f"is refused ({exc}); using the default {spec.default!r}",
-                              f"fix {name} in the system config: {spec.description}")
+            event = self.emit(
+                Event.ERROR,
+                "config_value_rejected",
+                ErrorCode.INVALID_PARAMETER,
+                f"{self.COMPONENT}: configured {name} = {given.value if given else '?'!r} "
+                f"is refused ({exc}); using the default {spec.default!r}",
+                f"fix {name} in the system config: {spec.description}",
+            )
             self.state.last_error = LastError(ErrorCode.INVALID_PARAMETER, event.error.message, event.error.hint)
             self.declare_parameter(name, spec.default, descriptor_for(spec, name), ignore_override=True)
 
@@ -132,8 +155,7 @@ class ParametersMixin:
             if spec is None:
                 continue
             reason = spec.check(parameter.value)
-            if reason is None and parameter.name == "plugin" and not (
-                    self._quiet_parameters or self._declaring):
+            if reason is None and parameter.name == "plugin" and not (self._quiet_parameters or self._declaring):
                 reason = self._check_plugin_switch(parameter.value)
             if reason is None:
                 reason = self.check_parameter(parameter.name, parameter.value)
@@ -151,13 +173,16 @@ class ParametersMixin:
         if not changed or self._declaring:
             return
         if not self._quiet_parameters:
-            persistent = {n: v for n, v in changed.items()
-                          if self._spec(n).persist and not self._spec(n).read_only}
+            persistent = {n: v for n, v in changed.items() if self._spec(n).persist and not self._spec(n).read_only}
             if persistent:
                 self._settings.remember(persistent)
             for name, value in changed.items():
-                self.emit(Event.INFO, "parameter_changed", message=f"{name} = {value!r}",
-                          data={"name": name, "value": repr(value)})
+                self.emit(
+                    Event.INFO,
+                    "parameter_changed",
+                    message=f"{name} = {value!r}",
+                    data={"name": name, "value": repr(value)},
+                )
         if "plugin" in changed and self.PLUGIN_INTERFACE is not None:
             self.state.plugin = changed["plugin"]
             if self.plugin is not None:
@@ -165,7 +190,7 @@ class ParametersMixin:
         prefix = f"{self.state.plugin}."
         for name, value in changed.items():
             if self.plugin is not None and name.startswith(prefix):
-                self.plugin.on_parameter_changed(name[len(prefix):], value)
+                self.plugin.on_parameter_changed(name[len(prefix) :], value)
         self.on_parameters_changed(changed)
         self.publish_status()
 
@@ -175,7 +200,8 @@ class ParametersMixin:
     def _on_forget_settings(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self._settings.forget()
         response.success = True
-        response.message = (f"forgot the remembered settings of {self.COMPONENT} "
-                            f"({self._settings.path}); values stay until the next start")
+        response.message = (
+            f"forgot the remembered settings of {self.COMPONENT} "
+            f"({self._settings.path}); values stay until the next start"
+        )
         return response
-

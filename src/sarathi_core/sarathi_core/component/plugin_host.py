@@ -23,8 +23,10 @@ class PluginHostMixin:
 
     def _check_plugin_switch(self, name: str) -> str | None:
         if self.state.activity == Activity.BUSY:
-            return (f"{self.COMPONENT} is busy ({self.state.detail}); switch plugins when it is "
-                    "idle, or cancel the goal first")
+            return (
+                f"{self.COMPONENT} is busy ({self.state.detail}); switch plugins when it is "
+                "idle, or cancel the goal first"
+            )
         try:
             load_plugin_class(self.state.plugin_group, name, self.PLUGIN_INTERFACE)
         except PluginError as exc:
@@ -58,14 +60,20 @@ class PluginHostMixin:
             raise
         except Exception as exc:
             self.get_logger().error(f"plugin {name} failed to configure:\n{traceback.format_exc()}")
-            raise PluginError(f"plugin '{name}' failed to configure: {type(exc).__name__}: {exc}",
-                              hint="see the component's log for the traceback") from exc
+            raise PluginError(
+                f"plugin '{name}' failed to configure: {type(exc).__name__}: {exc}",
+                hint="see the component's log for the traceback",
+            ) from exc
         self.plugin = plugin
         self.state.plugin, self.state.plugin_version = name, info.version
         self.state.plugin_loaded = True
         self.state.available_plugins = list(discover(self.state.plugin_group))
-        self.emit(Event.INFO, "plugin_loaded", message=f"loaded plugin {name} {info.version}",
-                  data={"plugin": name, "distribution": info.distribution})
+        self.emit(
+            Event.INFO,
+            "plugin_loaded",
+            message=f"loaded plugin {name} {info.version}",
+            data={"plugin": name, "distribution": info.distribution},
+        )
 
     def _unload_plugin(self) -> None:
         self._drop_request_plugins()
@@ -119,11 +127,15 @@ class PluginHostMixin:
                 installed = ", ".join(discover(self.state.plugin_group))
                 raise PluginError(exc.message, code=exc.code, hint=f"installed: {installed}") from exc
             plugin = cls()
-            plugin.configure(PluginContext(
-                component=self.COMPONENT,
-                parameters={s.name: s.default for s in cls.parameters} | {s.name: self.param(s.name)
-                                                                          for s in self.PARAMETERS},
-                state_dir=state_dir(), logger=plugin_logger(self, name)))
+            plugin.configure(
+                PluginContext(
+                    component=self.COMPONENT,
+                    parameters={s.name: s.default for s in cls.parameters}
+                    | {s.name: self.param(s.name) for s in self.PARAMETERS},
+                    state_dir=state_dir(),
+                    logger=plugin_logger(self, name),
+                )
+            )
             plugin.activate()
             self._request_plugins[name] = plugin
         return name, self._request_plugins[name]
@@ -143,6 +155,8 @@ class PluginHostMixin:
             error = self.state.last_error
             raise NotReadyError(
                 f"{self.COMPONENT} has no working plugin: {error.message or 'none loaded'}",
-                hint=error.hint or f"set {self.COMPONENT}'s `plugin` parameter to one of: "
-                                   f"{', '.join(self.state.available_plugins) or 'none installed'}")
+                hint=error.hint
+                or f"set {self.COMPONENT}'s `plugin` parameter to one of: "
+                f"{', '.join(self.state.available_plugins) or 'none installed'}",
+            )
         return self.plugin

@@ -36,8 +36,12 @@ class StatusMixin:
             self.publish_status()
 
     def status(self, lifecycle: tuple[int, str] | None = None) -> ComponentStatus:
-        return status_msg(self.state, self.get_fully_qualified_name(), lifecycle or self.lifecycle_state,
-                          self.get_clock().now().to_msg())
+        return status_msg(
+            self.state,
+            self.get_fully_qualified_name(),
+            lifecycle or self.lifecycle_state,
+            self.get_clock().now().to_msg(),
+        )
 
     def publish_status(self, lifecycle: tuple[int, str] | None = None) -> None:
         """Publish status; `lifecycle` overrides the state during a transition (its end state)."""
@@ -48,17 +52,28 @@ class StatusMixin:
         array.status = [diagnostic_status(status)]
         self._diagnostics_pub.publish(array)
 
-    def emit(self, severity: int, kind: str, code: ErrorCode = ErrorCode.SUCCESS,
-             message: str = "", hint: str = "", data: Mapping[str, str] | None = None) -> Event:
+    def emit(
+        self,
+        severity: int,
+        kind: str,
+        code: ErrorCode = ErrorCode.SUCCESS,
+        message: str = "",
+        hint: str = "",
+        data: Mapping[str, str] | None = None,
+    ) -> Event:
         """Publish an event on /sarathi/events and log it."""
-        event = Event(source=self.get_fully_qualified_name(), severity=severity, type=kind,
-                      error=error_msg(code, message, hint),
-                      data=[KeyValue(key=k, value=str(v)) for k, v in (data or {}).items()])
+        event = Event(
+            source=self.get_fully_qualified_name(),
+            severity=severity,
+            type=kind,
+            error=error_msg(code, message, hint),
+            data=[KeyValue(key=k, value=str(v)) for k, v in (data or {}).items()],
+        )
         event.header.stamp = self.get_clock().now().to_msg()
         self._events.append(event)
         self._events_pub.publish(event)
         text = f"[{kind}] {message}" + (f" (hint: {hint})" if hint else "")
-        log = self.get_logger()   # rclpy fixes a call site's severity: one call per level
+        log = self.get_logger()  # rclpy fixes a call site's severity: one call per level
         if severity <= Event.DEBUG:
             log.debug(text)
         elif severity == Event.INFO:
@@ -73,7 +88,7 @@ class StatusMixin:
         response.error_code = error_msg()
         response.components = [self.status()]
         if request.max_events:
-            response.events = list(self._events)[-request.max_events:]
+            response.events = list(self._events)[-request.max_events :]
         return response
 
 
@@ -108,4 +123,3 @@ class _RosLogHandler:
             log.info(message)
         else:
             log.debug(message)
-

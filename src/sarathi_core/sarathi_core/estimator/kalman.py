@@ -84,18 +84,20 @@ class KalmanOptions:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                raise ParameterError(f"KalmanOptions.{field.name} must be a positive finite number, got {value!r}",
-                                     hint="see the option's unit in the KalmanOptions docstring")
+                raise ParameterError(
+                    f"KalmanOptions.{field.name} must be a positive finite number, got {value!r}",
+                    hint="see the option's unit in the KalmanOptions docstring",
+                )
 
 
 class SampleOutcome(enum.Enum):
     """What `JointKalmanFilter.update` did with a sample."""
 
     FILTERED = "filtered"
-    BRIDGED = "bridged"          # samples were missed before it: predicted over the gap, then filtered
-    RESTARTED = "restarted"      # the state starts again at this sample
-    INVALID = "invalid"          # rejected: not one finite position per joint
-    STALE = "stale"              # rejected: not newer than the last accepted sample
+    BRIDGED = "bridged"  # samples were missed before it: predicted over the gap, then filtered
+    RESTARTED = "restarted"  # the state starts again at this sample
+    INVALID = "invalid"  # rejected: not one finite position per joint
+    STALE = "stale"  # rejected: not newer than the last accepted sample
 
     @property
     def accepted(self) -> bool:
@@ -122,9 +124,9 @@ def _white_jerk(dt: float, spectral_density: float) -> np.ndarray:
     spectral_density)`` in closed form (filterpy's builds it through scipy's block_diag: 0.2 ms a call)."""
     d2 = dt * dt
     d3 = d2 * dt
-    return spectral_density * np.array([[d3 * d2 / 20.0, d2 * d2 / 8.0, d3 / 6.0],
-                                        [d2 * d2 / 8.0, d3 / 3.0, d2 / 2.0],
-                                        [d3 / 6.0, d2 / 2.0, dt]])
+    return spectral_density * np.array(
+        [[d3 * d2 / 20.0, d2 * d2 / 8.0, d3 / 6.0], [d2 * d2 / 8.0, d3 / 3.0, d2 / 2.0], [d3 / 6.0, d2 / 2.0, dt]]
+    )
 
 
 def _transition(dt: float) -> np.ndarray:
@@ -142,8 +144,8 @@ class JointKalmanFilter:
     def __init__(self, options: KalmanOptions | None = None) -> None:
         self.options = options or KalmanOptions()
         self._names: tuple[str, ...] = ()
-        self._x: np.ndarray | None = None      # per joint [q, dq, ddq], (n, 3)
-        self._P: np.ndarray | None = None      # per joint covariance, (n, 3, 3)
+        self._x: np.ndarray | None = None  # per joint [q, dq, ddq], (n, 3)
+        self._P: np.ndarray | None = None  # per joint covariance, (n, 3, 3)
         self._last_stamp_s: float | None = None
         self._restart_reason = "first sample"
         self._dropped = 0
@@ -175,7 +177,7 @@ class JointKalmanFilter:
     # ------------------------------------------------------------------ step
     def update(self, sample: JointSample) -> FilterStep:
         """Fold in one sample (stamp_s in s, positions shape (n,) in rad or m)."""
-        options = self.options                       # one set of values for the whole step
+        options = self.options  # one set of values for the whole step
         names = tuple(sample.names)
         z = np.asarray(sample.positions, dtype=float)
         reason = self._invalid(sample.stamp_s, names, z)
@@ -191,8 +193,10 @@ class JointKalmanFilter:
         elif self._last_stamp_s is not None:
             dt = stamp - self._last_stamp_s
             if dt <= 0.0 and -dt <= options.max_gap_s:
-                return self._reject(SampleOutcome.STALE, f"a sample stamped {-dt * 1e3:.3f} ms before the "
-                                    "last one (reordered, duplicate or late)")
+                return self._reject(
+                    SampleOutcome.STALE,
+                    f"a sample stamped {-dt * 1e3:.3f} ms before the last one (reordered, duplicate or late)",
+                )
             if dt < 0.0:
                 self._forget_period()
                 self.reset(f"the stamps went back by {-dt:.3f} s (a restarted source?)")
@@ -212,7 +216,7 @@ class JointKalmanFilter:
             self._start(z, options)
             outcome, reason = SampleOutcome.RESTARTED, self._restart_reason
         else:
-            self._update(z, options.measurement_noise_rad ** 2)
+            self._update(z, options.measurement_noise_rad**2)
         return FilterStep(outcome, self._estimate(stamp), reason)
 
     def _predict(self, F: np.ndarray, Q: np.ndarray) -> None:
@@ -224,9 +228,9 @@ class JointKalmanFilter:
         """Fold in measured positions z (n,) of variance r. With H = [1 0 0] filterpy's Joseph form
         (I - K H) P (I - K H)' + K R K' equals P - h h' / S, h = P H' (P's first column), S = h_0 + r:
         symmetric by construction."""
-        h = self._P[:, :, 0]                                 # (n, 3)
-        S = h[:, 0] + r                                      # innovation variance, (n,)
-        K = h / S[:, None]                                   # gain, (n, 3)
+        h = self._P[:, :, 0]  # (n, 3)
+        S = h[:, 0] + r  # innovation variance, (n,)
+        K = h / S[:, None]  # gain, (n, 3)
         self._x = self._x + K * (z - self._x[:, 0])[:, None]
         self._P = self._P - K[:, :, None] * h[:, None, :]
 
@@ -254,17 +258,27 @@ class JointKalmanFilter:
         n = len(z)
         self._x = np.zeros((n, 3))
         self._x[:, 0] = z
-        self._P = np.broadcast_to(np.diag([options.measurement_noise_rad ** 2, INITIAL_VELOCITY_STD_RAD_S ** 2,
-                                           INITIAL_ACCELERATION_STD_RAD_S2 ** 2]), (n, 3, 3)).copy()
+        self._P = np.broadcast_to(
+            np.diag(
+                [options.measurement_noise_rad**2, INITIAL_VELOCITY_STD_RAD_S**2, INITIAL_ACCELERATION_STD_RAD_S2**2]
+            ),
+            (n, 3, 3),
+        ).copy()
 
     def _estimate(self, stamp: float) -> JointStateEstimate:
-        x, variance = self._x, np.diagonal(self._P, axis1=1, axis2=2)      # (n, 3) each
+        x, variance = self._x, np.diagonal(self._P, axis1=1, axis2=2)  # (n, 3) each
         dropped, self._dropped = self._dropped, 0
         return JointStateEstimate(
-            stamp_s=stamp, names=self._names,
-            position=x[:, 0].copy(), velocity=x[:, 1].copy(), acceleration=x[:, 2].copy(),
-            position_variance=variance[:, 0].copy(), velocity_variance=variance[:, 1].copy(),
-            acceleration_variance=variance[:, 2].copy(), samples_dropped=dropped)
+            stamp_s=stamp,
+            names=self._names,
+            position=x[:, 0].copy(),
+            velocity=x[:, 1].copy(),
+            acceleration=x[:, 2].copy(),
+            position_variance=variance[:, 0].copy(),
+            velocity_variance=variance[:, 1].copy(),
+            acceleration_variance=variance[:, 2].copy(),
+            samples_dropped=dropped,
+        )
 
     def _count_missed(self, dt: float) -> int:
         if self._period_s is None:
@@ -276,7 +290,7 @@ class JointKalmanFilter:
         self._interval_count += 1
         count = self._interval_count
         if count >= _PERIOD_MIN_INTERVALS and (self._period_s is None or count % (_PERIOD_WINDOW // 2) == 0):
-            self._period_s = float(np.median(self._intervals[:min(count, _PERIOD_WINDOW)]))
+            self._period_s = float(np.median(self._intervals[: min(count, _PERIOD_WINDOW)]))
 
     def _forget_period(self) -> None:
         self._interval_count = 0
@@ -292,16 +306,29 @@ class KalmanEstimator(EstimatorPlugin):
     interface_version = 1
     summary = "Kalman filter per joint: constant acceleration, white jerk (filterpy's equations, batched in numpy)"
     parameters = (
-        ParameterSpec("measurement_noise_rad", _DEFAULTS.measurement_noise_rad,
-                      "Standard deviation of the position measurement noise, rad (m for prismatic joints).",
-                      min_value=1e-9, max_value=1.0),
-        ParameterSpec("jerk_spectral_density", _DEFAULTS.jerk_spectral_density,
-                      "Spectral density of the white jerk driving each joint's constant-acceleration model, "
-                      "rad^2/s^5: larger follows changes of acceleration faster, smaller smooths more.",
-                      min_value=1e-6, max_value=1e12),
-        ParameterSpec("max_gap_s", _DEFAULTS.max_gap_s,
-                      "Longest gap between samples that is bridged by prediction; a longer one restarts the "
-                      "filter from the next sample, s.", min_value=0.001, max_value=60.0),
+        ParameterSpec(
+            "measurement_noise_rad",
+            _DEFAULTS.measurement_noise_rad,
+            "Standard deviation of the position measurement noise, rad (m for prismatic joints).",
+            min_value=1e-9,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "jerk_spectral_density",
+            _DEFAULTS.jerk_spectral_density,
+            "Spectral density of the white jerk driving each joint's constant-acceleration model, "
+            "rad^2/s^5: larger follows changes of acceleration faster, smaller smooths more.",
+            min_value=1e-6,
+            max_value=1e12,
+        ),
+        ParameterSpec(
+            "max_gap_s",
+            _DEFAULTS.max_gap_s,
+            "Longest gap between samples that is bridged by prediction; a longer one restarts the "
+            "filter from the next sample, s.",
+            min_value=0.001,
+            max_value=60.0,
+        ),
     )
     #: restarts are logged at most this often, s
     LOG_PERIOD_S = 5.0
@@ -313,7 +340,7 @@ class KalmanEstimator(EstimatorPlugin):
         self._logged_s = -math.inf
 
     def activate(self) -> None:
-        self.filter.reset("activated")     # a gap while inactive is no gap in the stream
+        self.filter.reset("activated")  # a gap while inactive is no gap in the stream
 
     def on_parameter_changed(self, name: str, value) -> None:
         if any(spec.name == name for spec in self.parameters):
@@ -325,10 +352,11 @@ class KalmanEstimator(EstimatorPlugin):
     def update(self, sample: JointSample) -> JointStateEstimate:
         step = self.filter.update(sample)
         if step.estimate is None:
-            raise RejectedSample(f"sample rejected: {step.reason}",
-                                 hint="the estimate is unchanged; the sample counts in samples_dropped")
+            raise RejectedSample(
+                f"sample rejected: {step.reason}",
+                hint="the estimate is unchanged; the sample counts in samples_dropped",
+            )
         if step.outcome is SampleOutcome.RESTARTED and time.monotonic() - self._logged_s > self.LOG_PERIOD_S:
             self._logged_s = time.monotonic()
-            self.context.logger.info(f"kalman filter (re)started for {len(step.estimate.names)} joints: "
-                                     f"{step.reason}")
+            self.context.logger.info(f"kalman filter (re)started for {len(step.estimate.names)} joints: {step.reason}")
         return step.estimate

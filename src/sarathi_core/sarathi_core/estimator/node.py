@@ -36,15 +36,15 @@ from sarathi_msgs.msg import JointEstimate
 
 class Estimator(Component):
     COMPONENT = "estimator"
-    INPUT_PRIORITY = 41         # the controllers follow the estimate: it must not fall behind the samples
+    INPUT_PRIORITY = 41  # the controllers follow the estimate: it must not fall behind the samples
     PLUGIN_INTERFACE = EstimatorPlugin
     DEFAULT_PLUGIN = "kalman"
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self._publisher = self._slow_publisher = None
-        self._lock = threading.Lock()     # one plugin call at a time
-        self._failed = 0                  # samples lost to plugin failures (the plugin counts its own rejections)
+        self._lock = threading.Lock()  # one plugin call at a time
+        self._failed = 0  # samples lost to plugin failures (the plugin counts its own rejections)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.fast_subscription(JointState, "/joint_states", self._on_joint_state, 50)
 
@@ -67,8 +67,9 @@ class Estimator(Component):
         if stamp.sec == 0 and stamp.nanosec == 0:
             stamp = self.get_clock().now().to_msg()
         try:
-            sample = JointSample(stamp.sec + 1e-9 * stamp.nanosec, tuple(msg.name),
-                                 np.asarray(msg.position, dtype=float))
+            sample = JointSample(
+                stamp.sec + 1e-9 * stamp.nanosec, tuple(msg.name), np.asarray(msg.position, dtype=float)
+            )
             with self._lock:
                 out = self._message(plugin.update(sample))
         except RejectedSample as exc:
@@ -78,10 +79,11 @@ class Estimator(Component):
             self._failed = min(SAMPLES_DROPPED_MAX, self._failed + 1)
             self.get_logger().warning(f"no estimate: {exc}", throttle_duration_sec=10.0)
             return
-        except Exception:            # a plugin's bug must not stop the node
+        except Exception:  # a plugin's bug must not stop the node
             self._failed = min(SAMPLES_DROPPED_MAX, self._failed + 1)
-            self.get_logger().error(f"estimator plugin {self.state.plugin} raised:\n{traceback.format_exc()}",
-                                    throttle_duration_sec=10.0)
+            self.get_logger().error(
+                f"estimator plugin {self.state.plugin} raised:\n{traceback.format_exc()}", throttle_duration_sec=10.0
+            )
             return
         out.header.stamp = stamp
         out.header.frame_id = msg.header.frame_id
@@ -92,13 +94,17 @@ class Estimator(Component):
 
     def _message(self, estimate: JointStateEstimate) -> JointEstimate:
         """The message of `estimate`; its header is the caller's."""
-        return JointEstimate(name=list(estimate.names), estimator=self.state.plugin,
-                             position=estimate.position.tolist(), velocity=estimate.velocity.tolist(),
-                             acceleration=estimate.acceleration.tolist(),
-                             position_variance=estimate.position_variance.tolist(),
-                             velocity_variance=estimate.velocity_variance.tolist(),
-                             acceleration_variance=estimate.acceleration_variance.tolist(),
-                             samples_dropped=min(SAMPLES_DROPPED_MAX, int(estimate.samples_dropped) + self._failed))
+        return JointEstimate(
+            name=list(estimate.names),
+            estimator=self.state.plugin,
+            position=estimate.position.tolist(),
+            velocity=estimate.velocity.tolist(),
+            acceleration=estimate.acceleration.tolist(),
+            position_variance=estimate.position_variance.tolist(),
+            velocity_variance=estimate.velocity_variance.tolist(),
+            acceleration_variance=estimate.acceleration_variance.tolist(),
+            samples_dropped=min(SAMPLES_DROPPED_MAX, int(estimate.samples_dropped) + self._failed),
+        )
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         try:
@@ -107,7 +113,7 @@ class Estimator(Component):
         except SarathiError as exc:
             response.success, response.message = False, str(exc)
             return response
-        except Exception as exc:     # a plugin's bug must not stop the node
+        except Exception as exc:  # a plugin's bug must not stop the node
             self.get_logger().error(f"reset of plugin {self.state.plugin} raised:\n{traceback.format_exc()}")
             response.success, response.message = False, f"the plugin's reset raised {type(exc).__name__}: {exc}"
             return response

@@ -46,8 +46,13 @@ def stale(age_s: float, period_s: float, missed: int = 3) -> bool:
 
 
 def fault_from(source: str, code: int, message: str, hint: str) -> Fault:
-    return Fault(True, source, code, message,
-                 hint or "remove the cause, then reset with './sarathi reset' (service /sarathi/reset)")
+    return Fault(
+        True,
+        source,
+        code,
+        message,
+        hint or "remove the cause, then reset with './sarathi reset' (service /sarathi/reset)",
+    )
 
 
 def describe(values: dict[str, Any]) -> str:

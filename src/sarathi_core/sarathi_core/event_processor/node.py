@@ -31,13 +31,24 @@ from sarathi_msgs.srv import Abort, GetStatus
 class EventProcessor(Component):
     COMPONENT = "event_processor"
     PARAMETERS = (
-        ParameterSpec("event_log_size", 1000, "Events kept in the log (oldest dropped first).",
-                      min_value=10, max_value=100000),
-        ParameterSpec("hung_after_s", 15.0, "A component silent this long counts as hung: a CRITICAL "
-                      "component_crashed event latches a fault, s.", min_value=1.0, max_value=3600.0),
-        ParameterSpec("status_period_s", 1.0, "Period at which components publish their status, s; "
-                      "a component silent for 3 periods is reported as not responding.",
-                      min_value=0.1, max_value=60.0),
+        ParameterSpec(
+            "event_log_size", 1000, "Events kept in the log (oldest dropped first).", min_value=10, max_value=100000
+        ),
+        ParameterSpec(
+            "hung_after_s",
+            15.0,
+            "A component silent this long counts as hung: a CRITICAL component_crashed event latches a fault, s.",
+            min_value=1.0,
+            max_value=3600.0,
+        ),
+        ParameterSpec(
+            "status_period_s",
+            1.0,
+            "Period at which components publish their status, s; "
+            "a component silent for 3 periods is reported as not responding.",
+            min_value=0.1,
+            max_value=60.0,
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -53,7 +64,7 @@ class EventProcessor(Component):
         calls = ReentrantCallbackGroup()
         self._stop_client = self.create_client(Trigger, "/sarathi/stop", callback_group=calls)
         self._abort_client = self.create_client(Abort, "/sarathi/motion_controller/abort", callback_group=calls)
-        self._silent: dict[str, int] = {}       # node -> 1 reported silent, 2 reported hung
+        self._silent: dict[str, int] = {}  # node -> 1 reported silent, 2 reported hung
         self.create_timer(0.5, self._watch_components)
         self.state.values.update(fault="")
 
@@ -96,15 +107,24 @@ class EventProcessor(Component):
             data = {"node": node, "component": status.name}
             if level < 1 and stale(silent_s, period):
                 self._silent[node] = 1
-                self.emit(Event.WARN, "component_silent", ErrorCode.COMPONENT_CRASHED,
-                          f"{status.name} has not published its status for {silent_s:.1f} s",
-                          "it may be starved of CPU, hang or have died; see './sarathi status'", data=data)
+                self.emit(
+                    Event.WARN,
+                    "component_silent",
+                    ErrorCode.COMPONENT_CRASHED,
+                    f"{status.name} has not published its status for {silent_s:.1f} s",
+                    "it may be starved of CPU, hang or have died; see './sarathi status'",
+                    data=data,
+                )
             elif level < 2 and silent_s > self.param("hung_after_s"):
                 self._silent[node] = 2
-                self.emit(Event.CRITICAL, "component_crashed", ErrorCode.COMPONENT_CRASHED,
-                          f"{status.name} has not answered for {silent_s:.1f} s: it hangs or has died",
-                          "see its log; the lifecycle manager restarts a process that exits; then "
-                          "'./sarathi reset'", data=data)
+                self.emit(
+                    Event.CRITICAL,
+                    "component_crashed",
+                    ErrorCode.COMPONENT_CRASHED,
+                    f"{status.name} has not answered for {silent_s:.1f} s: it hangs or has died",
+                    "see its log; the lifecycle manager restarts a process that exits; then './sarathi reset'",
+                    data=data,
+                )
             elif level and not stale(silent_s, period):
                 del self._silent[node]
                 self.emit(Event.INFO, "component_recovered", message=f"{status.name} answers again", data=data)
@@ -120,18 +140,23 @@ class EventProcessor(Component):
             if stale(now - seen, self.param("status_period_s")):
                 status.activity = Activity.ERROR
                 status.last_error = error_msg(
-                    ErrorCode.COMPONENT_CRASHED, f"no status from {node} for {now - seen:.0f} s",
-                    "its process may have died; see './sarathi status' and the component's log")
+                    ErrorCode.COMPONENT_CRASHED,
+                    f"no status from {node} for {now - seen:.0f} s",
+                    "its process may have died; see './sarathi status' and the component's log",
+                )
             response.components.append(status)
         missing = wanted - {s.name for s in response.components}
         if missing:
             response.error_code = error_msg(
-                ErrorCode.INVALID_REQUEST, f"no status from: {', '.join(sorted(missing))}",
-                f"running components: {', '.join(s.name for s, _ in self._components.values())}")
+                ErrorCode.INVALID_REQUEST,
+                f"no status from: {', '.join(sorted(missing))}",
+                f"running components: {', '.join(s.name for s, _ in self._components.values())}",
+            )
         response.events = self._log.recent(request.max_events)
         response.fault_active = self.fault.active
-        response.fault = error_msg(self.fault.code, self.fault.message, self.fault.hint) \
-            if self.fault.active else error_msg()
+        response.fault = (
+            error_msg(self.fault.code, self.fault.message, self.fault.hint) if self.fault.active else error_msg()
+        )
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

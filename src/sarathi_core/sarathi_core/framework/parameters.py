@@ -41,7 +41,8 @@ class ParameterSpec:
     def type_name(self) -> str:
         """The type in words: 'an integer', 'a number', 'true or false', 'a string', 'a list'."""
         return {bool: "true or false", int: "an integer", float: "a number", str: "a string"}.get(
-            type(self.default), "a list")
+            type(self.default), "a list"
+        )
 
     @property
     def allowed(self) -> str:

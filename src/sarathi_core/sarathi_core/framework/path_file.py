@@ -28,28 +28,47 @@ def read_path_file(path: str | pathlib.Path) -> tuple[list[str], np.ndarray]:
     try:
         data = yaml.safe_load(pathlib.Path(path).read_text())
     except OSError as exc:
-        raise SarathiError(f"cannot read the path file {path}: {exc.strerror or exc}",
-                           code=ErrorCode.INVALID_REQUEST, hint="give the path of an existing YAML file") from exc
+        raise SarathiError(
+            f"cannot read the path file {path}: {exc.strerror or exc}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give the path of an existing YAML file",
+        ) from exc
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise SarathiError(f"the path file {path} is not valid YAML{where}", code=ErrorCode.INVALID_REQUEST,
-                           hint=f"the file holds {example}") from exc
+        raise SarathiError(
+            f"the path file {path} is not valid YAML{where}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint=f"the file holds {example}",
+        ) from exc
     if not isinstance(data, dict) or not {"joint_names", "points"} <= data.keys():
-        raise SarathiError(f"the path file {path} has no joint_names and points", code=ErrorCode.INVALID_REQUEST,
-                           hint=f"the file holds {example}")
+        raise SarathiError(
+            f"the path file {path} has no joint_names and points",
+            code=ErrorCode.INVALID_REQUEST,
+            hint=f"the file holds {example}",
+        )
     names, points = data["joint_names"], data["points"]
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
-        raise SarathiError(f"joint_names in {path} is not a list of names", code=ErrorCode.INVALID_JOINT_NAMES,
-                           hint="give the path's joint names, e.g. joint_names: [a1, a2, a3]")
+        raise SarathiError(
+            f"joint_names in {path} is not a list of names",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+            hint="give the path's joint names, e.g. joint_names: [a1, a2, a3]",
+        )
     if not isinstance(points, list) or len(points) < 2:
-        raise SarathiError(f"points in {path} is not a list of two or more points", code=ErrorCode.INVALID_REQUEST,
-                           hint="give the start and every waypoint to the goal, e.g. points: [[...], [...]]")
+        raise SarathiError(
+            f"points in {path} is not a list of two or more points",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give the start and every waypoint to the goal, e.g. points: [[...], [...]]",
+        )
     for index, point in enumerate(points):
-        if (not isinstance(point, list) or len(point) != len(names)
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-                           for v in point)):
-            raise SarathiError(f"point {index + 1} in {path} is not {len(names)} finite numbers: {point!r}",
-                               code=ErrorCode.INVALID_JOINT_VALUES,
-                               hint=f"give one value per joint name ({', '.join(names)}), in radians")
+        if (
+            not isinstance(point, list)
+            or len(point) != len(names)
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in point)
+        ):
+            raise SarathiError(
+                f"point {index + 1} in {path} is not {len(names)} finite numbers: {point!r}",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint=f"give one value per joint name ({', '.join(names)}), in radians",
+            )
     return names, np.array(points, dtype=float)

@@ -86,7 +86,7 @@ class PluginInfo:
 
     name: str
     group: str
-    target: str                 # "module:attribute"
+    target: str  # "module:attribute"
     distribution: str
     version: str
 
@@ -97,13 +97,16 @@ def discover(group: str) -> dict[str, PluginInfo]:
     found: dict[str, PluginInfo] = {}
     for entry_point in importlib.metadata.entry_points(group=group):
         dist = getattr(entry_point, "dist", None)
-        found.setdefault(entry_point.name, PluginInfo(
-            name=entry_point.name,
-            group=group,
-            target=entry_point.value,
-            distribution=dist.metadata["Name"] if dist is not None else "?",
-            version=dist.version if dist is not None else "?",
-        ))
+        found.setdefault(
+            entry_point.name,
+            PluginInfo(
+                name=entry_point.name,
+                group=group,
+                target=entry_point.value,
+                distribution=dist.metadata["Name"] if dist is not None else "?",
+                version=dist.version if dist is not None else "?",
+            ),
+        )
     return dict(sorted(found.items()))
 
 
@@ -130,7 +133,7 @@ def load_plugin_class(group: str, name: str, interface: type[Plugin]) -> tuple[t
         raise PluginError(
             f"no plugin '{name}' is installed in group '{group}'; available: {names}",
             hint=f"set the `plugin` parameter to one of: {names}; or install a distribution "
-                 f"that registers '{name}' under the entry-point group '{group}'",
+            f"that registers '{name}' under the entry-point group '{group}'",
             code=ErrorCode.UNKNOWN_PLUGIN,
         )
     others = ", ".join(n for n in available if n != name) or "none"
@@ -146,16 +149,15 @@ def load_plugin_class(group: str, name: str, interface: type[Plugin]) -> tuple[t
     if not (isinstance(cls, type) and issubclass(cls, interface)):
         raise PluginError(
             f"plugin '{name}' ({info.target}) is not a {interface.__name__}",
-            hint=f"its class must derive from {interface.__module__}.{interface.__name__}; "
-                 f"other plugins: {others}",
+            hint=f"its class must derive from {interface.__module__}.{interface.__name__}; other plugins: {others}",
         )
     if cls.interface_version != interface.INTERFACE_VERSION:
         raise PluginError(
             f"plugin '{name}' implements {interface.__name__} version {cls.interface_version}, "
             f"but this Sarathi provides version {interface.INTERFACE_VERSION}",
             hint=f"update {info.distribution} for interface version {interface.INTERFACE_VERSION} "
-                 f"(set `interface_version = {interface.INTERFACE_VERSION}` once it is ported), "
-                 f"or choose another plugin: {others}",
+            f"(set `interface_version = {interface.INTERFACE_VERSION}` once it is ported), "
+            f"or choose another plugin: {others}",
         )
     if getattr(cls, "__abstractmethods__", None):
         missing = ", ".join(sorted(cls.__abstractmethods__))
@@ -188,7 +190,7 @@ def registered_class(group: str, name: str) -> type | None:
         return None
     try:
         cls = _import_target(info.target)
-    except Exception:          # load_plugin_class reports why, where the plugin is used
+    except Exception:  # load_plugin_class reports why, where the plugin is used
         return None
     return cls if isinstance(cls, type) else None
 

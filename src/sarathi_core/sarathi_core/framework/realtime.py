@@ -18,10 +18,12 @@ def set_realtime_priority(priority: int) -> tuple[bool, str]:
     try:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (PermissionError, OSError, AttributeError) as exc:
-        return False, (f"real-time scheduling refused ({exc}); running with normal scheduling, expect "
-                       f"period errors of milliseconds under load. To allow it: `ulimit -r {priority}` in the "
-                       f"shell that starts the process, or a line '<user> - rtprio {priority}' in "
-                       f"/etc/security/limits.conf (then log in again)")
+        return False, (
+            f"real-time scheduling refused ({exc}); running with normal scheduling, expect "
+            f"period errors of milliseconds under load. To allow it: `ulimit -r {priority}` in the "
+            f"shell that starts the process, or a line '<user> - rtprio {priority}' in "
+            f"/etc/security/limits.conf (then log in again)"
+        )
     return True, f"SCHED_FIFO {priority}"
 
 
@@ -76,4 +78,3 @@ class Pacer:
     def errors_ms(self) -> np.ndarray:
         starts = np.array(self._starts)
         return np.abs(np.diff(starts) - self.period_s) * 1e3 if len(starts) > 1 else np.zeros(0)
-

@@ -36,27 +36,51 @@ _WINDOW_PARAMETERS = ("window_s", "min_samples", "rest_speed_rad_s", "rest_time_
 class ParameterEstimator(Component):
     COMPONENT = "parameter_estimator"
     PARAMETERS = (
-        ParameterSpec("window_s", 10.0, "Length of the window of joint states the payload is estimated "
-                      "from, s (only its samples at rest are used: make it span a few poses).",
-                      min_value=0.5, max_value=60.0),
-        ParameterSpec("payload_link", "", "Link that carries the payload; the centre of mass is given in its "
-                      "frame. Empty: 'flange' or 'tool0' if the robot has one, else the child link of its "
-                      "last joint (the simulator's attach_payload link)."),
-        ParameterSpec("min_samples", 25, "Fewest samples at rest in the window for an estimate (they come at "
-                      "50 Hz: 25 are half a second).",
-                      min_value=1, max_value=60000),
-        ParameterSpec("rest_speed_rad_s", 0.01, "A sample is at rest when no joint moves more than this "
-                      "speed times rest_time_s within rest_time_s before and after it, rad/s.",
-                      min_value=1e-4, max_value=1.0),
-        ParameterSpec("rest_time_s", 0.1, "Time before and after a sample over which it must be at rest, s.",
-                      min_value=0.01, max_value=2.0),
-        ParameterSpec("publish_rate_hz", 1.0, "Rate of estimates on /sarathi/payload_estimate, Hz.",
-                      min_value=0.1, max_value=20.0),
+        ParameterSpec(
+            "window_s",
+            10.0,
+            "Length of the window of joint states the payload is estimated "
+            "from, s (only its samples at rest are used: make it span a few poses).",
+            min_value=0.5,
+            max_value=60.0,
+        ),
+        ParameterSpec(
+            "payload_link",
+            "",
+            "Link that carries the payload; the centre of mass is given in its "
+            "frame. Empty: 'flange' or 'tool0' if the robot has one, else the child link of its "
+            "last joint (the simulator's attach_payload link).",
+        ),
+        ParameterSpec(
+            "min_samples",
+            25,
+            "Fewest samples at rest in the window for an estimate (they come at 50 Hz: 25 are half a second).",
+            min_value=1,
+            max_value=60000,
+        ),
+        ParameterSpec(
+            "rest_speed_rad_s",
+            0.01,
+            "A sample is at rest when no joint moves more than this "
+            "speed times rest_time_s within rest_time_s before and after it, rad/s.",
+            min_value=1e-4,
+            max_value=1.0,
+        ),
+        ParameterSpec(
+            "rest_time_s",
+            0.1,
+            "Time before and after a sample over which it must be at rest, s.",
+            min_value=0.01,
+            max_value=2.0,
+        ),
+        ParameterSpec(
+            "publish_rate_hz", 1.0, "Rate of estimates on /sarathi/payload_estimate, Hz.", min_value=0.1, max_value=20.0
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
-        self._lock = threading.Lock()          # the window: the input thread adds, the executor estimates
+        self._lock = threading.Lock()  # the window: the input thread adds, the executor estimates
         self._urdf: str | None = None
         self._window: PayloadWindow | None = None
         self._model_error: SarathiError | None = None
@@ -89,7 +113,7 @@ class ParameterEstimator(Component):
         self._timer = self.create_timer(1.0 / self.param("publish_rate_hz"), self._publish)
 
     def check_parameter(self, name: str, value) -> str | None:
-        urdf = getattr(self, "_urdf", None)         # None while the base class declares the parameters
+        urdf = getattr(self, "_urdf", None)  # None while the base class declares the parameters
         if name == "payload_link" and urdf is not None:
             try:
                 PayloadModel(urdf, value)
@@ -135,8 +159,11 @@ class ParameterEstimator(Component):
 
     def _on_joint_state(self, msg: JointState) -> None:
         stamp = msg.header.stamp
-        t_s = stamp.sec + 1e-9 * stamp.nanosec if (stamp.sec or stamp.nanosec) else \
-            self.get_clock().now().nanoseconds * 1e-9
+        t_s = (
+            stamp.sec + 1e-9 * stamp.nanosec
+            if (stamp.sec or stamp.nanosec)
+            else self.get_clock().now().nanoseconds * 1e-9
+        )
         with self._lock:
             window = self._window
             if window is None or not self.is_active:
@@ -152,8 +179,10 @@ class ParameterEstimator(Component):
         with self._lock:
             window, error = self._window, self._model_error
             if window is None:
-                raise error or NotReadyError("no robot yet (nothing on /robot_description)",
-                                             hint="start the robot component; it publishes /robot_description")
+                raise error or NotReadyError(
+                    "no robot yet (nothing on /robot_description)",
+                    hint="start the robot component; it publishes /robot_description",
+                )
             return window.estimate(), window.newest_s, sum(window.dropped.values())
 
     def _publish(self) -> None:
@@ -164,15 +193,21 @@ class ParameterEstimator(Component):
         except SarathiError as exc:
             self.state.values["payload"] = f"no estimate: {exc.message}"
             return
-        except Exception:               # a bug must not stop the node
+        except Exception:  # a bug must not stop the node
             self.get_logger().error(f"payload estimate raised:\n{traceback.format_exc()}", throttle_duration_sec=10.0)
             return
-        msg = PayloadEstimate(link=estimate.link, mass=estimate.mass_kg, mass_std=estimate.mass_std_kg,
-                              com=estimate.com_m.tolist(), com_std=estimate.com_std_m.tolist(),
-                              com_observable=[bool(v) for v in estimate.com_observable],
-                              samples=estimate.samples, poses=estimate.poses,
-                              residual_rms=estimate.residual_rms_nm,
-                              samples_dropped=min(2**32 - 1, max(0, dropped - self._dropped_reported)))
+        msg = PayloadEstimate(
+            link=estimate.link,
+            mass=estimate.mass_kg,
+            mass_std=estimate.mass_std_kg,
+            com=estimate.com_m.tolist(),
+            com_std=estimate.com_std_m.tolist(),
+            com_observable=[bool(v) for v in estimate.com_observable],
+            samples=estimate.samples,
+            poses=estimate.poses,
+            residual_rms=estimate.residual_rms_nm,
+            samples_dropped=min(2**32 - 1, max(0, dropped - self._dropped_reported)),
+        )
         self._dropped_reported = dropped
         msg.header.stamp.sec = int(newest_s)
         msg.header.stamp.nanosec = int(round((newest_s - int(newest_s)) * 1e9)) % 1_000_000_000
@@ -187,7 +222,7 @@ class ParameterEstimator(Component):
         except SarathiError as exc:
             response.success, response.message = False, str(exc)
             return response
-        except Exception as exc:        # a bug must not stop the node
+        except Exception as exc:  # a bug must not stop the node
             self.get_logger().error(f"payload estimate raised:\n{traceback.format_exc()}")
             response.success, response.message = False, f"the estimate raised {type(exc).__name__}: {exc}"
             return response

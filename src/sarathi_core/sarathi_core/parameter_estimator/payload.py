@@ -129,9 +129,11 @@ class PayloadEstimate:
         parts = []
         for axis, value, std, seen in zip("xyz", self.com_m, self.com_std_m, self.com_observable):
             parts.append(f"{axis} {value:+.4f} ± {std:.4f}" if seen else f"{axis} not observable")
-        return (f"payload on {self.link}: {self.mass_kg:.4f} ± {self.mass_std_kg:.4f} kg, centre of mass "
-                f"{', '.join(parts)} m (link frame); from {self.samples} samples at rest in {self.poses} "
-                f"pose(s), residual {self.residual_rms_nm:.2g} N m" + (f"; {self.note}" if self.note else ""))
+        return (
+            f"payload on {self.link}: {self.mass_kg:.4f} ± {self.mass_std_kg:.4f} kg, centre of mass "
+            f"{', '.join(parts)} m (link frame); from {self.samples} samples at rest in {self.poses} "
+            f"pose(s), residual {self.residual_rms_nm:.2g} N m" + (f"; {self.note}" if self.note else "")
+        )
 
 
 class PayloadModel:
@@ -153,10 +155,12 @@ class PayloadModel:
         try:
             model = pin.buildModelFromXML(urdf_text, mimic=True)
         except (RuntimeError, ValueError) as exc:
-            raise InvalidRequestError(f"cannot build a dynamic model from the robot description: {exc}",
-                                      hint="check that the robot description is valid URDF") from exc
+            raise InvalidRequestError(
+                f"cannot build a dynamic model from the robot description: {exc}",
+                hint="check that the robot description is valid URDF",
+            ) from exc
         self._model, self._data = model, model.createData()
-        joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1]   # mimic joints: nq 0
+        joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1]  # mimic joints: nq 0
         #: every non-mimic joint, in model order (the order of q)
         self.joint_names: tuple[str, ...] = tuple(model.names[j] for j in joints)
         self._q_index = np.array([model.joints[j].idx_q for j in joints], dtype=int)
@@ -165,19 +169,24 @@ class PayloadModel:
             payload_link = next((name for name in FLANGE_LINKS if name in links), "")
             if not payload_link and joints:
                 last = joints[-1]
-                payload_link = next(f.name for f in model.frames
-                                    if f.type == pin.FrameType.BODY and f.parentJoint == last)
+                payload_link = next(
+                    f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == last
+                )
         if not model.existFrame(payload_link):
-            raise InvalidRequestError(f"the robot has no link '{payload_link}' to carry a payload",
-                                      hint=f"set payload_link to one of: {', '.join(links)}",
-                                      code=ErrorCode.INVALID_LINK_NAME)
+            raise InvalidRequestError(
+                f"the robot has no link '{payload_link}' to carry a payload",
+                hint=f"set payload_link to one of: {', '.join(links)}",
+                code=ErrorCode.INVALID_LINK_NAME,
+            )
         #: the link that carries the payload
         self.payload_link = payload_link
         self._frame = model.getFrameId(payload_link)
         supports = [j for j in model.supports[model.frames[self._frame].parentJoint] if j in joints]
         if not supports:
-            raise InvalidRequestError(f"no joint carries '{payload_link}': its payload shows in no torque",
-                                      hint="name a link beyond at least one joint")
+            raise InvalidRequestError(
+                f"no joint carries '{payload_link}': its payload shows in no torque",
+                hint="name a link beyond at least one joint",
+            )
         #: the joints between the base and the link, whose torques the payload changes (model order)
         self.torque_joints: tuple[str, ...] = tuple(model.names[j] for j in supports)
         self._v_index = np.array([model.joints[j].idx_v for j in supports], dtype=int)
@@ -207,7 +216,7 @@ class PayloadModel:
         model, data = self._model, self._data
         qp = self.q_of(q)
         g = pin.computeGeneralizedGravity(model, data, qp)[self._v_index]
-        pin.computeJointJacobians(model, data, qp)          # and the forward kinematics
+        pin.computeJointJacobians(model, data, qp)  # and the forward kinematics
         rotation = pin.updateFramePlacement(model, data, self._frame).rotation
         jacobian = pin.getFrameJacobian(model, data, self._frame, pin.LOCAL)[:, self._v_index]
         g_link = rotation.T @ self._gravity
@@ -226,8 +235,13 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def estimate_payload(model: PayloadModel, q: np.ndarray, tau: np.ndarray, samples: Sequence[int] | None = None,
-                     options: PayloadOptions | None = None) -> PayloadEstimate:
+def estimate_payload(
+    model: PayloadModel,
+    q: np.ndarray,
+    tau: np.ndarray,
+    samples: Sequence[int] | None = None,
+    options: PayloadOptions | None = None,
+) -> PayloadEstimate:
     """Least-squares payload from poses at rest (see the module docstring).
 
     Args:
@@ -245,15 +259,17 @@ def estimate_payload(model: PayloadModel, q: np.ndarray, tau: np.ndarray, sample
     if len(q) == 0:
         raise NotObservableError("no samples at rest", hint="hold the robot still for a moment")
     if q.shape[1] != model.dof or tau.shape != (len(q), len(model.torque_joints)):
-        raise InvalidRequestError(f"q {q.shape} and tau {tau.shape} do not fit the model "
-                                  f"({model.dof} joints, {len(model.torque_joints)} torques)",
-                                  code=ErrorCode.INVALID_JOINT_VALUES)
+        raise InvalidRequestError(
+            f"q {q.shape} and tau {tau.shape} do not fit the model "
+            f"({model.dof} joints, {len(model.torque_joints)} torques)",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+        )
     blocks = [model.rows(qk) for qk in q]
     y = np.concatenate([tk - g for tk, (g, _) in zip(tau, blocks)])
     a = np.concatenate([regressor for _, regressor in blocks])
 
     scale = np.linalg.norm(a, axis=0)
-    scale = np.maximum(scale, 1e-9 * scale.max()) if scale.max() > 0.0 else np.ones(4)   # a column of ~0 stays ~0
+    scale = np.maximum(scale, 1e-9 * scale.max()) if scale.max() > 0.0 else np.ones(4)  # a column of ~0 stays ~0
     u, s, vt = np.linalg.svd(a / scale, full_matrices=False)
     rank = int(np.sum(s > o.rcond * s[0])) if s[0] > 0.0 else 0
     # unobservable directions, orthonormal in theta's own coordinates (kg, kg m): a near-zero column
@@ -261,9 +277,11 @@ def estimate_payload(model: PayloadModel, q: np.ndarray, tau: np.ndarray, sample
     null = np.linalg.qr(vt[rank:].T / scale[:, None])[0] if rank < 4 else np.zeros((4, 0))
     observable = np.linalg.norm(null, axis=1) <= o.null_tolerance
     if rank == 0 or not observable[0]:
-        raise NotObservableError(f"the {len(q)} pose(s) at rest do not determine the mass (regressor rank {rank})",
-                                 hint=f"hold the arm still in poses where the weight on {model.payload_link} "
-                                      "turns a joint (not with every loaded axis vertical)")
+        raise NotObservableError(
+            f"the {len(q)} pose(s) at rest do not determine the mass (regressor rank {rank})",
+            hint=f"hold the arm still in poses where the weight on {model.payload_link} "
+            "turns a joint (not with every loaded axis vertical)",
+        )
     v_r, s_r = vt[:rank].T, s[:rank]
     # a least-squares solution, then the one without unobservable components (the minimum-norm one in
     # kg and kg m: the scaled problem's own would move the observable components along a tilted null space)
@@ -274,7 +292,7 @@ def estimate_payload(model: PayloadModel, q: np.ndarray, tau: np.ndarray, sample
     if dof > 0:
         sigma2 = float(residual @ residual) / dof
         covariance = keep @ (sigma2 * ((v_r / s_r**2) @ v_r.T) / np.outer(scale, scale)) @ keep.T
-    else:                                                    # as many rows as parameters: no residual to judge by
+    else:  # as many rows as parameters: no residual to judge by
         covariance = np.full((4, 4), math.inf)
 
     mass = float(theta[0])
@@ -284,25 +302,37 @@ def estimate_payload(model: PayloadModel, q: np.ndarray, tau: np.ndarray, sample
     com_observable = observable[1:] & located
     note = ""
     if not located:
-        note = (f"no centre of mass: the mass is not above {o.min_mass_kg:g} kg and {o.mass_significance:g} "
-                "of its standard deviations")
+        note = (
+            f"no centre of mass: the mass is not above {o.min_mass_kg:g} kg and {o.mass_significance:g} "
+            "of its standard deviations"
+        )
     elif not com_observable.all():
-        direction = null[1:, 0] / np.linalg.norm(null[1:, 0])     # an unobservable direction of m c, link frame
-        note = (f"the pose(s) seen do not show the centre of mass along {np.round(direction, 3).tolist()} "
-                f"(link frame; at one pose: along gravity): hold {model.payload_link} still in other orientations")
+        direction = null[1:, 0] / np.linalg.norm(null[1:, 0])  # an unobservable direction of m c, link frame
+        note = (
+            f"the pose(s) seen do not show the centre of mass along {np.round(direction, 3).tolist()} "
+            f"(link frame; at one pose: along gravity): hold {model.payload_link} still in other orientations"
+        )
     if located:
         h = theta[1:]
         c = h / mass
-        jac = np.hstack([-c[:, None] / mass, np.eye(3) / mass])     # d c / d theta, (3, 4)
+        jac = np.hstack([-c[:, None] / mass, np.eye(3) / mass])  # d c / d theta, (3, 4)
         cov_c = jac @ covariance @ jac.T
         std = np.sqrt(np.maximum(np.diag(cov_c), 0.0))
         com = np.where(com_observable, c, math.nan)
         com_std = np.where(com_observable, std, math.inf)
     return PayloadEstimate(
-        link=model.payload_link, mass_kg=mass, mass_std_kg=mass_std, com_m=com, com_std_m=com_std,
-        com_observable=com_observable, samples=int(np.sum(samples)) if samples is not None else len(q),
-        poses=len(q), residual_rms_nm=float(np.sqrt(np.mean(residual**2))),
-        condition_number=float(s_r[0] / s_r[-1]), note=note)
+        link=model.payload_link,
+        mass_kg=mass,
+        mass_std_kg=mass_std,
+        com_m=com,
+        com_std_m=com_std,
+        com_observable=com_observable,
+        samples=int(np.sum(samples)) if samples is not None else len(q),
+        poses=len(q),
+        residual_rms_nm=float(np.sqrt(np.mean(residual**2))),
+        condition_number=float(s_r[0] / s_r[-1]),
+        note=note,
+    )
 
 
 def rest_mask(t_s: np.ndarray, q: np.ndarray, rest_speed_rad_s: float, rest_time_s: float) -> np.ndarray:
@@ -323,7 +353,7 @@ def rest_mask(t_s: np.ndarray, q: np.ndarray, rest_speed_rad_s: float, rest_time
     if n == 0:
         return np.zeros(0, dtype=bool)
     first = np.searchsorted(t_s, t_s - rest_time_s, side="left")
-    last = np.searchsorted(t_s, t_s + rest_time_s, side="right")       # exclusive
+    last = np.searchsorted(t_s, t_s + rest_time_s, side="right")  # exclusive
     covered = (t_s - t_s[0] >= rest_time_s) & (t_s[-1] - t_s >= rest_time_s)
     spread = _range_max(q, first, last) - _range_min(q, first, last)
     return covered & np.all(spread <= rest_speed_rad_s * rest_time_s, axis=1)
@@ -332,7 +362,7 @@ def rest_mask(t_s: np.ndarray, q: np.ndarray, rest_speed_rad_s: float, rest_time
 def _range_max(x: np.ndarray, first: np.ndarray, last: np.ndarray) -> np.ndarray:
     """max(x[first[i]:last[i]]) per i and column, by a sparse table (O(n log n)); x (n, d), ranges non-empty."""
     level = np.floor(np.log2(np.maximum(last - first, 1))).astype(int)
-    levels = [x]                                   # levels[j][i] = max(x[i:i + 2**j]), up to the longest range
+    levels = [x]  # levels[j][i] = max(x[i:i + 2**j]), up to the longest range
     while len(levels) <= level.max():
         half = 2 ** (len(levels) - 1)
         previous = levels[-1]
@@ -388,8 +418,15 @@ class PayloadWindow:
     #: most samples held whatever the window (60 s at 1 kHz)
     MAX_SAMPLES = 60_000
 
-    def __init__(self, model: PayloadModel, window_s: float = 10.0, rest_speed_rad_s: float = 0.01,
-                 rest_time_s: float = 0.1, min_samples: int = 100, options: PayloadOptions | None = None) -> None:
+    def __init__(
+        self,
+        model: PayloadModel,
+        window_s: float = 10.0,
+        rest_speed_rad_s: float = 0.01,
+        rest_time_s: float = 0.1,
+        min_samples: int = 100,
+        options: PayloadOptions | None = None,
+    ) -> None:
         self.model = model
         self.window_s, self.rest_speed_rad_s, self.rest_time_s = window_s, rest_speed_rad_s, rest_time_s
         self.min_samples = min_samples
@@ -430,18 +467,23 @@ class PayloadWindow:
         while self._samples and self._samples[0].t_s < horizon:
             self._samples.popleft()
 
-    def _sample(self, t_s: float, names: Sequence[str], positions: Sequence[float],
-                efforts: Sequence[float]) -> _Sample:
+    def _sample(
+        self, t_s: float, names: Sequence[str], positions: Sequence[float], efforts: Sequence[float]
+    ) -> _Sample:
         if len(positions) != len(names):
             raise RejectedSample(f"{len(positions)} positions for {len(names)} names", "malformed")
         if len(efforts) != len(names):
-            raise RejectedSample(f"{len(efforts)} efforts for {len(names)} names (torques are needed)",
-                                 "missing efforts")
+            raise RejectedSample(
+                f"{len(efforts)} efforts for {len(names)} names (torques are needed)", "missing efforts"
+            )
         column = {name: i for i, name in enumerate(names)}
         missing = [n for n in self.model.joint_names if n not in column]
         if missing:
-            raise RejectedSample(f"the sample lacks joint(s) {', '.join(missing)} of the robot description",
-                                 "wrong joint names", ErrorCode.INVALID_JOINT_NAMES)
+            raise RejectedSample(
+                f"the sample lacks joint(s) {', '.join(missing)} of the robot description",
+                "wrong joint names",
+                ErrorCode.INVALID_JOINT_NAMES,
+            )
         q = np.array([positions[column[n]] for n in self.model.joint_names], dtype=float)
         tau = np.array([efforts[column[n]] for n in self.model.torque_joints], dtype=float)
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(tau)) and math.isfinite(t_s)):
@@ -459,11 +501,14 @@ class PayloadWindow:
         t = np.array([s.t_s for s in samples])
         q = np.array([s.q for s in samples])
         tau = np.array([s.tau for s in samples])
-        groups = pose_groups(q, rest_mask(t, q, self.rest_speed_rad_s, self.rest_time_s),
-                             self.options.pose_tolerance_rad)
-        return (np.array([q[g].mean(axis=0) for g in groups]).reshape(-1, self.model.dof),
-                np.array([tau[g].mean(axis=0) for g in groups]).reshape(-1, k),
-                np.array([len(g) for g in groups], dtype=int))
+        groups = pose_groups(
+            q, rest_mask(t, q, self.rest_speed_rad_s, self.rest_time_s), self.options.pose_tolerance_rad
+        )
+        return (
+            np.array([q[g].mean(axis=0) for g in groups]).reshape(-1, self.model.dof),
+            np.array([tau[g].mean(axis=0) for g in groups]).reshape(-1, k),
+            np.array([len(g) for g in groups], dtype=int),
+        )
 
     def estimate(self) -> PayloadEstimate:
         """The payload from the window's rest samples.
@@ -473,8 +518,9 @@ class PayloadWindow:
             NotObservableError: the poses do not determine the mass.
         """
         if not self._samples:
-            raise NotReadyError("no joint states with torques yet",
-                                hint="start the robot component; /joint_states must carry efforts")
+            raise NotReadyError(
+                "no joint states with torques yet", hint="start the robot component; /joint_states must carry efforts"
+            )
         q, tau, counts = self.poses()
         if counts.sum() < self.min_samples:
             span = self._samples[-1].t_s - self._samples[0].t_s
@@ -483,5 +529,6 @@ class PayloadWindow:
                 f"the robot moves: {int(counts.sum())} of {len(self._samples)} samples of the last {span:.1f} s "
                 f"are at rest, {self.min_samples} are needed",
                 hint=f"hold the robot still for about {2 * self.rest_time_s + self.min_samples * period:.1f} s "
-                     f"(samples every {period * 1e3:.0f} ms), or lower min_samples / raise rest_speed_rad_s")
+                f"(samples every {period * 1e3:.0f} ms), or lower min_samples / raise rest_speed_rad_s",
+            )
         return estimate_payload(self.model, q, tau, counts, self.options)

@@ -43,10 +43,25 @@ SEPARATOR = "=" * 80
 MSG_ENCODING = "ros2msg"
 IDL_ENCODING = "ros2idl"
 
-PRIMITIVES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
-    "int32", "uint32", "int64", "uint64", "string", "wstring",
-})
+PRIMITIVES = frozenset(
+    {
+        "bool",
+        "byte",
+        "char",
+        "float32",
+        "float64",
+        "int8",
+        "uint8",
+        "int16",
+        "uint16",
+        "int32",
+        "uint32",
+        "int64",
+        "uint64",
+        "string",
+        "wstring",
+    }
+)
 
 _UUID = "unique_identifier_msgs/msg/UUID"
 _TIME = "builtin_interfaces/msg/Time"
@@ -56,8 +71,10 @@ _CHAR_FIELD = re.compile(r"^[ \t]*char\b", re.MULTILINE)
 #: ``#include "pkg/kind/Name.idl"`` lines of an .idl file (the included type's resource name)
 _INCLUDE = re.compile(r'^[ \t]*#include[ \t]+["<]([A-Za-z0-9_/]+)\.idl[">][^\n]*\n?', re.MULTILINE)
 #: rosidl's ``@verbatim (language="comment", text="..." "...")`` annotations of an .idl file
-_COMMENT = re.compile(r'[ \t]*@verbatim\s*\(\s*language\s*=\s*"comment"\s*,\s*text\s*=\s*'
-                      r'(?:"(?:[^"\\]|\\.)*"\s*)+\)[ \t]*\n?')
+_COMMENT = re.compile(
+    r'[ \t]*@verbatim\s*\(\s*language\s*=\s*"comment"\s*,\s*text\s*=\s*'
+    r'(?:"(?:[^"\\]|\\.)*"\s*)+\)[ \t]*\n?'
+)
 
 
 class DefinitionError(SarathiError):
@@ -93,8 +110,10 @@ def split_type_name(type_name: str) -> tuple[str, str, str]:
     if len(parts) == 2:
         parts.insert(1, "msg")
     if len(parts) != 3 or not all(parts) or parts[1] not in ("msg", "srv", "action"):
-        raise DefinitionError(f"'{type_name}' is not a ROS 2 type name",
-                              hint="write pkg/msg/Name, pkg/srv/Name_Request or pkg/action/Name_Goal")
+        raise DefinitionError(
+            f"'{type_name}' is not a ROS 2 type name",
+            hint="write pkg/msg/Name, pkg/srv/Name_Request or pkg/action/Name_Goal",
+        )
     return parts[0], parts[1], parts[2]
 
 
@@ -125,17 +144,28 @@ def field_types(text: str, package: str) -> list[str]:
 
 
 _SERVICE_SUFFIXES = ("_Request", "_Response", "_Event")
-_ACTION_SUFFIXES = ("_Goal", "_Result", "_Feedback", "_FeedbackMessage", "_SendGoal_Request",
-                    "_SendGoal_Response", "_SendGoal_Event", "_GetResult_Request", "_GetResult_Response",
-                    "_GetResult_Event")
+_ACTION_SUFFIXES = (
+    "_Goal",
+    "_Result",
+    "_Feedback",
+    "_FeedbackMessage",
+    "_SendGoal_Request",
+    "_SendGoal_Response",
+    "_SendGoal_Event",
+    "_GetResult_Request",
+    "_GetResult_Response",
+    "_GetResult_Event",
+)
 
 
 def _split_suffix(name: str, suffixes: Sequence[str]) -> tuple[str, str]:
     for suffix in sorted(suffixes, key=len, reverse=True):
         if name.endswith(suffix) and len(name) > len(suffix):
             return name[: -len(suffix)], suffix
-    raise DefinitionError(f"'{name}' is not a type derived from a service or an action",
-                          hint=f"such names end in one of: {', '.join(suffixes)}")
+    raise DefinitionError(
+        f"'{name}' is not a type derived from a service or an action",
+        hint=f"such names end in one of: {', '.join(suffixes)}",
+    )
 
 
 #: A field of a struct rosidl writes no file for: (name, IDL type or ``pkg/kind/Name``, at most one).
@@ -159,17 +189,25 @@ def idl_source(type_name: str) -> tuple[str, list[WrapperField] | None]:
 
     def event(service: str) -> list[WrapperField]:
         """rosidl's service event: the introspection info and at most one request and one response."""
-        return [("info", _EVENT_INFO, False), ("request", f"{service}_Request", True),
-                ("response", f"{service}_Response", True)]
+        return [
+            ("info", _EVENT_INFO, False),
+            ("request", f"{service}_Request", True),
+            ("response", f"{service}_Response", True),
+        ]
 
-    wrappers: dict[str, list[WrapperField]] = {"_Event": event(own)} if kind == "srv" else {
-        "_SendGoal_Request": [("goal_id", _UUID, False), ("goal", f"{own}_Goal", False)],
-        "_SendGoal_Response": [("accepted", "boolean", False), ("stamp", _TIME, False)],
-        "_GetResult_Request": [("goal_id", _UUID, False)],
-        "_GetResult_Response": [("status", "int8", False), ("result", f"{own}_Result", False)],
-        "_FeedbackMessage": [("goal_id", _UUID, False), ("feedback", f"{own}_Feedback", False)],
-        "_SendGoal_Event": event(f"{own}_SendGoal"), "_GetResult_Event": event(f"{own}_GetResult"),
-    }
+    wrappers: dict[str, list[WrapperField]] = (
+        {"_Event": event(own)}
+        if kind == "srv"
+        else {
+            "_SendGoal_Request": [("goal_id", _UUID, False), ("goal", f"{own}_Goal", False)],
+            "_SendGoal_Response": [("accepted", "boolean", False), ("stamp", _TIME, False)],
+            "_GetResult_Request": [("goal_id", _UUID, False)],
+            "_GetResult_Response": [("status", "int8", False), ("result", f"{own}_Result", False)],
+            "_FeedbackMessage": [("goal_id", _UUID, False), ("feedback", f"{own}_Feedback", False)],
+            "_SendGoal_Event": event(f"{own}_SendGoal"),
+            "_GetResult_Event": event(f"{own}_GetResult"),
+        }
+    )
     return own, wrappers.get(suffix)
 
 
@@ -217,7 +255,8 @@ class MessageDefinitions:
         raise DefinitionError(
             f"no {kind}/{name}{suffix} of package {pkg} is installed",
             hint=f"searched share/{pkg}/{kind}/ under {', '.join(map(str, self._prefixes)) or 'nothing'}; "
-                 "source the workspace (./sarathi exec ...) so that AMENT_PREFIX_PATH names it")
+            "source the workspace (./sarathi exec ...) so that AMENT_PREFIX_PATH names it",
+        )
 
     def own_text(self, type_name: str) -> tuple[str, list[str]]:
         """A message type's own ``.msg`` text and the types its fields use (``pkg/msg/Name``).
@@ -227,8 +266,10 @@ class MessageDefinitions:
         """
         pkg, kind, name = split_type_name(type_name)
         if kind != "msg":
-            raise DefinitionError(f"{type_name} has no .msg text",
-                                  hint="the types of services and actions are described in IDL: use definition()")
+            raise DefinitionError(
+                f"{type_name} has no .msg text",
+                hint="the types of services and actions are described in IDL: use definition()",
+            )
         text = self._file(pkg, kind, name, ".msg").read_text()
         return text, field_types(text, pkg)
 
@@ -259,8 +300,9 @@ class MessageDefinitions:
         return definition
 
     @staticmethod
-    def _used_parts(pending: list[str], read: Callable[[str], tuple[str, list[str]]],
-                    header: Callable[[str], str], seen: set[str]) -> str:
+    def _used_parts(
+        pending: list[str], read: Callable[[str], tuple[str, list[str]]], header: Callable[[str], str], seen: set[str]
+    ) -> str:
         """Each of `pending` and what it uses in turn (`read`: its text and what it uses), once each
         and not those `seen`, after the separator and its `header` line."""
         parts = []
@@ -287,7 +329,7 @@ class MessageDefinitions:
         pending = [resource] if fields is None else []
         if fields is not None:
             structs, todo = [], [(type_name, fields)]
-            while todo:                         # the derived structs it needs (an event's request...)
+            while todo:  # the derived structs it needs (an event's request...)
                 struct = todo.pop(0)
                 structs.append(struct)
                 for _field, field_type, _at_most_one in struct[1]:
@@ -314,5 +356,7 @@ class MessageDefinitions:
             hashes = json.loads(path.read_text())["type_hashes"]
             return next(h["hash_string"] for h in hashes if h["type_name"] == f"{pkg}/{kind}/{name}")
         except (OSError, ValueError, KeyError, TypeError, StopIteration) as exc:
-            raise DefinitionError(f"{path} gives no type hash of {pkg}/{kind}/{name} ({type(exc).__name__})",
-                                  hint="rebuild the interface package with ROS 2 Jazzy's rosidl") from exc
+            raise DefinitionError(
+                f"{path} gives no type hash of {pkg}/{kind}/{name} ({type(exc).__name__})",
+                hint="rebuild the interface package with ROS 2 Jazzy's rosidl",
+            ) from exc

@@ -59,28 +59,54 @@ class Reporter(Component):
     COMPONENT = "reporter"
     PARAMETERS = (
         ParameterSpec("rate_hz", 10.0, "Rate of /sarathi/report, Hz.", min_value=0.1, max_value=250.0),
-        ParameterSpec("record", False,
-                      "Record a bag while the reporter is active: true starts a recording (a new directory "
-                      "under bag_dir), false closes it. Not remembered: set it in the system config to record "
-                      "every run.", persist=False),
-        ParameterSpec("bag_dir", "",
-                      "Directory of the bags, one per recording named by its start time; empty: "
-                      "$SARATHI_STATE_DIR/bags."),
-        ParameterSpec("bag_format", BagFormat.MCAP.value, "Storage of new bags (rosbag2's storage plugins).",
-                      choices=tuple(f.value for f in BagFormat)),
-        ParameterSpec("record_topics", list(DEFAULT_TOPICS),
-                      "Topics a recording holds; one that is not published is added when it appears. "
-                      "Changes apply to the next recording."),
-        ParameterSpec("record_requests", True,
-                      "Also record every request under /sarathi: action goals, cancels, results, feedback and "
-                      "status, and calls of the services that change things (their _service_event topics)."),
-        ParameterSpec("markers_rate_hz", 5.0, "Rate of /sarathi/markers, Hz; 0: no markers.",
-                      min_value=0.0, max_value=50.0),
-        ParameterSpec("trail_s", 10.0, "Length of the tcp trail in /sarathi/markers, s; 0: no trail.",
-                      min_value=0.0, max_value=600.0),
-        ParameterSpec("scene_refresh_s", 10.0,
-                      "Ask the path planner for the scene at least this often, s (at once when its "
-                      "scene_revision changes).", min_value=1.0, max_value=3600.0),
+        ParameterSpec(
+            "record",
+            False,
+            "Record a bag while the reporter is active: true starts a recording (a new directory "
+            "under bag_dir), false closes it. Not remembered: set it in the system config to record "
+            "every run.",
+            persist=False,
+        ),
+        ParameterSpec(
+            "bag_dir",
+            "",
+            "Directory of the bags, one per recording named by its start time; empty: $SARATHI_STATE_DIR/bags.",
+        ),
+        ParameterSpec(
+            "bag_format",
+            BagFormat.MCAP.value,
+            "Storage of new bags (rosbag2's storage plugins).",
+            choices=tuple(f.value for f in BagFormat),
+        ),
+        ParameterSpec(
+            "record_topics",
+            list(DEFAULT_TOPICS),
+            "Topics a recording holds; one that is not published is added when it appears. "
+            "Changes apply to the next recording.",
+        ),
+        ParameterSpec(
+            "record_requests",
+            True,
+            "Also record every request under /sarathi: action goals, cancels, results, feedback and "
+            "status, and calls of the services that change things (their _service_event topics).",
+        ),
+        ParameterSpec(
+            "markers_rate_hz", 5.0, "Rate of /sarathi/markers, Hz; 0: no markers.", min_value=0.0, max_value=50.0
+        ),
+        ParameterSpec(
+            "trail_s",
+            10.0,
+            "Length of the tcp trail in /sarathi/markers, s; 0: no trail.",
+            min_value=0.0,
+            max_value=600.0,
+        ),
+        ParameterSpec(
+            "scene_refresh_s",
+            10.0,
+            "Ask the path planner for the scene at least this often, s (at once when its scene_revision changes).",
+            min_value=1.0,
+            max_value=3600.0,
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -95,8 +121,8 @@ class Reporter(Component):
         self._recorder: TopicRecorder | None = None
         self._recorder_input: FastInput | None = None
         self._record_timer = None
-        self._tcp: TcpModel | None = None              # for the executor's callbacks (planned path)
-        self._trail_tcp: TcpModel | None = None        # for the side node's /joint_states callback
+        self._tcp: TcpModel | None = None  # for the executor's callbacks (planned path)
+        self._trail_tcp: TcpModel | None = None  # for the side node's /joint_states callback
         self._frame = "base_link"
         self._trail = TcpTrail(self.param("trail_s"))
         self._trail_lock = threading.Lock()
@@ -211,30 +237,41 @@ class Reporter(Component):
         return state_dir() / "bags"
 
     def _bag_dir(self) -> pathlib.Path:
-        return pathlib.Path(os.path.expanduser(self.param("bag_dir"))) if self.param("bag_dir") \
+        return (
+            pathlib.Path(os.path.expanduser(self.param("bag_dir")))
+            if self.param("bag_dir")
             else self._default_bag_dir()
+        )
 
     def _start_recording(self) -> None:
         try:
             path = new_bag_path(check_writable(self._bag_dir()))
-            recording = Recording(path, self.param("bag_format"),
-                                  custom_data={"recorder": self.get_fully_qualified_name()})
+            recording = Recording(
+                path, self.param("bag_format"), custom_data={"recorder": self.get_fully_qualified_name()}
+            )
         except SarathiError as exc:
             self.state.last_error = LastError.from_exception(exc)
             self.emit(Event.ERROR, "recording_failed", exc.code, exc.message, exc.hint)
             return
         # the recording's subscriptions (250 Hz and more) on a side node, as fast_subscription's
-        self._recorder_input = FastInput(self.context, f"{NAMESPACE}/{self.COMPONENT}", "recorder",
-                                         self.get_logger())
+        self._recorder_input = FastInput(self.context, f"{NAMESPACE}/{self.COMPONENT}", "recorder", self.get_logger())
         self._recorder = TopicRecorder(
-            self._recorder_input.node, recording, self.param("record_topics"), self.param("record_requests"),
-            on_problem=lambda text: self.emit(Event.WARN, "topic_not_recorded", ErrorCode.INVALID_REQUEST, text))
+            self._recorder_input.node,
+            recording,
+            self.param("record_topics"),
+            self.param("record_requests"),
+            on_problem=lambda text: self.emit(Event.WARN, "topic_not_recorded", ErrorCode.INVALID_REQUEST, text),
+        )
         self._log_recorded(self._recorder.poll())
         self._record_timer = self.create_timer(DISCOVERY_PERIOD_S, self._poll_recording)
         self.state.values["recording"] = str(path)
         self.state.values["recorded_messages"] = "0"
-        self.emit(Event.INFO, "recording_started", message=f"recording into {path} ({recording.format.value})",
-                  data={"path": str(path), "format": recording.format.value})
+        self.emit(
+            Event.INFO,
+            "recording_started",
+            message=f"recording into {path} ({recording.format.value})",
+            data={"path": str(path), "format": recording.format.value},
+        )
 
     def _poll_recording(self) -> None:
         if self._recorder is not None:
@@ -254,7 +291,7 @@ class Reporter(Component):
         if recorder is None:
             return
         self.state.values["recording"] = "off"
-        running = rclpy.ok(context=self.context)      # else the process is stopping: no events topic
+        running = rclpy.ok(context=self.context)  # else the process is stopping: no events topic
         try:
             summary = recorder.close()
         except SarathiError as exc:
@@ -284,11 +321,10 @@ class Reporter(Component):
     def _on_description(self, msg: String) -> None:
         from sarathi_core.robot.kinematics import Kinematics
 
-        try:     # one model per thread (a Kinematics holds one Pinocchio data buffer)
+        try:  # one model per thread (a Kinematics holds one Pinocchio data buffer)
             kinematics, for_trail = Kinematics(msg.data), Kinematics(msg.data)
         except SarathiError as exc:
-            self.emit(Event.WARN, "robot_description_rejected", exc.code,
-                      f"no tcp markers: {exc.message}", exc.hint)
+            self.emit(Event.WARN, "robot_description_rejected", exc.code, f"no tcp markers: {exc.message}", exc.hint)
             return
         self._tcp = TcpModel(kinematics)
         self._frame = kinematics.links[0]
@@ -302,8 +338,9 @@ class Reporter(Component):
 
     def _ask_scene(self) -> None:
         now_s = self.get_clock().now().nanoseconds * 1e-9
-        if (self._scene_pending and now_s - self._scene_asked_s < SCENE_TIMEOUT_S) \
-                or not self._scene_client.service_is_ready():
+        if (
+            self._scene_pending and now_s - self._scene_asked_s < SCENE_TIMEOUT_S
+        ) or not self._scene_client.service_is_ready():
             return
         self._scene_pending = True
         self._scene_asked_s = now_s
@@ -323,7 +360,7 @@ class Reporter(Component):
 
     def _publish_markers(self) -> None:
         if self._scene_asked_s + self.param("scene_refresh_s") <= self.get_clock().now().nanoseconds * 1e-9:
-            self._ask_scene()          # late RViz displays get the scene with the next answer
+            self._ask_scene()  # late RViz displays get the scene with the next answer
         if self._tcp is None:
             return
         shown = []

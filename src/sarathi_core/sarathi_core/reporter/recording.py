@@ -42,8 +42,10 @@ STARTED_KEY = "sarathi.started_ns"
 #: How often a sqlite3 bag commits what it has, s (an MCAP bag writes each 1 MiB chunk as it fills).
 COMMIT_PERIOD_S = 1.0
 #: What to do about a bag whose files are damaged (cut short, overwritten).
-DAMAGED_HINT = ("its file is damaged or cut short; for MCAP, 'mcap recover FILE -o fixed.mcap' saves what is "
-                "readable (then 'ros2 bag reindex'); otherwise record it again")
+DAMAGED_HINT = (
+    "its file is damaged or cut short; for MCAP, 'mcap recover FILE -o fixed.mcap' saves what is "
+    "readable (then 'ros2 bag reindex'); otherwise record it again"
+)
 
 
 class RecordingError(SarathiError):
@@ -70,8 +72,11 @@ class BagFormat(enum.Enum):
         try:
             return cls(str(text).strip().lower())
         except ValueError:
-            raise RecordingError(f"unknown bag format '{text}'", code=ErrorCode.INVALID_PARAMETER,
-                                 hint=f"formats: {', '.join(f.value for f in cls)}") from None
+            raise RecordingError(
+                f"unknown bag format '{text}'",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint=f"formats: {', '.join(f.value for f in cls)}",
+            ) from None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,8 +105,9 @@ class BagTopic:
     definition: str = ""
 
 
-def new_bag_path(parent: str | os.PathLike[str], now: datetime.datetime | None = None,
-                 prefix: str = "") -> pathlib.Path:
+def new_bag_path(
+    parent: str | os.PathLike[str], now: datetime.datetime | None = None, prefix: str = ""
+) -> pathlib.Path:
     """A fresh directory name for a bag under `parent`, named by the local time after `prefix`:
     ``2025-06-01_14-03-27`` (``_2``, ``_3``, ... appended if taken). The directory is not created."""
     stamp = prefix + (now or datetime.datetime.now()).strftime("%Y-%m-%d_%H-%M-%S")
@@ -135,9 +141,11 @@ def check_writable(directory: str | os.PathLike[str], create: bool = True) -> pa
         except OSError as exc:
             why = f"it cannot be created ({exc.strerror or exc})"
     if why is not None:
-        raise RecordingError(f"cannot record into {path}: {why}", code=ErrorCode.INVALID_PARAMETER,
-                             hint="choose a directory you can write to (the reporter's bag_dir parameter, "
-                                  "or --out)")
+        raise RecordingError(
+            f"cannot record into {path}: {why}",
+            code=ErrorCode.INVALID_PARAMETER,
+            hint="choose a directory you can write to (the reporter's bag_dir parameter, or --out)",
+        )
     return path
 
 
@@ -145,18 +153,27 @@ def _rosbags_qos(settings: QosSettings) -> Any:
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     zero = QosTime(0, 0)
-    return Qos(QosHistory.KEEP_LAST if settings.depth else QosHistory.UNKNOWN, settings.depth,
-               QosReliability.RELIABLE if settings.reliable else QosReliability.BEST_EFFORT,
-               QosDurability.TRANSIENT_LOCAL if settings.transient_local else QosDurability.VOLATILE,
-               zero, zero, QosLiveliness.AUTOMATIC, zero, False)
+    return Qos(
+        QosHistory.KEEP_LAST if settings.depth else QosHistory.UNKNOWN,
+        settings.depth,
+        QosReliability.RELIABLE if settings.reliable else QosReliability.BEST_EFFORT,
+        QosDurability.TRANSIENT_LOCAL if settings.transient_local else QosDurability.VOLATILE,
+        zero,
+        zero,
+        QosLiveliness.AUTOMATIC,
+        zero,
+        False,
+    )
 
 
 def _settings(qos: Any) -> QosSettings:
     from rosbags.interfaces import QosDurability, QosReliability
 
-    return QosSettings(reliable=qos.reliability != QosReliability.BEST_EFFORT,
-                       transient_local=qos.durability == QosDurability.TRANSIENT_LOCAL,
-                       depth=int(qos.depth))
+    return QosSettings(
+        reliable=qos.reliability != QosReliability.BEST_EFFORT,
+        transient_local=qos.durability == QosDurability.TRANSIENT_LOCAL,
+        depth=int(qos.depth),
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,8 +190,10 @@ class RecordingSummary:
 
     def describe(self) -> str:
         topics = ", ".join(f"{t} {n}" for t, n in sorted(self.message_counts.items()))
-        return (f"{self.path}: {self.message_count} messages in {self.duration_s:.1f} s on "
-                f"{len(self.message_counts)} topics ({topics or 'none'})")
+        return (
+            f"{self.path}: {self.message_count} messages in {self.duration_s:.1f} s on "
+            f"{len(self.message_counts)} topics ({topics or 'none'})"
+        )
 
 
 class Recording:
@@ -195,9 +214,13 @@ class Recording:
         RecordingError: the directory exists or cannot be created (INVALID_PARAMETER).
     """
 
-    def __init__(self, path: str | os.PathLike[str], bag_format: BagFormat | str = BagFormat.MCAP,
-                 definitions: MessageDefinitions | None = None,
-                 custom_data: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        bag_format: BagFormat | str = BagFormat.MCAP,
+        definitions: MessageDefinitions | None = None,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
         from rosbags.rosbag2 import StoragePlugin, Writer
 
         self.path = pathlib.Path(path).expanduser()
@@ -205,8 +228,11 @@ class Recording:
         self._definitions = definitions or MessageDefinitions()
         check_writable(self.path.parent)
         if self.path.exists():
-            raise RecordingError(f"cannot record into {self.path}: it exists already",
-                                 code=ErrorCode.INVALID_PARAMETER, hint="a bag is always a new directory")
+            raise RecordingError(
+                f"cannot record into {self.path}: it exists already",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint="a bag is always a new directory",
+            )
         plugin = StoragePlugin.MCAP if self.format == BagFormat.MCAP else StoragePlugin.SQLITE3
         self._writer = Writer(self.path, version=Writer.VERSION_LATEST, storage_plugin=plugin)
         self.started_ns = time.time_ns()
@@ -227,8 +253,11 @@ class Recording:
             self._call(self._writer.open)
         except Exception as exc:  # rosbags' WriterError, OSError
             self._queue.put(None)
-            raise RecordingError(f"cannot record into {self.path}: {exc}", code=ErrorCode.INVALID_PARAMETER,
-                                 hint="choose a directory you can write to") from exc
+            raise RecordingError(
+                f"cannot record into {self.path}: {exc}",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint="choose a directory you can write to",
+            ) from exc
 
     # ------------------------------------------------------------ writer thread
     def _serve(self) -> None:
@@ -260,9 +289,9 @@ class Recording:
     def _store(self, connection: Any, stamp_ns: int, data: bytes) -> None:
         self._writer.write(connection, stamp_ns, data)
         if self.format == BagFormat.SQLITE3 and time.monotonic() - self._last_commit > COMMIT_PERIOD_S:
-            self._last_commit = time.monotonic()   # so that a crash loses at most a second of rows:
+            self._last_commit = time.monotonic()  # so that a crash loses at most a second of rows:
             connection_db = getattr(getattr(self._writer, "storage", None), "conn", None)
-            if connection_db is not None:         # rosbags' sqlite3 storage otherwise commits on close
+            if connection_db is not None:  # rosbags' sqlite3 storage otherwise commits on close
                 connection_db.commit()
 
     # ------------------------------------------------------------------ writing
@@ -297,12 +326,20 @@ class Recording:
             known = self._connections.get(topic)
             if known is not None:
                 if known.msgtype != definition.type_name:
-                    raise RecordingError(f"{topic} is recorded as {known.msgtype}, not {type_name}",
-                                         hint="one topic, one type")
+                    raise RecordingError(
+                        f"{topic} is recorded as {known.msgtype}, not {type_name}", hint="one topic, one type"
+                    )
                 return
             self._connections[topic] = self._call(
-                functools.partial(self._writer.add_connection, topic, definition.type_name, msgdef=definition.text,
-                                  rihs01=definition.rihs01, offered_qos_profiles=[_rosbags_qos(q) for q in qos]))
+                functools.partial(
+                    self._writer.add_connection,
+                    topic,
+                    definition.type_name,
+                    msgdef=definition.text,
+                    rihs01=definition.rihs01,
+                    offered_qos_profiles=[_rosbags_qos(q) for q in qos],
+                )
+            )
             self._counts[topic] = 0
 
     def write(self, topic: str, data: bytes | memoryview, stamp_ns: int) -> None:
@@ -340,8 +377,10 @@ class Recording:
                 self._thread.join(timeout=10.0)
             logger.info("recording closed: %s", self._summary.describe())
         if self._failure is not None:
-            raise RecordingError(f"writing {self.path} failed: {self._failure}",
-                                 hint="is the disk full? the bag holds what was written before") from self._failure
+            raise RecordingError(
+                f"writing {self.path} failed: {self._failure}",
+                hint="is the disk full? the bag holds what was written before",
+            ) from self._failure
         return self._summary
 
     def _require_open(self) -> None:
@@ -375,8 +414,7 @@ class Bag:
         if not (path / "metadata.yaml").is_file():
             hint = "give the bag's directory, the one with metadata.yaml"
             if path.is_dir() and (any(path.glob("*.mcap")) or any(path.glob("*.db3"))):
-                hint = ("the bag was not closed (no metadata.yaml); for MCAP, 'mcap recover' saves "
-                        "what was written")
+                hint = "the bag was not closed (no metadata.yaml); for MCAP, 'mcap recover' saves what was written"
             raise RecordingError(f"{path} is not a rosbag2 bag", code=ErrorCode.INVALID_REQUEST, hint=hint)
         try:
             info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
@@ -385,8 +423,11 @@ class Bag:
             self._reader = Reader(path)
             self._reader.open()
         except Exception as exc:  # rosbags raises its own errors and OSError
-            raise RecordingError(f"cannot read the bag {path}: {exc}", code=ErrorCode.INVALID_REQUEST,
-                                 hint=f"is it a rosbag2 bag of version 8 or 9? If so, {DAMAGED_HINT}") from exc
+            raise RecordingError(
+                f"cannot read the bag {path}: {exc}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint=f"is it a rosbag2 bag of version 8 or 9? If so, {DAMAGED_HINT}",
+            ) from exc
 
     def close(self) -> None:
         self._reader.close()
@@ -422,8 +463,9 @@ class Bag:
         found = {}
         for connection in self._reader.connections:
             qos = tuple(_settings(q) for q in connection.ext.offered_qos_profiles)
-            found[connection.topic] = BagTopic(connection.topic, connection.msgtype, connection.msgcount, qos,
-                                               connection.msgdef.data)
+            found[connection.topic] = BagTopic(
+                connection.topic, connection.msgtype, connection.msgcount, qos, connection.msgdef.data
+            )
         return found
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, bytes]]:
@@ -438,9 +480,11 @@ class Bag:
                 yield connection.topic, int(stamp_ns), bytes(data)
                 count += 1
         except Exception as exc:  # rosbags meets damaged data with any error (even OverflowError)
-            raise RecordingError(f"the bag {self.path} is damaged: reading failed after {count} messages "
-                                 f"({type(exc).__name__}: {exc})", code=ErrorCode.INVALID_REQUEST,
-                                 hint=DAMAGED_HINT) from exc
+            raise RecordingError(
+                f"the bag {self.path} is damaged: reading failed after {count} messages ({type(exc).__name__}: {exc})",
+                code=ErrorCode.INVALID_REQUEST,
+                hint=DAMAGED_HINT,
+            ) from exc
 
     def typestore(self) -> Any:
         """A `rosbags` typestore of every type in the bag, built only from the definitions the bag holds."""
@@ -471,10 +515,22 @@ def rosbags_types(definition: str, type_name: str, parsed: dict[str, Any] | None
         return types
     types = get_types_from_msg(definition, type_name)
     if type_name not in types:
-        own = next(iter(types))           # the definition's first part is the type itself
+        own = next(iter(types))  # the definition's first part is the type itself
         types = {type_name: types[own], **{k: v for k, v in types.items() if k != own}}
     return types
 
 
-__all__ = ["STARTED_KEY", "Bag", "BagFormat", "BagTopic", "DefinitionError", "QosSettings", "Recording",
-           "RecordingError", "RecordingSummary", "check_writable", "new_bag_path", "rosbags_types"]
+__all__ = [
+    "STARTED_KEY",
+    "Bag",
+    "BagFormat",
+    "BagTopic",
+    "DefinitionError",
+    "QosSettings",
+    "Recording",
+    "RecordingError",
+    "RecordingSummary",
+    "check_writable",
+    "new_bag_path",
+    "rosbags_types",
+]

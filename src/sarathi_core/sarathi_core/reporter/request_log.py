@@ -27,19 +27,20 @@ from sarathi_core.framework.errors import ErrorCode
 #: service_msgs/ServiceEventInfo event types
 REQUEST_RECEIVED, RESPONSE_SENT = 1, 2
 #: action_msgs/GoalStatus values
-GOAL_STATUS = {0: "UNKNOWN", 1: "ACCEPTED", 2: "EXECUTING", 3: "CANCELING", 4: "SUCCEEDED", 5: "CANCELED",
-               6: "ABORTED"}
+GOAL_STATUS = {0: "UNKNOWN", 1: "ACCEPTED", 2: "EXECUTING", 3: "CANCELING", 4: "SUCCEEDED", 5: "CANCELED", 6: "ABORTED"}
 
-_ACTION_TOPICS = {"send_goal": "/_action/send_goal/_service_event",
-                  "cancel_goal": "/_action/cancel_goal/_service_event",
-                  "get_result": "/_action/get_result/_service_event"}
+_ACTION_TOPICS = {
+    "send_goal": "/_action/send_goal/_service_event",
+    "cancel_goal": "/_action/cancel_goal/_service_event",
+    "get_result": "/_action/get_result/_service_event",
+}
 _SERVICE_TOPIC = "/_service_event"
 
 
 class RequestKind(enum.Enum):
-    GOAL = "goal"        # an action goal
-    CANCEL = "cancel"    # a request to cancel a goal
-    CALL = "call"        # a service call
+    GOAL = "goal"  # an action goal
+    CANCEL = "cancel"  # a request to cancel a goal
+    CALL = "call"  # a service call
 
 
 @dataclasses.dataclass
@@ -114,9 +115,14 @@ def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[R
         role, interface, interface_type = found
         info = event.info
         stamp = _stamp_ns(info.stamp)
-        key = (topic, int(info.event_type), int(info.sequence_number), bytes(bytearray(int(v) for v in info.client_gid)),
-               stamp)
-        if key in seen:          # the same event twice (a latched history read again)
+        key = (
+            topic,
+            int(info.event_type),
+            int(info.sequence_number),
+            bytes(bytearray(int(v) for v in info.client_gid)),
+            stamp,
+        )
+        if key in seen:  # the same event twice (a latched history read again)
             continue
         seen.add(key)
         if role == "get_result":
@@ -130,12 +136,12 @@ def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[R
             continue
         request = event.request[0]
         if role == "send_goal":
-            recorded = RecordedRequest(RequestKind.GOAL, interface, interface_type, stamp, request.goal,
-                                       _uuid(request.goal_id))
+            recorded = RecordedRequest(
+                RequestKind.GOAL, interface, interface_type, stamp, request.goal, _uuid(request.goal_id)
+            )
             goals[(interface, recorded.goal_id)] = recorded
         elif role == "cancel_goal":
-            recorded = RecordedRequest(RequestKind.CANCEL, interface, "", stamp, None,
-                                       _uuid(request.goal_info.goal_id))
+            recorded = RecordedRequest(RequestKind.CANCEL, interface, "", stamp, None, _uuid(request.goal_info.goal_id))
         else:
             recorded = RecordedRequest(RequestKind.CALL, interface, interface_type, stamp, request)
             calls[(interface, key[3], int(info.sequence_number))] = recorded
@@ -152,7 +158,7 @@ def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[R
         recorded = calls.get((interface, gid, int(info.sequence_number)))
         if recorded is not None and event.response:
             recorded.answered_ns, recorded.answer = _stamp_ns(info.stamp), event.response[0]
-    for request in requests:           # a cancel names the action of the goal it cancels
+    for request in requests:  # a cancel names the action of the goal it cancels
         if request.kind == RequestKind.CANCEL:
             goal = goals.get((request.interface, request.goal_id))
             request.interface_type = goal.interface_type if goal is not None else ""
@@ -188,8 +194,12 @@ def schedule(requests: Sequence[RecordedRequest], rate: float = 1.0) -> list[Ste
         waits = []
         for j in range(k):
             earlier = requests[j]
-            if earlier.kind == RequestKind.GOAL and j not in waited and earlier.answered_ns is not None \
-                    and earlier.answered_ns <= request.stamp_ns:
+            if (
+                earlier.kind == RequestKind.GOAL
+                and j not in waited
+                and earlier.answered_ns is not None
+                and earlier.answered_ns <= request.stamp_ns
+            ):
                 waits.append((j, (request.stamp_ns - earlier.answered_ns) * 1e-9 / rate))
                 waited.add(j)
         steps.append(Step(k, (request.stamp_ns - start) * 1e-9 / rate, tuple(waits)))
@@ -238,9 +248,9 @@ def describe(message: Any, limit: int = 160) -> str:
 
 
 def _fields(message: Any) -> list[str]:
-    if hasattr(message, "get_fields_and_field_types"):       # rclpy
+    if hasattr(message, "get_fields_and_field_types"):  # rclpy
         return list(message.get_fields_and_field_types())
-    if dataclasses.is_dataclass(message):                     # rosbags
+    if dataclasses.is_dataclass(message):  # rosbags
         return [f.name for f in dataclasses.fields(message)]
     return [name for name in vars(message) if not name.startswith("_")]
 

@@ -48,8 +48,9 @@ class TcpModel:
         """The tcp's position at `q` (default: the last values seen), shape (3,), m."""
         return np.asarray(self._kinematics.fk(self._q if q is None else q), dtype=float)[:3, 3].copy()
 
-    def path_polyline(self, names: Sequence[str], waypoints: Sequence[Sequence[float]],
-                      step_rad: float = PATH_STEP_RAD) -> np.ndarray:
+    def path_polyline(
+        self, names: Sequence[str], waypoints: Sequence[Sequence[float]], step_rad: float = PATH_STEP_RAD
+    ) -> np.ndarray:
         """The tcp along a joint-space path, shape (M, 3), m.
 
         Args:

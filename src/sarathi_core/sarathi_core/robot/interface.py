@@ -79,7 +79,7 @@ class RobotPlugin(Plugin):
 
     @abc.abstractmethod
     def link_error(self) -> str:
-        """"" while the link to the servers is alive, else why it is not (one sentence)."""
+        """ "" while the link to the servers is alive, else why it is not (one sentence)."""
 
     @abc.abstractmethod
     def goto_position(self, target: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> None:
@@ -93,9 +93,11 @@ class RobotPlugin(Plugin):
 
         A robot that cannot stream keeps this default, which refuses with NOT_AVAILABLE.
         """
-        raise NotAvailableError(f"the robot plugin {type(self).__name__} cannot stream set-points",
-                                hint="send PTP commands (JointCommand.PTP) or use goto_position, or load a "
-                                     "robot plugin that streams (./sarathi plugins lists the robots)")
+        raise NotAvailableError(
+            f"the robot plugin {type(self).__name__} cannot stream set-points",
+            hint="send PTP commands (JointCommand.PTP) or use goto_position, or load a "
+            "robot plugin that streams (./sarathi plugins lists the robots)",
+        )
 
     @abc.abstractmethod
     def move_passive(self, target: np.ndarray) -> None:
@@ -108,4 +110,3 @@ class RobotPlugin(Plugin):
     @abc.abstractmethod
     def reset(self) -> None:
         """Clear a server-side error (e.g. after a lost link) so the robot can move again."""
-

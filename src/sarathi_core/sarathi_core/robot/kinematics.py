@@ -457,7 +457,9 @@ class Kinematics:
             self._tables[fid] = table
             logger.debug(
                 "%d start configurations for %s in %.0f ms",
-                _TABLE_SIZE, self._model.frames[fid].name, (time.perf_counter() - began) * 1e3,
+                _TABLE_SIZE,
+                self._model.frames[fid].name,
+                (time.perf_counter() - began) * 1e3,
             )
         return table
 

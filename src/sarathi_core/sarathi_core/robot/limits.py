@@ -66,11 +66,18 @@ class RobotLimits:
         velocity = np.array(kinematics.velocity_limits_rad_s, dtype=float)
         missing = [j for j, v in zip(kinematics.joint_names, velocity) if not (math.isfinite(v) and v > 0.0)]
         if missing:
-            raise SarathiError(f"the robot description gives no velocity limit > 0 for: {', '.join(missing)}",
-                               code=ErrorCode.INVALID_REQUEST,
-                               hint="add <limit velocity=...> to those joints of the URDF")
-        return cls(name, kinematics.joint_names, np.array(kinematics.lower_limits_rad, dtype=float),
-                   np.array(kinematics.upper_limits_rad, dtype=float), velocity)
+            raise SarathiError(
+                f"the robot description gives no velocity limit > 0 for: {', '.join(missing)}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="add <limit velocity=...> to those joints of the URDF",
+            )
+        return cls(
+            name,
+            kinematics.joint_names,
+            np.array(kinematics.lower_limits_rad, dtype=float),
+            np.array(kinematics.upper_limits_rad, dtype=float),
+            velocity,
+        )
 
     def acceleration(self, ratio: float, explicit: Sequence[float] = ()) -> np.ndarray:
         """Acceleration limits of every joint, rad/s^2: `explicit[i]` where it is > 0, else
@@ -81,15 +88,19 @@ class RobotLimits:
         """
         values = np.asarray(list(explicit), dtype=float)
         if len(values) > len(self.joint_names):
-            raise SarathiError(f"acceleration_limits has {len(values)} values but {self.robot_name} has "
-                               f"{len(self.joint_names)} joints", code=ErrorCode.INVALID_PARAMETER,
-                               hint=f"give at most one value per joint, in this order: {', '.join(self.joint_names)}")
+            raise SarathiError(
+                f"acceleration_limits has {len(values)} values but {self.robot_name} has "
+                f"{len(self.joint_names)} joints",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint=f"give at most one value per joint, in this order: {', '.join(self.joint_names)}",
+            )
         derived = self.velocity * ratio
-        derived[:len(values)] = np.where(values > 0.0, values, derived[:len(values)])
+        derived[: len(values)] = np.where(values > 0.0, values, derived[: len(values)])
         return derived
 
-    def for_joints(self, names: Sequence[str], acceleration: np.ndarray, velocity_scaling: float,
-                   acceleration_scaling: float) -> TimingLimits:
+    def for_joints(
+        self, names: Sequence[str], acceleration: np.ndarray, velocity_scaling: float, acceleration_scaling: float
+    ) -> TimingLimits:
         """The limits of the joints `names` (in that order), scaled.
 
         Raises:
@@ -97,18 +108,29 @@ class RobotLimits:
                 name or no names.
         """
         if not names:
-            raise SarathiError("the path names no joints", code=ErrorCode.INVALID_JOINT_NAMES,
-                               hint=f"set path.joint_names, e.g. to: {', '.join(self.joint_names)}")
+            raise SarathiError(
+                "the path names no joints",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint=f"set path.joint_names, e.g. to: {', '.join(self.joint_names)}",
+            )
         unknown = [n for n in names if n not in self.joint_names]
         if unknown:
-            raise SarathiError(f"{self.robot_name} has no joint {', '.join(repr(n) for n in unknown)}",
-                               code=ErrorCode.INVALID_JOINT_NAMES,
-                               hint=f"its joints are: {', '.join(self.joint_names)}")
+            raise SarathiError(
+                f"{self.robot_name} has no joint {', '.join(repr(n) for n in unknown)}",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint=f"its joints are: {', '.join(self.joint_names)}",
+            )
         if len(set(names)) != len(names):
             repeated = sorted({n for n in names if list(names).count(n) > 1})
-            raise SarathiError(f"the path names joint(s) {', '.join(repeated)} more than once",
-                               code=ErrorCode.INVALID_JOINT_NAMES, hint="name each joint once")
+            raise SarathiError(
+                f"the path names joint(s) {', '.join(repeated)} more than once",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint="name each joint once",
+            )
         index = [self.joint_names.index(n) for n in names]
-        return TimingLimits(velocity=self.velocity[index] * velocity_scaling,
-                            acceleration=acceleration[index] * acceleration_scaling,
-                            position_lower=self.lower[index], position_upper=self.upper[index])
+        return TimingLimits(
+            velocity=self.velocity[index] * velocity_scaling,
+            acceleration=acceleration[index] * acceleration_scaling,
+            position_lower=self.lower[index],
+            position_upper=self.upper[index],
+        )

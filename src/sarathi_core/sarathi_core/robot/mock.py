@@ -32,8 +32,11 @@ class MockRobot(RobotPlugin):
         ParameterSpec("urdf", "", "Path of the robot's URDF file."),
         ParameterSpec("tip_link", "", "Link for Cartesian targets; empty = the URDF's last link."),
         ParameterSpec("held_joints", [""], "Movable joints held while planning (a gripper); [''] = none."),
-        ParameterSpec("initial_position_rad", [0.0], "Start position of every joint in URDF order, rad; "
-                      "[0.0] = zero, moved inside the joint limits."),
+        ParameterSpec(
+            "initial_position_rad",
+            [0.0],
+            "Start position of every joint in URDF order, rad; [0.0] = zero, moved inside the joint limits.",
+        ),
         ParameterSpec("cycle_s", 0.004, "Period of the readings, s.", min_value=0.001, max_value=0.1),
     )
 
@@ -51,8 +54,7 @@ class MockRobot(RobotPlugin):
         p = context.parameters
         path = p["urdf"]
         held = [j for j in p["held_joints"] if j]
-        return describe_urdf(read_urdf(path, "mock.urdf"), source=path, tip_link=p["tip_link"],
-                             held_joints=held)
+        return describe_urdf(read_urdf(path, "mock.urdf"), source=path, tip_link=p["tip_link"], held_joints=held)
 
     def _initial(self, context: PluginContext) -> np.ndarray:
         """Every joint's start position, rad, in the description's order (active then held)."""
@@ -68,9 +70,11 @@ class MockRobot(RobotPlugin):
         elif len(given) == kinematics.dof:
             q = np.asarray(given, dtype=float)
         else:
-            raise SarathiError(f"initial_position_rad has {len(given)} values for {kinematics.dof} joints",
-                               code=ErrorCode.INVALID_PARAMETER,
-                               hint=f"give one value per joint: {', '.join(kinematics.joint_names)}")
+            raise SarathiError(
+                f"initial_position_rad has {len(given)} values for {kinematics.dof} joints",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint=f"give one value per joint: {', '.join(kinematics.joint_names)}",
+            )
         by_name = dict(zip(kinematics.joint_names, q))
         return np.array([by_name[j] for j in description.joint_names], dtype=float)
 
@@ -142,9 +146,11 @@ class MockRobot(RobotPlugin):
         n = len(self._description.active_joints)
         target = np.asarray(target, dtype=float)
         if len(target) != len(self._description.passive_joints):
-            raise SarathiError(f"{len(target)} values for {len(self._description.passive_joints)} held joints",
-                               code=ErrorCode.INVALID_JOINT_NAMES,
-                               hint=f"held joints: {', '.join(self._description.passive_joints) or 'none'}")
+            raise SarathiError(
+                f"{len(target)} values for {len(self._description.passive_joints)} held joints",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint=f"held joints: {', '.join(self._description.passive_joints) or 'none'}",
+            )
         with self._lock:
             self._positions[n:] = target
 

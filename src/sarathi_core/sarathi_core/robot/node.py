@@ -40,30 +40,57 @@ from sarathi_msgs.srv import GetPosition, SolveFK, SolveIK
 
 class Robot(Component):
     COMPONENT = "robot"
-    INPUT_PRIORITY = 42         # the streamed commands (250 Hz) must reach the link within a cycle or two
+    INPUT_PRIORITY = 42  # the streamed commands (250 Hz) must reach the link within a cycle or two
     PLUGIN_INTERFACE = RobotPlugin
     DEFAULT_PLUGIN = "mock"
     PARAMETERS = (
-        ParameterSpec("robot_dof", 6, "Active joints, used for planning (given by the plugin).",
-                      min_value=1, max_value=64),
-        ParameterSpec("gripper_dof", 0, "Passive joints (gripper), held during planning (given by the plugin).",
-                      min_value=0, max_value=64),
+        ParameterSpec(
+            "robot_dof", 6, "Active joints, used for planning (given by the plugin).", min_value=1, max_value=64
+        ),
+        ParameterSpec(
+            "gripper_dof",
+            0,
+            "Passive joints (gripper), held during planning (given by the plugin).",
+            min_value=0,
+            max_value=64,
+        ),
         ParameterSpec("host_name", "127.0.0.1", "Host of the robot (arm) server."),
         ParameterSpec("host_port", 49152, "UDP port of the arm server.", min_value=1, max_value=65535),
-        ParameterSpec("position_tolerance", 0.002, "goto_position is done within this, rad.",
-                      min_value=1e-5, max_value=0.5),
+        ParameterSpec(
+            "position_tolerance", 0.002, "goto_position is done within this, rad.", min_value=1e-5, max_value=0.5
+        ),
         velocity_scaling("robot"),
         ACCELERATION_RATIO,
-        ParameterSpec("goto_timeout_s", 60.0, "Longest goto_position when the goal gives none, s.",
-                      min_value=0.1, max_value=3600.0),
-        ParameterSpec("stream_cycle_s", 0.004, "Control period of STREAM commands, s: the shortest time "
-                      "a stream step is judged over.", min_value=0.001, max_value=0.1),
-        ParameterSpec("stream_step_margin", 1.5, "A STREAM step may move a joint this x its velocity "
-                      "limit x max(time since the previous command, stream_cycle_s) (jitter margin).",
-                      min_value=1.0, max_value=5.0),
-        ParameterSpec("stream_gap_s", 0.1, "A STREAM command later than this after the previous one "
-                      "begins a new stream, judged from the robot's set-point, s.", min_value=0.002,
-                      max_value=1.0),
+        ParameterSpec(
+            "goto_timeout_s",
+            60.0,
+            "Longest goto_position when the goal gives none, s.",
+            min_value=0.1,
+            max_value=3600.0,
+        ),
+        ParameterSpec(
+            "stream_cycle_s",
+            0.004,
+            "Control period of STREAM commands, s: the shortest time a stream step is judged over.",
+            min_value=0.001,
+            max_value=0.1,
+        ),
+        ParameterSpec(
+            "stream_step_margin",
+            1.5,
+            "A STREAM step may move a joint this x its velocity "
+            "limit x max(time since the previous command, stream_cycle_s) (jitter margin).",
+            min_value=1.0,
+            max_value=5.0,
+        ),
+        ParameterSpec(
+            "stream_gap_s",
+            0.1,
+            "A STREAM command later than this after the previous one "
+            "begins a new stream, judged from the robot's set-point, s.",
+            min_value=0.002,
+            max_value=1.0,
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -82,7 +109,7 @@ class Robot(Component):
         self.create_service(Trigger, "~/reset", self._reset)
         # 50 deep (0.2 s of a 250 Hz stream): after a stall of this process a stream's commands are
         # still there, each one step from the last, instead of a jump past the ones DDS dropped
-        self.fast_subscription(JointCommand, "/sarathi/robot/command", self._on_command)   # 250 Hz streams
+        self.fast_subscription(JointCommand, "/sarathi/robot/command", self._on_command)  # 250 Hz streams
         self._stream = StreamGuard()
         self.state.values.update(commands=0, commands_rejected=0, stream_commands_dropped=0)
 
@@ -95,17 +122,24 @@ class Robot(Component):
 
     def _adopt_description(self) -> None:
         description = self.plugin.description()
-        self.kinematics = Kinematics(description.urdf, active_joints=description.active_joints,
-                                     tip_link=description.tip_link)
+        self.kinematics = Kinematics(
+            description.urdf, active_joints=description.active_joints, tip_link=description.tip_link
+        )
         if self.kinematics.joint_names != description.joint_names:
             raise SarathiError(
                 f"the kinematic model's joints {self.kinematics.joint_names} differ from the plugin's "
-                f"{description.joint_names}", code=ErrorCode.PLUGIN_LOAD_FAILED,
-                hint="the plugin must list the URDF's movable joints in the URDF's tree order")
+                f"{description.joint_names}",
+                code=ErrorCode.PLUGIN_LOAD_FAILED,
+                hint="the plugin must list the URDF's movable joints in the URDF's tree order",
+            )
         self._quiet_parameters = True
         try:
-            self.set_parameters([self._int("robot_dof", len(description.active_joints)),
-                                 self._int("gripper_dof", len(description.passive_joints))])
+            self.set_parameters(
+                [
+                    self._int("robot_dof", len(description.active_joints)),
+                    self._int("gripper_dof", len(description.passive_joints)),
+                ]
+            )
         finally:
             self._quiet_parameters = False
         # the groups first: a component that hears of a new URDF before its SRDF plans all joints until then
@@ -183,8 +217,11 @@ class Robot(Component):
             return
         error = self.plugin.link_error()
         if error and not self._link_error:
-            exc = SarathiError(f"robot link lost: {error}", code=ErrorCode.COMMUNICATION_LOST,
-                               hint="check the robot servers; once they answer, call /sarathi/robot/reset")
+            exc = SarathiError(
+                f"robot link lost: {error}",
+                code=ErrorCode.COMMUNICATION_LOST,
+                hint="check the robot servers; once they answer, call /sarathi/robot/reset",
+            )
             self.state.fail(exc)
             self.emit(Event.CRITICAL, "link_lost", exc.code, exc.message, exc.hint)
             self.publish_status()
@@ -205,11 +242,13 @@ class Robot(Component):
         while (error or plugin.reading() is None) and time.monotonic() < deadline:
             time.sleep(0.01)
             error = plugin.link_error()
-        reading = plugin.reading()       # judged by the answer the loop ended on: asking again
-        if reading is None or error:     # could catch a link right at its timeout
-            raise SarathiError(f"no current robot state: {error or 'nothing received yet'}",
-                               code=ErrorCode.COMMUNICATION_LOST,
-                               hint="check the robot servers; then call /sarathi/robot/reset")
+        reading = plugin.reading()  # judged by the answer the loop ended on: asking again
+        if reading is None or error:  # could catch a link right at its timeout
+            raise SarathiError(
+                f"no current robot state: {error or 'nothing received yet'}",
+                code=ErrorCode.COMMUNICATION_LOST,
+                hint="check the robot servers; then call /sarathi/robot/reset",
+            )
         return reading
 
     # -------------------------------------------------------------- interface
@@ -246,9 +285,11 @@ class Robot(Component):
                     break
                 if time.monotonic() - began > timeout:
                     self.plugin.stop()
-                    raise SarathiError(f"goto_position did not arrive within {timeout:.1f} s "
-                                       f"({remaining:.4f} rad to go)", code=ErrorCode.TIMEOUT,
-                                       hint="give a longer timeout or a higher velocity_scaling")
+                    raise SarathiError(
+                        f"goto_position did not arrive within {timeout:.1f} s ({remaining:.4f} rad to go)",
+                        code=ErrorCode.TIMEOUT,
+                        hint="give a longer timeout or a higher velocity_scaling",
+                    )
                 feedback.actual = self._joint_state(reading)
                 feedback.remaining_distance = remaining
                 goal_handle.publish_feedback(feedback)
@@ -267,27 +308,50 @@ class Robot(Component):
         options = self._stream_options() if stream else None
         try:
             if stream:
-                self._stream.admit(msg.sequence, received_s, options)     # first: a dropped stream stays quiet
+                self._stream.admit(msg.sequence, received_s, options)  # first: a dropped stream stays quiet
             if self.state.activity == Activity.BUSY:
-                raise SarathiError(f"the robot is busy ({self.state.detail})", code=ErrorCode.BUSY,
-                                   hint="one source of motion at a time: wait for goto_position to end")
+                raise SarathiError(
+                    f"the robot is busy ({self.state.detail})",
+                    code=ErrorCode.BUSY,
+                    hint="one source of motion at a time: wait for goto_position to end",
+                )
             if error := plugin.link_error():
-                raise SarathiError(f"robot link lost: {error}", code=ErrorCode.COMMUNICATION_LOST,
-                                   hint="check the robot servers; then call /sarathi/robot/reset")
+                raise SarathiError(
+                    f"robot link lost: {error}",
+                    code=ErrorCode.COMMUNICATION_LOST,
+                    hint="check the robot servers; then call /sarathi/robot/reset",
+                )
             if msg.mode not in (JointCommand.PTP, JointCommand.STREAM):
-                raise SarathiError(f"unknown command mode {msg.mode}", code=ErrorCode.INVALID_REQUEST,
-                                   hint="use JointCommand.PTP or JointCommand.STREAM")
+                raise SarathiError(
+                    f"unknown command mode {msg.mode}",
+                    code=ErrorCode.INVALID_REQUEST,
+                    hint="use JointCommand.PTP or JointCommand.STREAM",
+                )
             limits = self._limits(plugin)
             if stream:
-                target, _, _ = self._stream.check(     # velocities/accelerations: checked, not sent
-                    list(msg.joint_names), list(msg.positions), list(msg.velocities), list(msg.accelerations),
-                    received_s, limits, lambda: self.current().setpoint, options)
+                target, _, _ = self._stream.check(  # velocities/accelerations: checked, not sent
+                    list(msg.joint_names),
+                    list(msg.positions),
+                    list(msg.velocities),
+                    list(msg.accelerations),
+                    received_s,
+                    limits,
+                    lambda: self.current().setpoint,
+                    options,
+                )
                 plugin.stream(target)
             else:
                 target, velocity, acceleration = check_command(
-                    list(msg.joint_names), list(msg.positions), list(msg.velocities), list(msg.accelerations),
-                    limits.active_joints, limits.lower_rad, limits.upper_rad, limits.velocity_rad_s,
-                    limits.acceleration_rad_s2)
+                    list(msg.joint_names),
+                    list(msg.positions),
+                    list(msg.velocities),
+                    list(msg.accelerations),
+                    limits.active_joints,
+                    limits.lower_rad,
+                    limits.upper_rad,
+                    limits.velocity_rad_s,
+                    limits.acceleration_rad_s2,
+                )
                 plugin.goto_position(target, velocity, acceleration)
                 self._stream.forget()
             self.state.values["commands"] += 1
@@ -301,7 +365,7 @@ class Robot(Component):
                 self._stream.end(f"a command of this stream was refused ({exc.message})", announced=True)
             self.state.values["commands_rejected"] += 1
             if exc.code == ErrorCode.JOINT_LIMITS_VIOLATED or exc.code == ErrorCode.INVALID_JOINT_VALUES:
-                plugin.stop()                         # a controller that sends this must not move the robot on
+                plugin.stop()  # a controller that sends this must not move the robot on
             self.emit(Event.ERROR, "command_rejected", exc.code, exc.message, exc.hint)
             self.publish_status()
 
@@ -310,12 +374,16 @@ class Robot(Component):
         joints = plugin.description().active_joints
         n = len(joints)
         vmax = self.kinematics.velocity_limits_rad_s[:n]
-        return JointLimits(tuple(joints), self.kinematics.lower_limits_rad[:n], self.kinematics.upper_limits_rad[:n],
-                           vmax, vmax * self.param("acceleration_ratio"))
+        return JointLimits(
+            tuple(joints),
+            self.kinematics.lower_limits_rad[:n],
+            self.kinematics.upper_limits_rad[:n],
+            vmax,
+            vmax * self.param("acceleration_ratio"),
+        )
 
     def _stream_options(self) -> StreamOptions:
-        return StreamOptions(self.param("stream_cycle_s"), self.param("stream_step_margin"),
-                             self.param("stream_gap_s"))
+        return StreamOptions(self.param("stream_cycle_s"), self.param("stream_step_margin"), self.param("stream_gap_s"))
 
     def _joint_state(self, reading: RobotReading) -> JointState:
         msg = JointState(name=list(self.plugin.description().joint_names), position=reading.positions.tolist())
@@ -351,10 +419,8 @@ class Robot(Component):
         if request.timeout:
             kwargs["timeout_s"] = request.timeout
         link = request.link_name or description.tip_link
-        solutions = targets.ik_solutions(self.kinematics, target, link, seed, max(1, request.max_solutions),
-                                         **kwargs)
-        response.solutions = [JointState(name=list(description.joint_names), position=s.q.tolist())
-                              for s in solutions]
+        solutions = targets.ik_solutions(self.kinematics, target, link, seed, max(1, request.max_solutions), **kwargs)
+        response.solutions = [JointState(name=list(description.joint_names), position=s.q.tolist()) for s in solutions]
         response.position_error = solutions[0].position_error_m
         response.orientation_error = solutions[0].orientation_error_rad
         return response
@@ -390,8 +456,10 @@ class Robot(Component):
             plugin.reset()
             error = plugin.link_error()
             if error:
-                raise NotReadyError(f"reset sent, but the link is still down: {error}",
-                                    hint="check that the robot servers run and answer")
+                raise NotReadyError(
+                    f"reset sent, but the link is still down: {error}",
+                    hint="check that the robot servers run and answer",
+                )
             self.state.clear_error()
             response.success, response.message = True, "robot reset; the link is up"
         except SarathiError as exc:

@@ -13,11 +13,13 @@ def quaternion_to_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
     if not np.isfinite(norm) or norm < 1e-9:
         raise ValueError("orientation quaternion is zero or not finite")
     x, y, z, w = q / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def matrix_to_quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
@@ -54,6 +56,7 @@ def pose_to_matrix(pose: Pose) -> np.ndarray:
 def matrix_to_pose(matrix: np.ndarray) -> Pose:
     pose = Pose()
     pose.position.x, pose.position.y, pose.position.z = (float(v) for v in matrix[:3, 3])
-    (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-     pose.orientation.w) = matrix_to_quaternion(matrix[:3, :3])
+    (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w) = matrix_to_quaternion(
+        matrix[:3, :3]
+    )
     return pose

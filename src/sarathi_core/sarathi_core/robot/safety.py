@@ -81,30 +81,44 @@ def _order(names: Sequence[str], active_joints: Sequence[str]) -> list[int]:
     """Index into the command's vectors of each active joint; every active joint must be given."""
     names = list(names) or list(active_joints)
     if sorted(names) != sorted(active_joints):
-        raise SarathiError(f"a command must give every active joint ({', '.join(active_joints)}), got "
-                           f"{', '.join(names)}", code=ErrorCode.INVALID_JOINT_NAMES,
-                           hint="leave joint_names empty to give them in the robot's order")
+        raise SarathiError(
+            f"a command must give every active joint ({', '.join(active_joints)}), got {', '.join(names)}",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+            hint="leave joint_names empty to give them in the robot's order",
+        )
     return [names.index(j) for j in active_joints]
 
 
 def _finite(*arrays: np.ndarray) -> None:
     if not all(np.all(np.isfinite(array)) for array in arrays):
-        raise SarathiError("a command holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES,
-                           hint="the controller sent NaN or infinity")
+        raise SarathiError(
+            "a command holds a value that is not finite",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="the controller sent NaN or infinity",
+        )
 
 
-def _within_position_limits(q: np.ndarray, active_joints: Sequence[str], lower: np.ndarray,
-                            upper: np.ndarray) -> None:
+def _within_position_limits(q: np.ndarray, active_joints: Sequence[str], lower: np.ndarray, upper: np.ndarray) -> None:
     for i, joint in enumerate(active_joints):
         if not lower[i] - SLACK <= q[i] <= upper[i] + SLACK:
-            raise SarathiError(f"set-point {joint} = {q[i]:.4f} rad is outside [{lower[i]:.4f}, {upper[i]:.4f}]",
-                               code=ErrorCode.JOINT_LIMITS_VIOLATED, hint="a controller must keep within the limits")
+            raise SarathiError(
+                f"set-point {joint} = {q[i]:.4f} rad is outside [{lower[i]:.4f}, {upper[i]:.4f}]",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="a controller must keep within the limits",
+            )
 
 
-def check_command(names: Sequence[str], positions: Sequence[float], velocities: Sequence[float],
-                  accelerations: Sequence[float], active_joints: Sequence[str], lower: np.ndarray,
-                  upper: np.ndarray, velocity_limits: np.ndarray,
-                  acceleration_limits: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def check_command(
+    names: Sequence[str],
+    positions: Sequence[float],
+    velocities: Sequence[float],
+    accelerations: Sequence[float],
+    active_joints: Sequence[str],
+    lower: np.ndarray,
+    upper: np.ndarray,
+    velocity_limits: np.ndarray,
+    acceleration_limits: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(positions, velocities, accelerations) of every active joint, in the robot's order, of a
     checked command.
 
@@ -120,9 +134,12 @@ def check_command(names: Sequence[str], positions: Sequence[float], velocities: 
     n = len(order)
     accelerations = list(accelerations)
     if len(positions) != n or len(velocities) != n or len(accelerations) not in (0, n):
-        raise SarathiError(f"{n} joints but {len(positions)} positions, {len(velocities)} velocities and "
-                           f"{len(accelerations)} accelerations", code=ErrorCode.INVALID_JOINT_VALUES,
-                           hint="one position and one velocity per joint; accelerations: one per joint or none")
+        raise SarathiError(
+            f"{n} joints but {len(positions)} positions, {len(velocities)} velocities and "
+            f"{len(accelerations)} accelerations",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="one position and one velocity per joint; accelerations: one per joint or none",
+        )
     q = np.asarray(positions, float)[order]
     v = np.asarray(velocities, float)[order]
     a = np.asarray(accelerations, float)[order] if accelerations else np.asarray(acceleration_limits, float)
@@ -130,19 +147,30 @@ def check_command(names: Sequence[str], positions: Sequence[float], velocities: 
     _within_position_limits(q, active_joints, lower, upper)
     for i, joint in enumerate(active_joints):
         if not 0.0 < v[i] <= velocity_limits[i] * (1.0 + SLACK):
-            raise SarathiError(f"speed of {joint} = {v[i]:.4f} rad/s is not in (0, {velocity_limits[i]:.4f}]",
-                               code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="a controller must keep within the velocity limits")
+            raise SarathiError(
+                f"speed of {joint} = {v[i]:.4f} rad/s is not in (0, {velocity_limits[i]:.4f}]",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="a controller must keep within the velocity limits",
+            )
         if not 0.0 < a[i] <= acceleration_limits[i] * (1.0 + SLACK):
-            raise SarathiError(f"acceleration of {joint} = {a[i]:.4f} rad/s^2 is not in "
-                               f"(0, {acceleration_limits[i]:.4f}]", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="a controller must keep within the acceleration limits")
+            raise SarathiError(
+                f"acceleration of {joint} = {a[i]:.4f} rad/s^2 is not in (0, {acceleration_limits[i]:.4f}]",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="a controller must keep within the acceleration limits",
+            )
     return q, v, a
 
 
-def check_stream(names: Sequence[str], positions: Sequence[float], velocities: Sequence[float],
-                 accelerations: Sequence[float], limits: JointLimits, reference: np.ndarray, elapsed_s: float,
-                 options: StreamOptions | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+def check_stream(
+    names: Sequence[str],
+    positions: Sequence[float],
+    velocities: Sequence[float],
+    accelerations: Sequence[float],
+    limits: JointLimits,
+    reference: np.ndarray,
+    elapsed_s: float,
+    options: StreamOptions | None = None,
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """(positions, velocities or None, accelerations or None) of every active joint, in the
     robot's order, of a checked STREAM command.
 
@@ -161,34 +189,43 @@ def check_stream(names: Sequence[str], positions: Sequence[float], velocities: S
     order = _order(names, joints)
     n = len(order)
     if len(positions) != n or len(velocities) not in (0, n) or len(accelerations) not in (0, n):
-        raise SarathiError(f"{n} joints but {len(positions)} positions, {len(velocities)} velocities and "
-                           f"{len(accelerations)} accelerations", code=ErrorCode.INVALID_JOINT_VALUES,
-                           hint="one position per joint; velocities and accelerations: one per joint or none")
+        raise SarathiError(
+            f"{n} joints but {len(positions)} positions, {len(velocities)} velocities and "
+            f"{len(accelerations)} accelerations",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="one position per joint; velocities and accelerations: one per joint or none",
+        )
     q = np.asarray(positions, float)[order]
     v = np.asarray(velocities, float)[order] if len(velocities) else None
     a = np.asarray(accelerations, float)[order] if len(accelerations) else None
     _finite(q, *(x for x in (v, a) if x is not None))
     _within_position_limits(q, joints, limits.lower_rad, limits.upper_rad)
-    for values, limit, what, unit in ((v, limits.velocity_rad_s, "velocity", "rad/s"),
-                                      (a, limits.acceleration_rad_s2, "acceleration", "rad/s^2")):
+    for values, limit, what, unit in (
+        (v, limits.velocity_rad_s, "velocity", "rad/s"),
+        (a, limits.acceleration_rad_s2, "acceleration", "rad/s^2"),
+    ):
         if values is None:
             continue
         for i, joint in enumerate(joints):
             if abs(values[i]) > limit[i] * (1.0 + SLACK):
-                raise SarathiError(f"{what} of {joint} = {values[i]:.4f} {unit} is beyond the limit "
-                                   f"{limit[i]:.4f} {unit}", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                                   hint=f"a controller must keep within the {what} limits")
+                raise SarathiError(
+                    f"{what} of {joint} = {values[i]:.4f} {unit} is beyond the limit {limit[i]:.4f} {unit}",
+                    code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                    hint=f"a controller must keep within the {what} limits",
+                )
     span = max(elapsed_s, options.cycle_s)
     allowed = options.step_margin * limits.velocity_rad_s * span
     step = np.abs(q - np.asarray(reference, float))
     for i, joint in enumerate(joints):
-        if not step[i] <= allowed[i] + SLACK:      # also refuses a NaN reference
+        if not step[i] <= allowed[i] + SLACK:  # also refuses a NaN reference
             raise SarathiError(
                 f"step of {joint} = {step[i]:.4f} rad in {elapsed_s * 1e3:.1f} ms is more than "
                 f"{options.step_margin:g} x {limits.velocity_rad_s[i]:.4f} rad/s x {span * 1e3:.1f} ms = "
-                f"{allowed[i]:.4f} rad", code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                f"{allowed[i]:.4f} rad",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
                 hint="stream a smooth trajectory, one set-point per control period, that starts at the "
-                     "robot's current set-point")
+                "robot's current set-point",
+            )
     return q, v, a
 
 
@@ -204,10 +241,10 @@ class StreamGuard:
 
     def reset(self) -> None:
         """Forget every stream (e.g. when the robot component deactivates)."""
-        self._last_s: float | None = None                        # receipt of the stream's newest command
+        self._last_s: float | None = None  # receipt of the stream's newest command
         self._sequence = 0
-        self._previous: tuple[np.ndarray, float] | None = None   # last accepted (set-point, receipt s)
-        self._ended: tuple[str, str] | None = None               # (message, hint) once the stream ended
+        self._previous: tuple[np.ndarray, float] | None = None  # last accepted (set-point, receipt s)
+        self._ended: tuple[str, str] | None = None  # (message, hint) once the stream ended
         self._announced = False
 
     @property
@@ -232,10 +269,17 @@ class StreamGuard:
                 raise StreamEnded(*self._ended, announce=announce)
             return new
 
-    def check(self, names: Sequence[str], positions: Sequence[float], velocities: Sequence[float],
-              accelerations: Sequence[float], received_s: float, limits: JointLimits,
-              current_setpoint: Callable[[], np.ndarray],
-              options: StreamOptions | None = None) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    def check(
+        self,
+        names: Sequence[str],
+        positions: Sequence[float],
+        velocities: Sequence[float],
+        accelerations: Sequence[float],
+        received_s: float,
+        limits: JointLimits,
+        current_setpoint: Callable[[], np.ndarray],
+        options: StreamOptions | None = None,
+    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """`check_stream` of an admitted command, judged from the stream's previous set-point, or
         for its first command from `current_setpoint()` (the robot's, rad) over one cycle.
 
@@ -248,8 +292,9 @@ class StreamGuard:
                     reference, elapsed_s = np.asarray(current_setpoint(), float), options.cycle_s
                 else:
                     reference, elapsed_s = self._previous[0], received_s - self._previous[1]
-                checked = check_stream(names, positions, velocities, accelerations, limits, reference, elapsed_s,
-                                       options)
+                checked = check_stream(
+                    names, positions, velocities, accelerations, limits, reference, elapsed_s, options
+                )
             except SarathiError as exc:
                 self._end_locked(f"a command of this stream was refused ({exc.message})", announced=True)
                 raise
@@ -269,7 +314,9 @@ class StreamGuard:
 
     def _end_locked(self, message: str, announced: bool) -> None:
         if self._ended is None:
-            hint = ("start a new stream from the robot's current set-point: restart `sequence`, or pause "
-                    "longer than the robot's stream_gap_s")
+            hint = (
+                "start a new stream from the robot's current set-point: restart `sequence`, or pause "
+                "longer than the robot's stream_gap_s"
+            )
             self._ended, self._announced = (f"STREAM command dropped: {message}", hint), announced
         self._previous = None

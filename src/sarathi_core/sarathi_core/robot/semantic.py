@@ -38,6 +38,7 @@ class JointGroups:
 
 def to_srdf(description: RobotDescription) -> str:
     """The SRDF text of `description`'s joint groups."""
+
     def group(name: str, joints: tuple[str, ...]) -> str:
         inner = "".join(f"<joint name={quoteattr(j)}/>" for j in joints)
         return f"  <group name={quoteattr(name)}>{inner}</group>\n"
@@ -53,13 +54,18 @@ def parse_srdf(srdf: str) -> JointGroups:
     try:
         root = ElementTree.fromstring(srdf)
     except ElementTree.ParseError as exc:
-        raise SarathiError(f"the SRDF is not valid XML: {exc}", code=ErrorCode.INVALID_REQUEST,
-                           hint="publish the SRDF of the robot plugin's description") from exc
+        raise SarathiError(
+            f"the SRDF is not valid XML: {exc}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="publish the SRDF of the robot plugin's description",
+        ) from exc
     groups = {g.get("name"): tuple(j.get("name", "") for j in g.findall("joint")) for g in root.findall("group")}
     if ARM_GROUP not in groups:
-        raise SarathiError(f"the SRDF of '{root.get('name')}' has no group '{ARM_GROUP}'",
-                           code=ErrorCode.INVALID_REQUEST,
-                           hint=f"name the planning group '{ARM_GROUP}' (groups: {', '.join(map(str, groups))})")
+        raise SarathiError(
+            f"the SRDF of '{root.get('name')}' has no group '{ARM_GROUP}'",
+            code=ErrorCode.INVALID_REQUEST,
+            hint=f"name the planning group '{ARM_GROUP}' (groups: {', '.join(map(str, groups))})",
+        )
     return JointGroups(root.get("name", ""), groups[ARM_GROUP], groups.get(GRIPPER_GROUP, ()))
 
 

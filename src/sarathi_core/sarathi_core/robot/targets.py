@@ -23,8 +23,11 @@ def merge_joint_state(state: JointState, description: RobotDescription, base: np
 def merge(names: list[str], values: list[float], description: RobotDescription, base: np.ndarray) -> np.ndarray:
     joints = description.joint_names
     if not all(isinstance(v, float) and math.isfinite(v) for v in values):
-        raise SarathiError("joint values must be finite numbers (got NaN or infinity)",
-                           code=ErrorCode.INVALID_JOINT_VALUES, hint="check the values you send")
+        raise SarathiError(
+            "joint values must be finite numbers (got NaN or infinity)",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="check the values you send",
+        )
     q = np.array(base, dtype=float)
     if not names:
         if len(values) not in (0, len(description.active_joints), len(joints)):
@@ -32,60 +35,78 @@ def merge(names: list[str], values: list[float], description: RobotDescription, 
                 f"{len(values)} joint values given; {description.name} takes "
                 f"{len(description.active_joints)} (active) or {len(joints)} (all)",
                 code=ErrorCode.INVALID_JOINT_VALUES,
-                hint=f"give values for: {', '.join(description.active_joints)}, or name the joints")
+                hint=f"give values for: {', '.join(description.active_joints)}, or name the joints",
+            )
         q[: len(values)] = values
         return q
     if len(names) != len(values):
-        raise SarathiError(f"{len(names)} joint names but {len(values)} values",
-                           code=ErrorCode.INVALID_JOINT_VALUES, hint="give one value per joint name")
+        raise SarathiError(
+            f"{len(names)} joint names but {len(values)} values",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="give one value per joint name",
+        )
     unknown = [n for n in names if n not in joints]
     if unknown:
-        raise SarathiError(f"{description.name} has no joint(s): {', '.join(unknown)}",
-                           code=ErrorCode.INVALID_JOINT_NAMES, hint=f"joints: {', '.join(joints)}")
+        raise SarathiError(
+            f"{description.name} has no joint(s): {', '.join(unknown)}",
+            code=ErrorCode.INVALID_JOINT_NAMES,
+            hint=f"joints: {', '.join(joints)}",
+        )
     for name, value in zip(names, values):
         q[joints.index(name)] = value
     return q
 
 
-def check_limits(q: np.ndarray, kinematics: Kinematics, description: RobotDescription,
-                 current: np.ndarray | None = None) -> None:
+def check_limits(
+    q: np.ndarray, kinematics: Kinematics, description: RobotDescription, current: np.ndarray | None = None
+) -> None:
     """Refuse joint values beyond the limits; joints left at `current` are not judged
     (a measured value may sit a hair outside a limit through encoder noise)."""
     lower, upper = kinematics.lower_limits_rad, kinematics.upper_limits_rad
     judged = range(len(q)) if current is None else [i for i in range(len(q)) if q[i] != current[i]]
     bad = [i for i in judged if not lower[i] - 1e-9 <= q[i] <= upper[i] + 1e-9]
     if bad:
-        details = "; ".join(f"{description.joint_names[i]} = {q[i]:.4f} rad is outside "
-                            f"[{lower[i]:.4f}, {upper[i]:.4f}]" for i in bad)
-        raise SarathiError(f"target outside the joint limits: {details}", code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                           hint="choose a target within the limits (the URDF on /robot_description "
-                                "lists them)")
+        details = "; ".join(
+            f"{description.joint_names[i]} = {q[i]:.4f} rad is outside [{lower[i]:.4f}, {upper[i]:.4f}]" for i in bad
+        )
+        raise SarathiError(
+            f"target outside the joint limits: {details}",
+            code=ErrorCode.JOINT_LIMITS_VIOLATED,
+            hint="choose a target within the limits (the URDF on /robot_description lists them)",
+        )
 
 
 def pose_in_base(pose: PoseStamped, description: RobotDescription) -> Pose:
     frame = pose.header.frame_id.lstrip("/")
     if frame not in ("", description.base_frame):
-        raise SarathiError(f"poses must be in the robot's base frame '{description.base_frame}', got '{frame}'",
-                           code=ErrorCode.INVALID_FRAME,
-                           hint=f"set header.frame_id to '{description.base_frame}' or leave it empty")
+        raise SarathiError(
+            f"poses must be in the robot's base frame '{description.base_frame}', got '{frame}'",
+            code=ErrorCode.INVALID_FRAME,
+            hint=f"set header.frame_id to '{description.base_frame}' or leave it empty",
+        )
     return pose.pose
 
 
-def resolve_key_point(key_point: KeyPoint, description: RobotDescription, kinematics: Kinematics,
-                      current: np.ndarray) -> np.ndarray:
+def resolve_key_point(
+    key_point: KeyPoint, description: RobotDescription, kinematics: Kinematics, current: np.ndarray
+) -> np.ndarray:
     """The full joint vector a key point asks for (Cartesian through IK from `current`)."""
     if key_point.type == KeyPoint.JOINT:
         if not key_point.positions:
-            raise InvalidRequestError("the joint key point has no positions",
-                                      hint=f"give values for {', '.join(description.active_joints)}")
+            raise InvalidRequestError(
+                "the joint key point has no positions", hint=f"give values for {', '.join(description.active_joints)}"
+            )
         q = merge(list(key_point.joint_names), list(key_point.positions), description, current)
     elif key_point.type == KeyPoint.CARTESIAN:
         link = key_point.link_name or description.tip_link
         try:
             target = pose_to_matrix(pose_in_base(key_point.pose, description))
         except ValueError as exc:
-            raise SarathiError(f"bad pose: {exc}", code=ErrorCode.INVALID_REQUEST,
-                               hint="give a finite position and a non-zero quaternion") from exc
+            raise SarathiError(
+                f"bad pose: {exc}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give a finite position and a non-zero quaternion",
+            ) from exc
         kwargs = {}
         if key_point.position_tolerance:
             kwargs["position_tolerance"] = key_point.position_tolerance
@@ -93,14 +114,14 @@ def resolve_key_point(key_point: KeyPoint, description: RobotDescription, kinema
             kwargs["orientation_tolerance"] = key_point.orientation_tolerance
         q = kinematics.ik(target, link, seed=current, **kwargs).q
     else:
-        raise InvalidRequestError(f"unknown key point type {key_point.type}",
-                                  hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)")
+        raise InvalidRequestError(
+            f"unknown key point type {key_point.type}", hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)"
+        )
     check_limits(q, kinematics, description, current)
     return q
 
 
-def ik_solutions(kinematics: Kinematics, target: np.ndarray, link: str, seed: np.ndarray, count: int,
-                 **kwargs) -> list:
+def ik_solutions(kinematics: Kinematics, target: np.ndarray, link: str, seed: np.ndarray, count: int, **kwargs) -> list:
     """Up to `count` IK solutions, best first."""
     if count > 1 and hasattr(kinematics, "solutions"):
         return list(kinematics.solutions(target, link, seed=seed, max_solutions=count, **kwargs))

@@ -37,7 +37,7 @@ class ActionClient(rclpy.action.ActionClient):
             return super()._get_result_async(goal_handle)
 
     async def execute(self, taken_data: Any) -> None:
-        with self._sending:      # a barrier: the request this answers has been filed
+        with self._sending:  # a barrier: the request this answers has been filed
             pass
         await super().execute(taken_data)
 
@@ -50,8 +50,7 @@ def result_of(client: Any, goal: Any, timeout_s: float, feedback: Any = None) ->
 
     def accepted(future: Any) -> None:
         holder["handle"] = future.result()
-        holder["handle"].get_result_async().add_done_callback(
-            lambda f: (holder.update(result=f.result()), done.set()))
+        holder["handle"].get_result_async().add_done_callback(lambda f: (holder.update(result=f.result()), done.set()))
 
     client.send_goal_async(goal, feedback_callback=feedback).add_done_callback(accepted)
     if not done.wait(timeout_s):

@@ -48,15 +48,15 @@ class FastInput:
         self._wake = GuardCondition(None, None, context=context)
         self._stop = threading.Event()
         self._pause_lock = threading.Lock()
-        self._paused: set[int] = set()         # ids of subscriptions not taken
-        self._stale: set[int] = set()          # ids of resumed subscriptions whose queue is dropped
+        self._paused: set[int] = set()  # ids of subscriptions not taken
+        self._stale: set[int] = set()  # ids of resumed subscriptions whose queue is dropped
         self.thread = threading.Thread(target=self._spin, name=f"{name}-input", daemon=True)
         self.thread.start()
 
     def subscribe(self, msg_type: type, topic: str, callback: Callable[[Any], None], qos: Any = 50) -> Any:
         """Subscribe on the side node (default depth 50: a 0.2 s stall at 250 Hz loses nothing)."""
         subscription = self.node.create_subscription(msg_type, topic, callback, qos)
-        self._wake.trigger()                 # taken from the next wait on, not after the current one
+        self._wake.trigger()  # taken from the next wait on, not after the current one
         return subscription
 
     def pause(self, *subscriptions: Any) -> None:
@@ -97,7 +97,7 @@ class FastInput:
                         try:
                             held.enter_context(subscription.handle)
                             taken.append(subscription)
-                        except InvalidHandle:          # destroyed meanwhile
+                        except InvalidHandle:  # destroyed meanwhile
                             pass
                     held.enter_context(self._wake.handle)
                     held.enter_context(self._context.handle)
@@ -111,12 +111,12 @@ class FastInput:
                     wait_set.wait(_WAIT_NS)
                     ready = wait_set.get_ready_entities("subscription")
                     if ready:
-                        current = list(self.node.subscriptions)     # not those destroyed during the wait
+                        current = list(self.node.subscriptions)  # not those destroyed during the wait
                         for subscription in taken:
                             if subscription.handle.pointer in ready and subscription in current:
                                 self._take(subscription)
             except (InvalidHandle, rclpy.exceptions.ROSInterruptException):
-                return                                 # the context is shutting down
+                return  # the context is shutting down
             except Exception as exc:
                 if not self._context.ok() or self._stop.is_set():
                     return
@@ -144,7 +144,7 @@ class FastInput:
                     subscription.callback(taken[0])
                 else:
                     subscription.callback(*taken)
-            except Exception:          # whatever a callback raised, the input keeps going
+            except Exception:  # whatever a callback raised, the input keeps going
                 self._logger.error(f"input callback raised:\n{traceback.format_exc()}", throttle_duration_sec=10.0)
 
     def close(self) -> None:
@@ -153,7 +153,7 @@ class FastInput:
         self._stop.set()
         try:
             self._wake.trigger()
-        except Exception:                # a context already shut down: the loop has ended
+        except Exception:  # a context already shut down: the loop has ended
             pass
         self.thread.join(timeout=2.0)
         self.node.destroy_node()

@@ -58,15 +58,16 @@ class GraphClient:
     def __init__(self, name: str = "sarathi_cli") -> None:
         self._context = rclpy.Context()
         rclpy.init(context=self._context, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = rclpy.create_node(f"{name}_{os.getpid()}", namespace=NAMESPACE,
-                                      context=self._context, start_parameter_services=False)
+        self.node = rclpy.create_node(
+            f"{name}_{os.getpid()}", namespace=NAMESPACE, context=self._context, start_parameter_services=False
+        )
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
         self._clients: dict[tuple[type, str], Any] = {}
         self._clients_lock = threading.Lock()
-        self._settled: set[str] = set()                # services whose server matched our client
+        self._settled: set[str] = set()  # services whose server matched our client
 
     def _spin(self) -> None:
         try:
@@ -95,8 +96,11 @@ class GraphClient:
         last: list[str] = []
         stable_since = time.monotonic()
         while True:
-            found = sorted(f"{namespace}/{name}" for name, namespace in self.node.get_node_names_and_namespaces()
-                           if namespace == NAMESPACE and not name.startswith(_TOOL_NODES))
+            found = sorted(
+                f"{namespace}/{name}"
+                for name, namespace in self.node.get_node_names_and_namespaces()
+                if namespace == NAMESPACE and not name.startswith(_TOOL_NODES)
+            )
             if found != last:
                 last, stable_since = found, time.monotonic()
             if time.monotonic() >= deadline and time.monotonic() - stable_since > 0.3:
@@ -112,8 +116,11 @@ class GraphClient:
         short = [n.rsplit("/", 1)[-1] for n in known]
         guess = difflib.get_close_matches(name.rsplit("/", 1)[-1], short, n=1)
         hint = f"did you mean '{guess[0]}'? " if guess else ""
-        hint += f"running components: {', '.join(short)}" if short else \
-            "no component is running: start a system with './sarathi up'"
+        hint += (
+            f"running components: {', '.join(short)}"
+            if short
+            else "no component is running: start a system with './sarathi up'"
+        )
         raise GraphError(f"no component '{name}' is running", code=ErrorCode.INVALID_REQUEST, hint=hint)
 
     # ---------------------------------------------------------------- services
@@ -162,8 +169,11 @@ class GraphClient:
 
     def _ask(self, client: Any, name: str, request: Any, timeout_s: float, attempts: int) -> Any:
         if not _wait_for_service(client, min(timeout_s, 3.0)):
-            raise GraphError(f"service {name} is not available", code=ErrorCode.NOT_READY,
-                             hint="is the system up? check with './sarathi status'")
+            raise GraphError(
+                f"service {name} is not available",
+                code=ErrorCode.NOT_READY,
+                hint="is the system up? check with './sarathi status'",
+            )
         for _attempt in range(attempts):
             done = threading.Event()
             future = client.call_async(request)
@@ -172,24 +182,33 @@ class GraphClient:
                 break
             future.cancel()
         else:
-            raise GraphError(f"service {name} did not answer within {timeout_s:.1f} s",
-                             code=ErrorCode.TIMEOUT, hint="the component may be stuck; see its log")
+            raise GraphError(
+                f"service {name} did not answer within {timeout_s:.1f} s",
+                code=ErrorCode.TIMEOUT,
+                hint="the component may be stuck; see its log",
+            )
         if future.exception() is not None:
             raise GraphError(f"service {name} failed: {future.exception()}")
         return future.result()
 
     # --------------------------------------------------------------- lifecycle
     def status(self, node: str, max_events: int = 0, timeout_s: float = 3.0) -> ComponentStatus:
-        response = self.call(GetStatus, f"{node}/get_status",
-                             GetStatus.Request(max_events=max_events), timeout_s, attempts=2)
+        response = self.call(
+            GetStatus, f"{node}/get_status", GetStatus.Request(max_events=max_events), timeout_s, attempts=2
+        )
         return response.components[0]
 
     def lifecycle_state(self, node: str, timeout_s: float = 10.0) -> str:
         return self.call(GetState, f"{node}/get_state", GetState.Request(), timeout_s, attempts=3).current_state.label
 
     def available_transitions(self, node: str, timeout_s: float = 10.0) -> list[str]:
-        response = self.call(GetAvailableTransitions, f"{node}/get_available_transitions",
-                             GetAvailableTransitions.Request(), timeout_s, attempts=3)
+        response = self.call(
+            GetAvailableTransitions,
+            f"{node}/get_available_transitions",
+            GetAvailableTransitions.Request(),
+            timeout_s,
+            attempts=3,
+        )
         return [t.transition.label for t in response.available_transitions]
 
     def change_state(self, node: str, transition: str, timeout_s: float = 30.0) -> bool:
@@ -212,32 +231,47 @@ class GraphClient:
             return True
         labels = self.available_transitions(node)
         if transition in labels:
-            return False               # possible, and it ran: the component's own step failed
-        wanted = next((label for label in labels if label.startswith(transition)), None)   # shutdown variants
+            return False  # possible, and it ran: the component's own step failed
+        wanted = next((label for label in labels if label.startswith(transition)), None)  # shutdown variants
         if wanted is None:
             state = self.lifecycle_state(node)
             possible = ", ".join(sorted({label.split("_")[0] for label in labels})) or "none"
-            raise GraphError(f"{node} is {state}: '{transition}' is not possible from there",
-                             code=ErrorCode.INVALID_REQUEST, hint=f"possible now: {possible}")
+            raise GraphError(
+                f"{node} is {state}: '{transition}' is not possible from there",
+                code=ErrorCode.INVALID_REQUEST,
+                hint=f"possible now: {possible}",
+            )
         request.transition.label = wanted
         return self.call(ChangeState, name, request, timeout_s).success
 
     # --------------------------------------------------------------- parameters
     def list_parameters(self, node: str) -> list[str]:
-        return sorted(self.call(ListParameters, f"{node}/list_parameters",
-                                ListParameters.Request(), 9.0, attempts=3).result.names)
+        return sorted(
+            self.call(ListParameters, f"{node}/list_parameters", ListParameters.Request(), 9.0, attempts=3).result.names
+        )
 
     def describe_parameters(self, node: str, names: list[str]) -> list[Any]:
-        return list(self.call(DescribeParameters, f"{node}/describe_parameters",
-                              DescribeParameters.Request(names=names), 9.0, attempts=3).descriptors)
+        return list(
+            self.call(
+                DescribeParameters,
+                f"{node}/describe_parameters",
+                DescribeParameters.Request(names=names),
+                9.0,
+                attempts=3,
+            ).descriptors
+        )
 
     def get_parameters(self, node: str, names: list[str]) -> list[Any]:
-        return list(self.call(GetParameters, f"{node}/get_parameters",
-                              GetParameters.Request(names=names), 9.0, attempts=3).values)
+        return list(
+            self.call(
+                GetParameters, f"{node}/get_parameters", GetParameters.Request(names=names), 9.0, attempts=3
+            ).values
+        )
 
     def set_parameter(self, node: str, parameter: ParameterMsg) -> tuple[bool, str]:
         self.settle(node, SetParameters, f"{node}/set_parameters")
-        response = self.call(SetParameters, f"{node}/set_parameters",
-                             SetParameters.Request(parameters=[parameter]), timeout_s=30.0)
+        response = self.call(
+            SetParameters, f"{node}/set_parameters", SetParameters.Request(parameters=[parameter]), timeout_s=30.0
+        )
         result = response.results[0]
         return result.successful, result.reason

@@ -29,18 +29,24 @@ from service_msgs.msg import ServiceEventInfo
 
 #: Services whose calls are published on ``<service>/_service_event`` (with their contents):
 #: those that change what the framework does, not queries.
-RECORDED_SERVICES = frozenset({
-    "/sarathi/set_scene", "/sarathi/stop", "/sarathi/reset", "/sarathi/robot/reset",
-    "/sarathi/motion_controller/set_path", "/sarathi/motion_controller/erase_path",
-    "/sarathi/motion_controller/stop", "/sarathi/motion_controller/abort",
-    "/sarathi/motion_controller/set_speed",
-})
+RECORDED_SERVICES = frozenset(
+    {
+        "/sarathi/set_scene",
+        "/sarathi/stop",
+        "/sarathi/reset",
+        "/sarathi/robot/reset",
+        "/sarathi/motion_controller/set_path",
+        "/sarathi/motion_controller/erase_path",
+        "/sarathi/motion_controller/stop",
+        "/sarathi/motion_controller/abort",
+        "/sarathi/motion_controller/set_speed",
+    }
+)
 
 #: QoS of the event topics: reliable and latched with the last 100 events, so that a recorder that
 #: discovers a server late (DDS discovery takes seconds here) still gets the requests made before.
 #: Each event carries the time the server received the request or sent the answer.
-EVENTS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+EVENTS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def introspect_service(node: Any, service: Any) -> bool:
@@ -69,12 +75,15 @@ class ActionIntrospection:
         self._cancel = impl.CancelGoalService
         base = node.resolve_topic_name(name)
         self._publishers = {
-            "send_goal": node.create_publisher(self._send_goal.Event, f"{base}/_action/send_goal/_service_event",
-                                               EVENTS_QOS),
-            "cancel_goal": node.create_publisher(self._cancel.Event, f"{base}/_action/cancel_goal/_service_event",
-                                                 EVENTS_QOS),
-            "get_result": node.create_publisher(self._get_result.Event, f"{base}/_action/get_result/_service_event",
-                                                EVENTS_QOS),
+            "send_goal": node.create_publisher(
+                self._send_goal.Event, f"{base}/_action/send_goal/_service_event", EVENTS_QOS
+            ),
+            "cancel_goal": node.create_publisher(
+                self._cancel.Event, f"{base}/_action/cancel_goal/_service_event", EVENTS_QOS
+            ),
+            "get_result": node.create_publisher(
+                self._get_result.Event, f"{base}/_action/get_result/_service_event", EVENTS_QOS
+            ),
         }
         self._sequence = itertools.count(1)
         self._lock = threading.Lock()
@@ -82,15 +91,15 @@ class ActionIntrospection:
     def _info(self, event_type: int) -> ServiceEventInfo:
         with self._lock:
             number = next(self._sequence)
-        return ServiceEventInfo(event_type=event_type, stamp=self._node.get_clock().now().to_msg(),
-                                sequence_number=number)
+        return ServiceEventInfo(
+            event_type=event_type, stamp=self._node.get_clock().now().to_msg(), sequence_number=number
+        )
 
     def _publish(self, service: str, event: Any) -> None:
         try:
             self._publishers[service].publish(event)
         except Exception as exc:  # a lost record must never fail the goal it records
-            self._node.get_logger().warning(f"could not publish the {service} event: {exc}",
-                                            throttle_duration_sec=5.0)
+            self._node.get_logger().warning(f"could not publish the {service} event: {exc}", throttle_duration_sec=5.0)
 
     def goal_received(self, goal_handle: Any) -> None:
         """A goal starts: its id and the goal itself."""

@@ -23,10 +23,12 @@ def _color(rgba: Sequence[float]) -> ColorRGBA:
 
 
 def _quaternion_product(a: Quaternion, b: Quaternion) -> Quaternion:
-    return Quaternion(w=a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-                      x=a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-                      y=a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-                      z=a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w)
+    return Quaternion(
+        w=a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        x=a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        y=a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        z=a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+    )
 
 
 def _rotate(q: Quaternion, p: Point) -> np.ndarray:
@@ -37,13 +39,17 @@ def _rotate(q: Quaternion, p: Point) -> np.ndarray:
 
 def compose(outer: Pose, inner: Pose) -> Pose:
     """`inner` (a pose relative to `outer`) in `outer`'s frame."""
-    norm = outer.orientation.w ** 2 + outer.orientation.x ** 2 + outer.orientation.y ** 2 + outer.orientation.z ** 2
+    norm = outer.orientation.w**2 + outer.orientation.x**2 + outer.orientation.y**2 + outer.orientation.z**2
     rotation = outer.orientation if norm > 0 else Quaternion(w=1.0)
     x, y, z = _rotate(rotation, inner.position) + np.array([outer.position.x, outer.position.y, outer.position.z])
-    orientation = inner.orientation if (inner.orientation.w, inner.orientation.x, inner.orientation.y,
-                                        inner.orientation.z) != (0.0, 0.0, 0.0, 0.0) else Quaternion(w=1.0)
-    return Pose(position=Point(x=float(x), y=float(y), z=float(z)),
-                orientation=_quaternion_product(rotation, orientation))
+    orientation = (
+        inner.orientation
+        if (inner.orientation.w, inner.orientation.x, inner.orientation.y, inner.orientation.z) != (0.0, 0.0, 0.0, 0.0)
+        else Quaternion(w=1.0)
+    )
+    return Pose(
+        position=Point(x=float(x), y=float(y), z=float(z)), orientation=_quaternion_product(rotation, orientation)
+    )
 
 
 def scene_markers(objects: Iterable[Any], base_frame: str, stamp: Any) -> list[Marker]:
@@ -54,8 +60,9 @@ def scene_markers(objects: Iterable[Any], base_frame: str, stamp: Any) -> list[M
         color = _color(VISUAL_ONLY if obj.visual_only else OBSTACLE)
         index = 0
         for primitive, pose in zip(obj.primitives, obj.primitive_poses):
-            marker = Marker(ns=f"scene/{obj.id}", id=index, action=Marker.ADD, color=color,
-                            pose=compose(obj.pose, pose))
+            marker = Marker(
+                ns=f"scene/{obj.id}", id=index, action=Marker.ADD, color=color, pose=compose(obj.pose, pose)
+            )
             marker.header.frame_id, marker.header.stamp = frame, stamp
             d = list(primitive.dimensions)
             if primitive.type == SolidPrimitive.BOX and len(d) >= 3:
@@ -65,7 +72,7 @@ def scene_markers(objects: Iterable[Any], base_frame: str, stamp: Any) -> list[M
                 marker.type = Marker.SPHERE
                 marker.scale.x = marker.scale.y = marker.scale.z = 2.0 * d[0]
             elif primitive.type in (SolidPrimitive.CYLINDER, SolidPrimitive.CONE) and len(d) >= 2:
-                marker.type = Marker.CYLINDER      # [height, radius]; a cone is drawn as its cylinder
+                marker.type = Marker.CYLINDER  # [height, radius]; a cone is drawn as its cylinder
                 marker.scale.x = marker.scale.y = 2.0 * d[1]
                 marker.scale.z = d[0]
             else:
@@ -73,8 +80,14 @@ def scene_markers(objects: Iterable[Any], base_frame: str, stamp: Any) -> list[M
             markers.append(marker)
             index += 1
         for mesh, pose in zip(obj.meshes, obj.mesh_poses):
-            marker = Marker(ns=f"scene/{obj.id}", id=index, type=Marker.TRIANGLE_LIST, action=Marker.ADD,
-                            color=color, pose=compose(obj.pose, pose))
+            marker = Marker(
+                ns=f"scene/{obj.id}",
+                id=index,
+                type=Marker.TRIANGLE_LIST,
+                action=Marker.ADD,
+                color=color,
+                pose=compose(obj.pose, pose),
+            )
             marker.header.frame_id, marker.header.stamp = frame, stamp
             marker.scale.x = marker.scale.y = marker.scale.z = 1.0
             marker.points = [mesh.vertices[i] for triangle in mesh.triangles for i in triangle.vertex_indices]
@@ -83,8 +96,9 @@ def scene_markers(objects: Iterable[Any], base_frame: str, stamp: Any) -> list[M
     return markers
 
 
-def line_marker(ns: str, points: np.ndarray, frame: str, stamp: Any, rgba: Sequence[float],
-                width_m: float = 0.004) -> Marker:
+def line_marker(
+    ns: str, points: np.ndarray, frame: str, stamp: Any, rgba: Sequence[float], width_m: float = 0.004
+) -> Marker:
     """A LINE_STRIP through `points` (shape (M, 3), m) in `frame`."""
     marker = Marker(ns=ns, id=0, type=Marker.LINE_STRIP, action=Marker.ADD, color=_color(rgba))
     marker.header.frame_id, marker.header.stamp = frame, stamp

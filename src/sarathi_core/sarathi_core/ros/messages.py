@@ -18,8 +18,12 @@ from sarathi_msgs.srv import CheckPath
 
 def check_path_request(joint_names, points) -> CheckPath.Request:
     """A /sarathi/check_path request for `points` (n, dof), rad, in the order of `joint_names`, start first."""
-    return CheckPath.Request(path=JointTrajectory(
-        joint_names=list(joint_names), points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in points]))
+    return CheckPath.Request(
+        path=JointTrajectory(
+            joint_names=list(joint_names),
+            points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in points],
+        )
+    )
 
 
 def error_msg(code: ErrorCode = ErrorCode.SUCCESS, message: str = "", hint: str = "") -> ErrorCodeMsg:
@@ -30,8 +34,11 @@ def error_from_exception(exc: BaseException) -> ErrorCodeMsg:
     """An ErrorCode message for any exception; unexpected ones are labelled internal."""
     if isinstance(exc, SarathiError):
         return error_msg(exc.code, exc.message, exc.hint)
-    return error_msg(ErrorCode.FAILURE, f"internal error: {type(exc).__name__}: {exc}",
-                     "this is a bug in Sarathi or a plugin; the component's log has the traceback")
+    return error_msg(
+        ErrorCode.FAILURE,
+        f"internal error: {type(exc).__name__}: {exc}",
+        "this is a bug in Sarathi or a plugin; the component's log has the traceback",
+    )
 
 
 def last_error_msg(error: LastError) -> ErrorCodeMsg:
@@ -73,8 +80,13 @@ def diagnostic_status(status: ComponentStatus) -> DiagnosticStatus:
     ]
     if status.last_error.hint:
         values.append(KeyValue(key="hint", value=status.last_error.hint))
-    return DiagnosticStatus(level=level, name=f"sarathi: {status.name}", message=message,
-                            hardware_id=status.node, values=values + list(status.values))
+    return DiagnosticStatus(
+        level=level,
+        name=f"sarathi: {status.name}",
+        message=message,
+        hardware_id=status.node,
+        values=values + list(status.values),
+    )
 
 
 ACTIVITY_NAMES = {a.value: a.name.lower() for a in Activity}
@@ -87,9 +99,17 @@ def trajectory_msg(trajectory: Trajectory, joint_names: list[str], frame_id: str
     msg.header.frame_id = frame_id
     nanoseconds = np.rint(trajectory.times * 1e9).astype(np.int64)
     msg.points = [
-        JointTrajectoryPoint(positions=q, velocities=v, accelerations=a,
-                             time_from_start=Duration(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000)))
-        for q, v, a, ns in zip(trajectory.positions.tolist(), trajectory.velocities.tolist(),
-                               trajectory.accelerations.tolist(), nanoseconds.tolist())
+        JointTrajectoryPoint(
+            positions=q,
+            velocities=v,
+            accelerations=a,
+            time_from_start=Duration(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000)),
+        )
+        for q, v, a, ns in zip(
+            trajectory.positions.tolist(),
+            trajectory.velocities.tolist(),
+            trajectory.accelerations.tolist(),
+            nanoseconds.tolist(),
+        )
     ]
     return msg

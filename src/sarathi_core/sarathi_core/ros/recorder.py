@@ -21,9 +21,17 @@ from sarathi_core.reporter.recording import QosSettings, Recording, RecordingErr
 
 #: What the reporter records by default (topics that are not published are skipped).
 DEFAULT_TOPICS = (
-    "/joint_states", "/sarathi/joint_estimate", "/sarathi/report", "/sarathi/events",
-    "/sarathi/planned_path", "/sarathi/trajectory", "/sarathi/active_trajectory", "/sarathi/tracking",
-    "/sarathi/component_status", "/robot_description", "/sarathi/scene_updates",
+    "/joint_states",
+    "/sarathi/joint_estimate",
+    "/sarathi/report",
+    "/sarathi/events",
+    "/sarathi/planned_path",
+    "/sarathi/trajectory",
+    "/sarathi/active_trajectory",
+    "/sarathi/tracking",
+    "/sarathi/component_status",
+    "/robot_description",
+    "/sarathi/scene_updates",
     "/sarathi_sim/ground_truth",
 )
 #: Queue of each recording subscription: a second and more of /joint_states at 250 Hz.
@@ -34,7 +42,8 @@ def is_request_topic(topic: str, namespace: str = "/sarathi/") -> bool:
     """Whether `topic` carries requests or their progress: a service's or an action's events,
     an action's feedback or status, under `namespace`."""
     return topic.startswith(namespace) and (
-        topic.endswith("/_service_event") or topic.endswith(("/_action/feedback", "/_action/status")))
+        topic.endswith("/_service_event") or topic.endswith(("/_action/feedback", "/_action/status"))
+    )
 
 
 def message_class(type_name: str) -> type:
@@ -50,35 +59,45 @@ def message_class(type_name: str) -> type:
     try:
         module = importlib.import_module(f"{pkg}.{kind}")
     except ImportError as exc:
-        raise SarathiError(f"the interfaces of {pkg} ({kind}) are not installed: {exc}",
-                           hint="source the workspace that builds them") from exc
+        raise SarathiError(
+            f"the interfaces of {pkg} ({kind}) are not installed: {exc}", hint="source the workspace that builds them"
+        ) from exc
     found = getattr(module, name, None)
     if inspect.isclass(found):
         return found
-    for _attribute, cls in inspect.getmembers(module, inspect.isclass):   # derived types live beside theirs
+    for _attribute, cls in inspect.getmembers(module, inspect.isclass):  # derived types live beside theirs
         defining = importlib.import_module(cls.__module__)
         found = getattr(defining, name, None)
         if inspect.isclass(found):
             return found
-    raise SarathiError(f"no type {type_name} is installed", hint=f"the {kind} types of {pkg}: "
-                       + ", ".join(n for n, _ in inspect.getmembers(module, inspect.isclass)))
+    raise SarathiError(
+        f"no type {type_name} is installed",
+        hint=f"the {kind} types of {pkg}: " + ", ".join(n for n, _ in inspect.getmembers(module, inspect.isclass)),
+    )
 
 
 def offered_qos(node: Any, topic: str) -> list[QosSettings]:
     """The QoS of each publisher of `topic`, as the graph reports it."""
-    return [QosSettings(reliable=info.qos_profile.reliability != ReliabilityPolicy.BEST_EFFORT,
-                        transient_local=info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
-                        depth=int(info.qos_profile.depth))
-            for info in node.get_publishers_info_by_topic(topic)]
+    return [
+        QosSettings(
+            reliable=info.qos_profile.reliability != ReliabilityPolicy.BEST_EFFORT,
+            transient_local=info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL,
+            depth=int(info.qos_profile.depth),
+        )
+        for info in node.get_publishers_info_by_topic(topic)
+    ]
 
 
 def subscription_qos(offered: Sequence[QosSettings]) -> QoSProfile:
     """A QoS that matches every offered one: reliable and latched only if all publishers are."""
     reliable = bool(offered) and all(q.reliable for q in offered)
     latched = bool(offered) and all(q.transient_local for q in offered)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=SUBSCRIPTION_DEPTH,
-                      reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=SUBSCRIPTION_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
 
 
 class TopicRecorder:
@@ -92,8 +111,14 @@ class TopicRecorder:
         on_problem: called with a message when a topic cannot be recorded (once per topic).
     """
 
-    def __init__(self, node: Any, recording: Recording, topics: Iterable[str], requests: bool = True,
-                 on_problem: Callable[[str], None] | None = None) -> None:
+    def __init__(
+        self,
+        node: Any,
+        recording: Recording,
+        topics: Iterable[str],
+        requests: bool = True,
+        on_problem: Callable[[str], None] | None = None,
+    ) -> None:
         self._node = node
         self.recording = recording
         self._topics = set(topics)
@@ -119,7 +144,7 @@ class TopicRecorder:
                 continue
             offered = offered_qos(self._node, topic)
             if not offered:
-                continue        # a subscriber only: wait for a publisher
+                continue  # a subscriber only: wait for a publisher
             try:
                 cls = message_class(types[0])
                 self.recording.add_topic(topic, types[0], offered)
@@ -127,9 +152,9 @@ class TopicRecorder:
                 self._refuse(topic, f"{topic} is not recorded: {exc}")
                 continue
             self._subscriptions[topic] = self._node.create_subscription(
-                cls, topic, self._writer(topic), subscription_qos(offered), raw=True,
-                callback_group=self._group)
-            self._node.get_logger().debug(f"recording {topic} ({types[0]})")   # the caller tells of `added`
+                cls, topic, self._writer(topic), subscription_qos(offered), raw=True, callback_group=self._group
+            )
+            self._node.get_logger().debug(f"recording {topic} ({types[0]})")  # the caller tells of `added`
             added.append(topic)
         return added
 
@@ -140,14 +165,15 @@ class TopicRecorder:
     def _writer(self, topic: str) -> Callable[[bytes, Any], None]:
         clock, recording = self._node.get_clock(), self.recording
 
-        def write(data: bytes, info: Any) -> None:   # two parameters: rclpy passes the message info
+        def write(data: bytes, info: Any) -> None:  # two parameters: rclpy passes the message info
             """Write one message, stamped with the time DDS received it (not when Python got to it)."""
             stamp_ns = (info or {}).get("received_timestamp") or clock.now().nanoseconds
             try:
                 recording.write(topic, data, stamp_ns)
             except RecordingError:
-                if not recording.closed:     # closed meanwhile: the message came too late
+                if not recording.closed:  # closed meanwhile: the message came too late
                     raise
+
         return write
 
     def _drain(self, topic: str, subscription: Any) -> int:
@@ -175,7 +201,7 @@ class TopicRecorder:
         for topic, subscription in list(self._subscriptions.items()):
             self._drain(topic, subscription)
         try:
-            return self.recording.close()     # before destroying: the process may be stopping under us
+            return self.recording.close()  # before destroying: the process may be stopping under us
         finally:
             subscriptions, self._subscriptions = self._subscriptions, {}
             for subscription in subscriptions.values():

@@ -25,8 +25,9 @@ class RobotModelFollower:
     `on_model` may raise `SarathiError`; `on_error(exc)` then gets it.
     """
 
-    def __init__(self, node: Node, on_model: Callable[[str, JointGroups], None],
-                 on_error: Callable[[Exception], None]) -> None:
+    def __init__(
+        self, node: Node, on_model: Callable[[str, JointGroups], None], on_error: Callable[[Exception], None]
+    ) -> None:
         self._on_model, self._on_error = on_model, on_error
         self._urdf: str | None = None
         self._srdf: str | None = None
@@ -53,4 +54,3 @@ class RobotModelFollower:
             self._on_model(*model)
         except Exception as exc:  # noqa: BLE001 - the component reports it as an event
             self._on_error(exc)
-

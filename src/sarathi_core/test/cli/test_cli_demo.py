@@ -34,8 +34,11 @@ def test_a_run_folder_that_cannot_be_written_is_refused_with_a_hint(tmp_path):
 def test_the_reporter_records_into_the_run_folder_once_the_demo_switches_it_on(tmp_path):
     config = parse_config("components:\n  robot:\n  reporter: {parameters: {record: true, rate_hz: 5.0}}\n", KNOWN)
     changed = recording_into(config, tmp_path / "run")
-    assert changed.component("reporter").parameters == {"record": False, "rate_hz": 5.0,
-                                                        "bag_dir": str(tmp_path / "run")}
+    assert changed.component("reporter").parameters == {
+        "record": False,
+        "rate_hz": 5.0,
+        "bag_dir": str(tmp_path / "run"),
+    }
     assert changed.component("robot") == config.component("robot")
     assert [c.name for c in changed.components] == [c.name for c in config.components]
 
@@ -49,7 +52,9 @@ def test_a_config_without_a_reporter_cannot_be_recorded(tmp_path):
 def test_a_failure_is_one_line_with_a_hint():
     from sarathi_core.cli.demo import failed
 
-    assert failed("recording", SarathiError("no disk", hint="free some")) == \
-        "recording FAILED: no disk (hint: free some)"
+    assert (
+        failed("recording", SarathiError("no disk", hint="free some")) == "recording FAILED: no disk (hint: free some)"
+    )
     assert failed("limits plot", OSError(28, "No space left on device")).startswith(
-        "limits plot FAILED: [Errno 28] No space left on device (hint: ")
+        "limits plot FAILED: [Errno 28] No space left on device (hint: "
+    )

@@ -20,21 +20,24 @@ def test_joint_key_points_hold_read_only_arrays_of_their_values():
     assert point.positions.dtype == float and point.positions.tolist() == HOME
     assert point.names == ("a1", "a2", "a3", "a4", "a5", "a6") and point.tolerance == 0.01
     with pytest.raises(ValueError):
-        point.positions[0] = 1.0                      # results and requests cannot be changed behind our back
+        point.positions[0] = 1.0  # results and requests cannot be changed behind our back
     assert t.joint(np.array(HOME)).positions.tolist() == HOME
 
 
-@pytest.mark.parametrize("values, names, says", [
-    ([0.0, float("nan"), 1.0], (), "value 2 is nan"),
-    ([0.0, float("inf")], (), "value 2 is inf"),
-    ([], (), "non-empty"),
-    ([[0.0, 1.0]], (), "flat list"),
-    (["a", 1.0], (), "must be numbers"),
-    ("0,1,2", (), "sequence of numbers"),
-    ([0.0, 1.0], ("a1",), "1 joint names but 2 values"),
-    ([0.0, 1.0], ("a1", "a1"), "named twice"),
-    ([0.0], "a1", "list of non-empty strings"),
-])
+@pytest.mark.parametrize(
+    "values, names, says",
+    [
+        ([0.0, float("nan"), 1.0], (), "value 2 is nan"),
+        ([0.0, float("inf")], (), "value 2 is inf"),
+        ([], (), "non-empty"),
+        ([[0.0, 1.0]], (), "flat list"),
+        (["a", 1.0], (), "must be numbers"),
+        ("0,1,2", (), "sequence of numbers"),
+        ([0.0, 1.0], ("a1",), "1 joint names but 2 values"),
+        ([0.0, 1.0], ("a1", "a1"), "named twice"),
+        ([0.0], "a1", "list of non-empty strings"),
+    ],
+)
 def test_bad_joint_values_or_names_are_refused_with_a_hint(values, names, says):
     with pytest.raises(InvalidRequestError) as caught:
         t.joint(values, names)
@@ -49,13 +52,16 @@ def test_pose_key_points_default_to_no_rotation_and_normalise_a_nearly_unit_quat
     assert np.linalg.norm(turned.quat_xyzw) == pytest.approx(1.0, abs=1e-12)
 
 
-@pytest.mark.parametrize("xyz, quat, says", [
-    ([0.5, 0.0], (0, 0, 0, 1), "has 2 values; it takes 3"),
-    ([0.5, 0.0, float("nan")], (0, 0, 0, 1), "is nan"),
-    ([0.5, 0.0, 0.6], (0, 0, 1), "has 3 values; it takes 4"),
-    ([0.5, 0.0, 0.6], (0, 0, 0, 0), "not a unit quaternion"),
-    ([0.5, 0.0, 0.6], (0, 0, 0, 2), "norm 2"),
-])
+@pytest.mark.parametrize(
+    "xyz, quat, says",
+    [
+        ([0.5, 0.0], (0, 0, 0, 1), "has 2 values; it takes 3"),
+        ([0.5, 0.0, float("nan")], (0, 0, 0, 1), "is nan"),
+        ([0.5, 0.0, 0.6], (0, 0, 1), "has 3 values; it takes 4"),
+        ([0.5, 0.0, 0.6], (0, 0, 0, 0), "not a unit quaternion"),
+        ([0.5, 0.0, 0.6], (0, 0, 0, 2), "norm 2"),
+    ],
+)
 def test_bad_poses_are_refused(xyz, quat, says):
     with pytest.raises(InvalidRequestError) as caught:
         t.pose(xyz, quat)
@@ -106,10 +112,12 @@ def test_obstacle_helpers_check_names_sizes_and_ids():
     assert crate.id == "crate" and crate.parts[0].kind == "box" and crate.parts[0].dimensions == (0.1, 0.2, 0.3)
     assert t.cylinder("post", 0.05, 0.8, [0.4, 0.4, 0.4]).parts[0].dimensions == (0.05, 0.8)
     assert t.sphere("ball", 0.1, [0.3, 0, 0.3]).parts[0].dimensions == (0.1,)
-    for make, says in ((lambda: t.box("", [0.1] * 3, [0] * 3), "needs a name"),
-                       (lambda: t.box("b", [0.1, 0.0, 0.1], [0] * 3), "must be > 0 m"),
-                       (lambda: t.box("b", [0.1, 0.1], [0] * 3), "takes 3"),
-                       (lambda: t.sphere("s", float("nan"), [0] * 3), "is nan")):
+    for make, says in (
+        (lambda: t.box("", [0.1] * 3, [0] * 3), "needs a name"),
+        (lambda: t.box("b", [0.1, 0.0, 0.1], [0] * 3), "must be > 0 m"),
+        (lambda: t.box("b", [0.1, 0.1], [0] * 3), "takes 3"),
+        (lambda: t.sphere("s", float("nan"), [0] * 3), "is nan"),
+    ):
         with pytest.raises(InvalidSceneError, match=says):
             make()
     assert t.obstacles(crate) == (crate,)
@@ -121,13 +129,20 @@ def test_obstacle_helpers_check_names_sizes_and_ids():
 
 def test_each_error_code_raises_its_subclass_with_the_message_and_hint():
     expected = {
-        ErrorCode.NO_IK_SOLUTION: errors.IKError, ErrorCode.GOAL_IN_COLLISION: errors.CollisionError,
-        ErrorCode.PATH_IN_COLLISION: errors.CollisionError, ErrorCode.PLANNING_FAILED: errors.PlanningError,
-        ErrorCode.JOINT_LIMITS_VIOLATED: errors.LimitError, ErrorCode.BUSY: errors.BusyError,
-        ErrorCode.TIMEOUT: errors.SarathiTimeout, ErrorCode.CANCELLED: errors.CancelledError,
-        ErrorCode.COMMUNICATION_LOST: errors.CommunicationError, ErrorCode.NOT_READY: errors.NotReadyError,
-        ErrorCode.FAULT_ACTIVE: errors.FaultActiveError, ErrorCode.TRACKING_ERROR: errors.ControlError,
-        ErrorCode.INVALID_JOINT_VALUES: errors.InvalidRequestError, ErrorCode.FAILURE: errors.SarathiError,
+        ErrorCode.NO_IK_SOLUTION: errors.IKError,
+        ErrorCode.GOAL_IN_COLLISION: errors.CollisionError,
+        ErrorCode.PATH_IN_COLLISION: errors.CollisionError,
+        ErrorCode.PLANNING_FAILED: errors.PlanningError,
+        ErrorCode.JOINT_LIMITS_VIOLATED: errors.LimitError,
+        ErrorCode.BUSY: errors.BusyError,
+        ErrorCode.TIMEOUT: errors.SarathiTimeout,
+        ErrorCode.CANCELLED: errors.CancelledError,
+        ErrorCode.COMMUNICATION_LOST: errors.CommunicationError,
+        ErrorCode.NOT_READY: errors.NotReadyError,
+        ErrorCode.FAULT_ACTIVE: errors.FaultActiveError,
+        ErrorCode.TRACKING_ERROR: errors.ControlError,
+        ErrorCode.INVALID_JOINT_VALUES: errors.InvalidRequestError,
+        ErrorCode.FAILURE: errors.SarathiError,
     }
     for code, cls in expected.items():
         error = errors.error_for(int(code), "what went wrong", "how to fix it")
@@ -137,5 +152,8 @@ def test_each_error_code_raises_its_subclass_with_the_message_and_hint():
     assert isinstance(errors.error_for(ErrorCode.FAULT_ACTIVE, "m"), errors.NotReadyError)
     unknown = errors.error_for(-999, "odd")
     assert type(unknown) is errors.SarathiError and "-999" in unknown.message
-    assert all(code in errors.ERROR_CLASSES for code in ErrorCode
-               if code not in (ErrorCode.UNDEFINED, ErrorCode.SUCCESS, ErrorCode.FAILURE))
+    assert all(
+        code in errors.ERROR_CLASSES
+        for code in ErrorCode
+        if code not in (ErrorCode.UNDEFINED, ErrorCode.SUCCESS, ErrorCode.FAILURE)
+    )

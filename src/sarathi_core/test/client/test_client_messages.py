@@ -22,8 +22,9 @@ def test_key_points_become_joint_and_cartesian_messages():
 def test_a_trajectory_survives_the_round_trip_through_its_message():
     times = t.frozen([0.0, 0.5, 1.25])
     positions = t.frozen(np.arange(6.0).reshape(3, 2))
-    trajectory = t.Trajectory(times, positions, t.frozen(np.ones((3, 2))), t.frozen(np.zeros((0, 2))),
-                              joint_names=("a1", "a2"))
+    trajectory = t.Trajectory(
+        times, positions, t.frozen(np.ones((3, 2))), t.frozen(np.zeros((0, 2))), joint_names=("a1", "a2")
+    )
     back = m.trajectory_of(m.trajectory_msg(trajectory))
     assert back.joint_names == ("a1", "a2") and back.duration == 1.25
     np.testing.assert_allclose(back.times, times, atol=1e-9)

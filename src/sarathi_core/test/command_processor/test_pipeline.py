@@ -17,7 +17,7 @@ def test_without_a_queue_a_second_goal_is_refused_with_a_hint():
         queue.enter("b" * 8, lambda: False)
     assert caught.value.code == ErrorCode.BUSY and "queue_size" in caught.value.hint
     queue.leave("a" * 8)
-    queue.enter("c" * 8, lambda: False)          # free again
+    queue.enter("c" * 8, lambda: False)  # free again
 
 
 def test_queued_goals_run_in_order_and_a_cancelled_one_leaves_the_queue():
@@ -40,7 +40,7 @@ def test_queued_goals_run_in_order_and_a_cancelled_one_leaves_the_queue():
     third.start()
     time.sleep(0.05)
     assert queue.waiting == 2
-    with pytest.raises(SarathiError):            # the queue is full
+    with pytest.raises(SarathiError):  # the queue is full
         queue.enter("fourth", lambda: False)
     cancel_second.set()
     time.sleep(0.3)
@@ -52,10 +52,10 @@ def test_queued_goals_run_in_order_and_a_cancelled_one_leaves_the_queue():
 
 def test_what_is_left_after_a_stop():
     path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 1.0], [2.0, 2.0]])
-    key_point_indices = [2, 4]                   # key point 0 at path[2], the destination at path[4]
+    key_point_indices = [2, 4]  # key point 0 at path[2], the destination at path[4]
     assert remaining_key_points(path, key_point_indices, np.array([0.5, 0.0])) == [0, 1]
     assert remaining_key_points(path, key_point_indices, np.array([1.5, 1.0])) == [1]
-    assert remaining_key_points(path, key_point_indices, np.array([2.0, 2.0])) == [1]   # the destination stays
+    assert remaining_key_points(path, key_point_indices, np.array([2.0, 2.0])) == [1]  # the destination stays
 
 
 def test_a_timing_is_asked_once_however_often_it_is_started_and_even_if_it_never_was():
@@ -67,12 +67,12 @@ def test_a_timing_is_asked_once_however_often_it_is_started_and_even_if_it_never
         return "trajectory"
 
     timing = Timing(ask)
-    for _ in range(5):                                # every feedback of the motion starts it
+    for _ in range(5):  # every feedback of the motion starts it
         timing.start()
     assert timing.join(5.0) == "trajectory" and asked == ["command_processor-timing"]
     assert timing.seconds >= 0.05 and timing.error is None
 
-    never_started = Timing(ask)                       # the motion ended before its first feedback
+    never_started = Timing(ask)  # the motion ended before its first feedback
     assert never_started.join(5.0) == "trajectory" and len(asked) == 2
 
     def fail():
@@ -81,4 +81,4 @@ def test_a_timing_is_asked_once_however_often_it_is_started_and_even_if_it_never
     failing = Timing(fail)
     failing.start()
     assert failing.join(5.0) is None and isinstance(failing.error, RuntimeError)
-    assert Timing(lambda: "now").run() == "now"        # on the caller's thread
+    assert Timing(lambda: "now").run() == "now"  # on the caller's thread

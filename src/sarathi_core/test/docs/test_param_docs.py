@@ -13,21 +13,28 @@ DOCS = pathlib.Path(os.environ.get("SARATHI_ROOT", pathlib.Path(__file__).parent
 
 def _fixture_component(default: float = 0.5) -> params.ComponentParameters:
     return params.ComponentParameters(
-        name="widget", target="pkg.widget.node:Widget",
-        specs=(ParameterSpec("plugin", "fast", "Plugin of group 'sarathi.widgets'."),
-               ParameterSpec("speed_m_s", default, "Speed, m/s.", min_value=0.0, max_value=2.0),
-               ParameterSpec("port", 4711, "UDP port.", read_only=True)),
+        name="widget",
+        target="pkg.widget.node:Widget",
+        specs=(
+            ParameterSpec("plugin", "fast", "Plugin of group 'sarathi.widgets'."),
+            ParameterSpec("speed_m_s", default, "Speed, m/s.", min_value=0.0, max_value=2.0),
+            ParameterSpec("port", 4711, "UDP port.", read_only=True),
+        ),
         plugin_group="sarathi.widgets",
-        plugins=(params.PluginParameters("fast", "pkg.fast:Fast", (ParameterSpec("gain", 1.0, "Gain | ratio."),)),
-                 params.PluginParameters("slow", "pkg.slow:Slow", (ParameterSpec("gain", 1.0, "Gain | ratio."),)),
-                 params.PluginParameters("bare", "pkg.bare:Bare", ())))
+        plugins=(
+            params.PluginParameters("fast", "pkg.fast:Fast", (ParameterSpec("gain", 1.0, "Gain | ratio."),)),
+            params.PluginParameters("slow", "pkg.slow:Slow", (ParameterSpec("gain", 1.0, "Gain | ratio."),)),
+            params.PluginParameters("bare", "pkg.bare:Bare", ()),
+        ),
+    )
 
 
 def _page(tmp_path: pathlib.Path, body: str) -> pathlib.Path:
     page = tmp_path / "components" / "widget.md"
     page.parent.mkdir(parents=True)
-    page.write_text("# widget\n\nProse stays.\n\n<!-- params:begin widget -->\n" + body
-                    + "<!-- params:end -->\n\nMore prose.\n")
+    page.write_text(
+        "# widget\n\nProse stays.\n\n<!-- params:begin widget -->\n" + body + "<!-- params:end -->\n\nMore prose.\n"
+    )
     return page
 
 
@@ -35,8 +42,10 @@ def test_the_docs_show_the_parameters_the_code_declares():
     components = params.declared_parameters()
     assert components, "no component is registered under sarathi.components"
     staleness = params.stale_pages(DOCS, components)
-    assert staleness.ok, (f"the parameter tables in {DOCS} differ from the code:\n{staleness.report()}\n"
-                          f"run '{params.FIX_COMMAND}' and commit the rewritten pages")
+    assert staleness.ok, (
+        f"the parameter tables in {DOCS} differ from the code:\n{staleness.report()}\n"
+        f"run '{params.FIX_COMMAND}' and commit the rewritten pages"
+    )
 
 
 def test_every_component_and_plugin_has_a_row_per_parameter():
@@ -44,8 +53,8 @@ def test_every_component_and_plugin_has_a_row_per_parameter():
     block = params.render_block(component)
     assert "| `speed_m_s` | double | `0.5` | from 0 to 2 | yes | Speed, m/s. |" in block
     assert "| `port` | integer | `4711` |  | no (read-only) | UDP port. |" in block
-    assert "Plugins `fast`, `slow` (group `sarathi.widgets`)" in block      # same specs: one table
-    assert "Gain \\| ratio." in block                                       # a | does not split the cell
+    assert "Plugins `fast`, `slow` (group `sarathi.widgets`)" in block  # same specs: one table
+    assert "Gain \\| ratio." in block  # a | does not split the cell
     assert "without parameters of their own: `bare`" in block
 
 
@@ -54,7 +63,7 @@ def test_a_stale_table_is_detected_and_rewritten(tmp_path):
     current = {"widget": _fixture_component(default=0.5)}
     assert params.stale_pages(tmp_path, current).ok
 
-    changed = {"widget": _fixture_component(default=0.7)}     # the code's default moved on
+    changed = {"widget": _fixture_component(default=0.7)}  # the code's default moved on
     staleness = params.stale_pages(tmp_path, changed)
     assert not staleness.ok
     assert staleness.pages == {page: ["widget"]}

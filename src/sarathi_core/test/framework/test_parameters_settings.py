@@ -18,15 +18,15 @@ def test_type_nan_and_choices_are_checked():
     assert "takes a number" in TOL.check("fast")
     assert TOL.allowed == "from 0.0001 to 0.5"
     assert "finite" in TOL.check(math.nan)
-    assert TOL.check(1 - 1) is not None        # int 0 coerces, then fails the range
+    assert TOL.check(1 - 1) is not None  # int 0 coerces, then fails the range
     assert TOL.coerce(0) == 0.0 and isinstance(TOL.coerce(0), float)
     mode = ParameterSpec("mode", "abort", "What to do.", choices=("abort", "pause"))
     assert mode.check("pause") is None
     assert "not one of: abort, pause" in mode.check("explode")
     flag = ParameterSpec("simplify", True, "Simplify.")
-    assert flag.check(1) is not None             # an int is not a bool
+    assert flag.check(1) is not None  # an int is not a bool
     count = ParameterSpec("n", 3, "Count.", min_value=0)
-    assert count.check(True) is not None         # a bool is not an int
+    assert count.check(True) is not None  # a bool is not an int
 
 
 def test_settings_are_written_atomically_and_read_back(tmp_path):

@@ -47,10 +47,15 @@ def test_a_distribution_installed_after_start_is_found(site):
 
 
 def test_broken_plugins_are_reported_with_the_reason_and_the_working_ones(site):
-    make_distribution(site, "mixed", GROUP, {
-        "good": GOOD,
-        "crashes": "raise RuntimeError('boom at import')\n",
-    })
+    make_distribution(
+        site,
+        "mixed",
+        GROUP,
+        {
+            "good": GOOD,
+            "crashes": "raise RuntimeError('boom at import')\n",
+        },
+    )
     # both entries live in one module, so one broken plugin breaks that module: use two dists
     make_distribution(site, "fine", GROUP, {"fine": GOOD.replace("Good", "Fine")})
     working, broken = check_group(GROUP, EstimatorPlugin)
@@ -63,8 +68,12 @@ def test_broken_plugins_are_reported_with_the_reason_and_the_working_ones(site):
 
 
 def test_wrong_interface_version_is_refused(site):
-    make_distribution(site, "oldpkg", GROUP, {"old": GOOD.replace("Good", "Old").replace(
-        "interface_version = 1", "interface_version = 0")})
+    make_distribution(
+        site,
+        "oldpkg",
+        GROUP,
+        {"old": GOOD.replace("Good", "Old").replace("interface_version = 1", "interface_version = 0")},
+    )
     with pytest.raises(PluginError, match="version 0.*provides version 1"):
         load_plugin_class(GROUP, "old", EstimatorPlugin)
 
@@ -76,11 +85,17 @@ def test_a_class_of_another_interface_is_refused(site):
 
 
 def test_missing_methods_are_named(site):
-    make_distribution(site, "halfpkg", GROUP, {"half": """
+    make_distribution(
+        site,
+        "halfpkg",
+        GROUP,
+        {
+            "half": """
 from sarathi_core.estimator.interface import EstimatorPlugin
 class Half(EstimatorPlugin):
     interface_version = 1
-"""})
+"""
+        },
+    )
     with pytest.raises(PluginError, match="does not implement: update"):
         load_plugin_class(GROUP, "half", EstimatorPlugin)
-

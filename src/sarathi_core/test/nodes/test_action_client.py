@@ -52,7 +52,7 @@ def graph():
 
 def accepted_within(client, timeout_s: float) -> bool:
     assert client.wait_for_server(timeout_sec=5.0)
-    time.sleep(0.3)                                      # the server sees us too
+    time.sleep(0.3)  # the server sees us too
     client._client_handle = SlowToFile(client._client_handle)
     done = threading.Event()
     client.send_goal_async(PlanPath.Goal()).add_done_callback(lambda _f: done.set())

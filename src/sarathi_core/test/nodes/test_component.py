@@ -191,7 +191,7 @@ def test_run_time_changes_are_remembered_across_a_restart(plugins, context, tmp_
     assert set_param(node, "beta.gain", 7.5).successful
     node.destroy_node()
 
-    again = make(context)          # no overrides: only the settings file knows
+    again = make(context)  # no overrides: only the settings file knows
     try:
         assert again.param("plugin") == "beta"
         again.trigger_configure()
@@ -212,7 +212,7 @@ def test_settings_do_not_record_defaults(plugins, context, tmp_path):
 
 def test_a_goal_that_fails_is_answered_with_its_code_and_is_an_event_too(context, tmp_path, monkeypatch):
     monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
-    node = make(context, CommandProcessor)            # unconfigured: a goal cannot be served
+    node = make(context, CommandProcessor)  # unconfigured: a goal cannot be served
     caller = rclpy.create_node("goal_caller", context=context)
     seen: list[Event] = []
     caller.create_subscription(Event, EVENTS_TOPIC, seen.append, EVENTS_QOS)
@@ -226,8 +226,12 @@ def test_a_goal_that_fails_is_answered_with_its_code_and_is_an_event_too(context
         assert client.wait_for_server(timeout_sec=10.0)
         done, answer = threading.Event(), {}
         client.send_goal_async(MoveTo.Goal()).add_done_callback(
-            lambda f: f.result().get_result_async().add_done_callback(
-                lambda r: (answer.update(result=r.result().result), done.set())))
+            lambda f: (
+                f.result()
+                .get_result_async()
+                .add_done_callback(lambda r: (answer.update(result=r.result().result), done.set()))
+            )
+        )
         assert done.wait(10.0)
         assert answer["result"].error_code.val == ErrorCode.NOT_READY
         deadline = time.monotonic() + 5.0
@@ -235,8 +239,11 @@ def test_a_goal_that_fails_is_answered_with_its_code_and_is_an_event_too(context
             time.sleep(0.05)
         failed = [e for e in seen if e.type == "goal_failed"]
         assert failed and failed[0].severity == Event.WARN and failed[0].source == "/sarathi/command_processor"
-        assert failed[0].error.val == ErrorCode.NOT_READY and failed[0].error.message == \
-            answer["result"].error_code.message and failed[0].error.hint
+        assert (
+            failed[0].error.val == ErrorCode.NOT_READY
+            and failed[0].error.message == answer["result"].error_code.message
+            and failed[0].error.hint
+        )
         assert {kv.key: kv.value for kv in failed[0].data}["action"] == "/sarathi/move_to"
     finally:
         executor.shutdown(timeout_sec=1.0)
@@ -266,7 +273,7 @@ def test_a_plugin_that_raises_costs_its_sample_and_the_estimator_goes_on(site, c
         node.trigger_configure()
         node.trigger_activate()
         for k in range(3):
-            node._on_joint_state(JointState(name=["a1"], position=[0.1 * k]))   # logged, not raised
+            node._on_joint_state(JointState(name=["a1"], position=[0.1 * k]))  # logged, not raised
         assert node._failed == 3
         answer = node._on_reset(Trigger.Request(), Trigger.Response())
         assert not answer.success and "RuntimeError: a bug in reset" in answer.message

@@ -26,8 +26,7 @@ def graph(tmp_path, monkeypatch):
     monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
     context = rclpy.Context()
     rclpy.init(context=context)
-    estimator = Estimator(context=context, parameter_overrides=[
-        Parameter("kalman.measurement_noise_rad", value=0.001)])
+    estimator = Estimator(context=context, parameter_overrides=[Parameter("kalman.measurement_noise_rad", value=0.001)])
     estimator.trigger_configure()
     estimator.trigger_activate()
     peer = rclpy.create_node("estimator_test", context=context)
@@ -40,8 +39,9 @@ def graph(tmp_path, monkeypatch):
     thread = threading.Thread(target=executor.spin, daemon=True)
     thread.start()
     deadline = time.monotonic() + 5.0
-    while (publisher.get_subscription_count() < 1 or estimator.count_subscribers("/sarathi/joint_estimate") < 1) \
-            and time.monotonic() < deadline:
+    while (
+        publisher.get_subscription_count() < 1 or estimator.count_subscribers("/sarathi/joint_estimate") < 1
+    ) and time.monotonic() < deadline:
         time.sleep(0.02)
     yield estimator, peer, publisher, received
     executor.shutdown(timeout_sec=1.0)
@@ -74,27 +74,29 @@ def test_estimates_follow_the_stream_and_bad_samples_are_counted_not_fatal(graph
     estimator, _, publisher, received = graph
     assert estimator.param("plugin") == "kalman" and estimator.param("kalman.measurement_noise_rad") == 0.001
     t0 = 100.0
-    for k in range(20):                                   # a ramp of 0.5 rad/s
+    for k in range(20):  # a ramp of 0.5 rad/s
         publisher.publish(state(t0 + 0.004 * k, [0.5 * 0.004 * k, 1.0, -1.0]))
         time.sleep(0.002)
     wait_for(received, 20)
     last = received[-1]
     assert last.estimator == "kalman" and list(last.name) == NAMES and last.header.frame_id == "base_link"
-    assert stamp_s(last) == pytest.approx(t0 + 0.004 * 19, abs=1e-6)     # the header's stamp, not ours
+    assert stamp_s(last) == pytest.approx(t0 + 0.004 * 19, abs=1e-6)  # the header's stamp, not ours
     assert abs(last.velocity[0] - 0.5) < 0.2 and abs(last.velocity[1]) < 0.2
     assert all(0.0 < v < 1e-6 for v in last.position_variance)
     assert all(r.samples_dropped == 0 for r in received)
 
-    bad = [state(t0 + 0.1, [math.nan, 1.0, -1.0]),                  # NaN
-           state(t0 + 0.1, [0.0, 1.0]),                             # wrong length
-           state(t0 + 0.004 * 10, [0.0, 1.0, -1.0]),                # older than the last
-           state(t0 + 0.004 * 19, [0.0, 1.0, -1.0])]                # duplicate stamp
+    bad = [
+        state(t0 + 0.1, [math.nan, 1.0, -1.0]),  # NaN
+        state(t0 + 0.1, [0.0, 1.0]),  # wrong length
+        state(t0 + 0.004 * 10, [0.0, 1.0, -1.0]),  # older than the last
+        state(t0 + 0.004 * 19, [0.0, 1.0, -1.0]),
+    ]  # duplicate stamp
     for msg in bad:
         publisher.publish(msg)
     publisher.publish(state(t0 + 0.004 * 20, [0.04, 1.0, -1.0]))
     wait_for(received, 21)
     time.sleep(0.2)
-    assert len(received) == 21                                    # none of the bad ones gave an estimate
+    assert len(received) == 21  # none of the bad ones gave an estimate
     assert received[-1].samples_dropped == len(bad)
     assert estimator.lifecycle_state[1] == "active"
 
@@ -125,7 +127,7 @@ def test_reset_restarts_from_the_next_sample_and_parameters_apply_live(graph):
     wait_for(received, 11)
     restarted = received[-1]
     assert list(restarted.position) == [0.5, 0.5, 0.5] and list(restarted.velocity) == [0.0, 0.0, 0.0]
-    assert restarted.velocity_variance[0] > 1.0                   # nothing known of the velocity yet
+    assert restarted.velocity_variance[0] > 1.0  # nothing known of the velocity yet
 
     refused = estimator.set_parameters([Parameter("kalman.measurement_noise_rad", value=-1.0)])[0]
     assert not refused.successful and "range" in refused.reason
@@ -135,4 +137,4 @@ def test_reset_restarts_from_the_next_sample_and_parameters_apply_live(graph):
         publisher.publish(state(50.04 + 0.004 * k, [0.5, 0.5, 0.5]))
         time.sleep(0.002)
     wait_for(received, 50)
-    assert received[-1].position_variance[0] > 10 * settled      # the noisier sensor is trusted less
+    assert received[-1].position_variance[0] > 10 * settled  # the noisier sensor is trusted less

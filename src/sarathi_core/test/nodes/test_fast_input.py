@@ -57,8 +57,9 @@ def test_every_message_arrives_in_order_in_every_callback_form(rig):
     plain, raw, with_info = [], [], []
     fast.subscribe(Int32, "/fast_input_test", lambda msg: plain.append(msg.data), RELIABLE)
     fast.node.create_subscription(Int32, "/fast_input_test", lambda data: raw.append(data), RELIABLE, raw=True)
-    fast.node.create_subscription(Int32, "/fast_input_test", lambda msg, info: with_info.append((msg.data, info)),
-                                  RELIABLE)
+    fast.node.create_subscription(
+        Int32, "/fast_input_test", lambda msg, info: with_info.append((msg.data, info)), RELIABLE
+    )
     wait_matched(publisher, 3)
     for k in range(150):
         publisher.publish(Int32(data=k))
@@ -70,7 +71,7 @@ def test_every_message_arrives_in_order_in_every_callback_form(rig):
     assert logger.errors == []
     fast.close()
     assert not fast.thread.is_alive()
-    fast.close()                                        # idempotent
+    fast.close()  # idempotent
 
 
 def test_a_failing_callback_is_logged_and_the_input_goes_on(rig):
@@ -108,7 +109,7 @@ def test_a_subscription_added_later_is_taken_while_the_first_keeps_going(context
         second_pub.publish(Int32(data=2))
         first_pub.publish(Int32(data=3))
         assert until(lambda: second == [2] and first == [1, 3])
-        fast.node.destroy_subscription(subscription)      # gone while the loop waits on it
+        fast.node.destroy_subscription(subscription)  # gone while the loop waits on it
         second_pub.publish(Int32(data=4))
         first_pub.publish(Int32(data=5))
         assert until(lambda: first == [1, 3, 5])
@@ -141,12 +142,12 @@ def test_a_paused_subscription_takes_nothing_and_resumes_with_what_is_sent_after
     publisher.publish(Int32(data=1))
     assert until(lambda: got == [1])
     fast.pause(subscription)
-    time.sleep(0.3)                        # the loop has seen the pause
+    time.sleep(0.3)  # the loop has seen the pause
     for k in range(2, 6):
         publisher.publish(Int32(data=k))
     time.sleep(0.3)
-    assert got == [1]                      # nothing taken while paused
+    assert got == [1]  # nothing taken while paused
     fast.resume(subscription)
-    time.sleep(0.3)                        # what queued meanwhile is dropped
+    time.sleep(0.3)  # what queued meanwhile is dropped
     publisher.publish(Int32(data=9))
     assert until(lambda: got == [1, 9]), got

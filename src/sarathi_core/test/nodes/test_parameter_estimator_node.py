@@ -37,9 +37,14 @@ def graph(tmp_path, monkeypatch):
     monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
     context = rclpy.Context()
     rclpy.init(context=context)
-    node = ParameterEstimator(context=context, parameter_overrides=[
-        Parameter("publish_rate_hz", value=5.0), Parameter("window_s", value=20.0),
-        Parameter("min_samples", value=50)])
+    node = ParameterEstimator(
+        context=context,
+        parameter_overrides=[
+            Parameter("publish_rate_hz", value=5.0),
+            Parameter("window_s", value=20.0),
+            Parameter("min_samples", value=50),
+        ],
+    )
     node.trigger_configure()
     node.trigger_activate()
     peer = rclpy.create_node("parameter_estimator_test", context=context)
@@ -121,19 +126,21 @@ def test_estimates_from_joint_states_with_reasons_when_there_is_none(graph):
 
     tau = list(robot.torques(home)) + [0.0] * 7
     count = len(received)
-    for bad in (state(t + 0.001, [math.nan] + list(home[1:]), tau),          # NaN
-                state(t + 0.001, home, []),                                   # no efforts
-                state(t + 0.001, home, tau, ("elbow",) + JOINT_NAMES[1:])):   # another robot
+    for bad in (
+        state(t + 0.001, [math.nan] + list(home[1:]), tau),  # NaN
+        state(t + 0.001, home, []),  # no efforts
+        state(t + 0.001, home, tau, ("elbow",) + JOINT_NAMES[1:]),
+    ):  # another robot
         states.publish(bad)
-    for pose in poses(2, seed=6):                        # two more poses (the jumps between them are not at rest)
+    for pose in poses(2, seed=6):  # two more poses (the jumps between them are not at rest)
         t = send_rest(states, robot, pose, t, 0.8)
-    stamp = lambda msg: msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec     # noqa: E731
-    wait_until(lambda: abs(stamp(received[-1]) - t) < 1e-6)         # stamped by the newest sample
+    stamp = lambda msg: msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec  # noqa: E731
+    wait_until(lambda: abs(stamp(received[-1]) - t) < 1e-6)  # stamped by the newest sample
     last = received[-1]
     assert last.poses == 3 and last.mass == pytest.approx(MASS_KG, rel=0.01) and all(last.com_observable)
     assert np.max(np.abs(np.array(last.com) - COM_M)) < 0.003
     assert last.mass_std < 0.01 and last.residual_rms < 0.01
-    assert sum(m.samples_dropped for m in received[count:]) == 3           # each counted once
+    assert sum(m.samples_dropped for m in received[count:]) == 3  # each counted once
     answer = call(peer, "/sarathi/parameter_estimator/estimate_payload")
     assert answer.success and "3 samples dropped" in answer.message, answer.message
 

@@ -47,13 +47,14 @@ def box(object_id: str, x: float) -> SceneObject:
 
 def cylinder_and_mesh() -> SceneObject:
     obj = SceneObject(id="cyl", visual_only=True)
-    obj.pose.position.z = 1.0                      # parts are relative to the object's pose
+    obj.pose.position.z = 1.0  # parts are relative to the object's pose
     obj.pose.orientation.w = 1.0
     obj.primitives = [SolidPrimitive(type=SolidPrimitive.CYLINDER, dimensions=[0.2, 0.12])]
     obj.primitive_poses = [Pose()]
     obj.primitive_poses[0].orientation.w = 1.0
-    obj.meshes = [Mesh(vertices=[Point(x=0.0), Point(x=1.0), Point(y=1.0)],
-                       triangles=[MeshTriangle(vertex_indices=[0, 1, 2])])]
+    obj.meshes = [
+        Mesh(vertices=[Point(x=0.0), Point(x=1.0), Point(y=1.0)], triangles=[MeshTriangle(vertex_indices=[0, 1, 2])])
+    ]
     obj.mesh_poses = [Pose()]
     return obj
 
@@ -69,7 +70,7 @@ class Peer:
         self.status = self.node.create_publisher(ComponentStatus, STATUS_TOPIC, STATUS_QOS)
         self.description = self.node.create_publisher(String, "/robot_description", LATCHED)
         self.path = self.node.create_publisher(JointTrajectory, "/sarathi/planned_path", LATCHED)
-        self.states = self.node.create_publisher(JointState, "/joint_states", 100)            # what it records
+        self.states = self.node.create_publisher(JointState, "/joint_states", 100)  # what it records
         self.slow_states = self.node.create_publisher(JointState, SLOW_JOINT_STATES_TOPIC, 100)  # what it shows
         self.markers: list[MarkerArray] = []
         self.node.create_subscription(MarkerArray, "/sarathi/markers", self.markers.append, 100)
@@ -82,14 +83,19 @@ class Peer:
         return response
 
     def publish_revision(self) -> None:
-        self.status.publish(ComponentStatus(name="path_planner", node="/sarathi/path_planner",
-                                            values=[KeyValue(key="scene_revision", value=str(self.revision))]))
+        self.status.publish(
+            ComponentStatus(
+                name="path_planner",
+                node="/sarathi/path_planner",
+                values=[KeyValue(key="scene_revision", value=str(self.revision))],
+            )
+        )
 
     def joint_state(self, positions) -> None:
         msg = JointState(name=list(ARM), position=[float(v) for v in positions])
         msg.header.stamp = self.node.get_clock().now().to_msg()
         self.states.publish(msg)
-        self.slow_states.publish(msg)       # the robot thins /joint_states to this
+        self.slow_states.publish(msg)  # the robot thins /joint_states to this
 
 
 @pytest.fixture
@@ -97,9 +103,14 @@ def graph(tmp_path, monkeypatch):
     monkeypatch.setenv("SARATHI_STATE_DIR", str(tmp_path / "state"))
     context = rclpy.Context()
     rclpy.init(context=context)
-    reporter = Reporter(context=context, parameter_overrides=[
-        Parameter("markers_rate_hz", value=20.0), Parameter("bag_dir", value=str(tmp_path / "bags")),
-        Parameter("record_topics", value=["/joint_states", "/robot_description", "/sarathi/planned_path"])])
+    reporter = Reporter(
+        context=context,
+        parameter_overrides=[
+            Parameter("markers_rate_hz", value=20.0),
+            Parameter("bag_dir", value=str(tmp_path / "bags")),
+            Parameter("record_topics", value=["/joint_states", "/robot_description", "/sarathi/planned_path"]),
+        ],
+    )
     peer = Peer(context)
     executor = MultiThreadedExecutor(num_threads=4, context=context)
     executor.add_node(reporter)
@@ -139,19 +150,22 @@ def shown(peer: Peer) -> dict[tuple[str, int], Marker]:
 def test_markers_show_the_scene_the_planned_path_and_the_tcp_trail(graph):
     reporter, peer = graph
     peer.description.publish(String(data=urdf_path().read_text()))
-    path = JointTrajectory(joint_names=ARM, points=[JointTrajectoryPoint(positions=HOME),
-                                                    JointTrajectoryPoint(positions=TARGET)])
+    path = JointTrajectory(
+        joint_names=ARM, points=[JointTrajectoryPoint(positions=HOME), JointTrajectoryPoint(positions=TARGET)]
+    )
     peer.path.publish(path)
     wait_until(lambda: peer.status.get_subscription_count() > 0, what="the reporter does not hear statuses")
     peer.publish_revision()
-    wait_until(lambda: {("scene/table", 0), ("scene/cyl", 0), ("scene/cyl", 1), ("planned_path", 0)}
-               <= set(shown(peer)), what=f"markers: {sorted(shown(peer))}")
+    wait_until(
+        lambda: {("scene/table", 0), ("scene/cyl", 0), ("scene/cyl", 1), ("planned_path", 0)} <= set(shown(peer)),
+        what=f"markers: {sorted(shown(peer))}",
+    )
     markers = shown(peer)
     table, cylinder, mesh = markers["scene/table", 0], markers["scene/cyl", 0], markers["scene/cyl", 1]
     assert table.type == Marker.CUBE and (table.scale.x, table.scale.y, table.scale.z) == (0.2, 0.3, 0.4)
     assert table.header.frame_id == "base_link" and table.pose.position.x == 0.5 and table.color.a == pytest.approx(0.6)
     assert cylinder.type == Marker.CYLINDER and (cylinder.scale.x, cylinder.scale.z) == (0.24, 0.2)
-    assert cylinder.pose.position.z == 1.0 and cylinder.color.a < 0.5            # shown only, not checked
+    assert cylinder.pose.position.z == 1.0 and cylinder.color.a < 0.5  # shown only, not checked
     assert mesh.type == Marker.TRIANGLE_LIST and len(mesh.points) == 3
 
     line = markers["planned_path", 0]
@@ -162,15 +176,16 @@ def test_markers_show_the_scene_the_planned_path_and_the_tcp_trail(graph):
         assert np.allclose([end.x, end.y, end.z], model.fk(q)[:3, 3], atol=1e-6)
     assert line.type == Marker.LINE_STRIP and len(line.points) > 20
 
-    for k in range(40):                            # the robot moves a1: the trail follows the tcp
+    for k in range(40):  # the robot moves a1: the trail follows the tcp
         peer.joint_state([HOME[0] + 0.02 * k, *HOME[1:]])
         time.sleep(0.01)
-    wait_until(lambda: ("tcp_trail", 0) in shown(peer) and len(shown(peer)["tcp_trail", 0].points) > 10,
-               what="no tcp trail")
+    wait_until(
+        lambda: ("tcp_trail", 0) in shown(peer) and len(shown(peer)["tcp_trail", 0].points) > 10, what="no tcp trail"
+    )
     trail = shown(peer)["tcp_trail", 0].points
     assert math.hypot(trail[-1].x - trail[0].x, trail[-1].y - trail[0].y) > 0.1
 
-    peer.objects, peer.revision = [box("table", 0.7)], 2       # the cylinder goes, the table moves
+    peer.objects, peer.revision = [box("table", 0.7)], 2  # the cylinder goes, the table moves
     peer.publish_revision()
     wait_until(lambda: ("scene/cyl", 0) not in shown(peer), what="the removed obstacle is still shown")
     assert shown(peer)["scene/table", 0].pose.position.x == pytest.approx(0.7)
@@ -197,14 +212,14 @@ def test_recording_starts_and_stops_at_run_time_and_closes_on_deactivation(graph
     assert reporter.state.values["recording"] == "off"
     with Bag(first) as bag:
         assert bag.topics["/joint_states"].message_count == 50
-        assert bag.topics["/robot_description"].message_count == 1         # latched: got it late
+        assert bag.topics["/robot_description"].message_count == 1  # latched: got it late
 
     assert reporter.set_parameters([Parameter("bag_format", value="sqlite3")])[0].successful
     assert reporter.set_parameters([Parameter("record", value=True)])[0].successful
     second = reporter.state.values["recording"]
     assert second != first
     wait_until(lambda: reporter._recorder is not None and reporter._recorder.recorded_topics, timeout=5.0)
-    reporter.trigger_deactivate()                  # closes the bag
+    reporter.trigger_deactivate()  # closes the bag
     assert reporter.state.values["recording"] == "off"
     with Bag(second) as bag:
         assert bag.format.value == "sqlite3" and "/robot_description" in bag.topics

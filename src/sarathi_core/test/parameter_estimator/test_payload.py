@@ -25,8 +25,8 @@ from sarathi_core.parameter_estimator.payload import (
 from sarathi_robot_kuka.description import HOME_RAD, JOINT_NAMES, urdf_path
 
 MASS_KG = 2.0
-COM_M = np.array([0.05, -0.03, 0.10])          # flange frame
-PERIOD_S = 0.004                               # the arm server's 250 Hz
+COM_M = np.array([0.05, -0.03, 0.10])  # flange frame
+PERIOD_S = 0.004  # the arm server's 250 Hz
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def poses(count: int, seed: int = 4) -> np.ndarray:
 def test_the_model_finds_the_flange_and_the_joints_that_carry_it(model):
     assert model.payload_link == "flange"
     assert model.joint_names == JOINT_NAMES
-    assert model.torque_joints == ("a1", "a2", "a3", "a4", "a5", "a6")     # the hand's joints do not carry it
+    assert model.torque_joints == ("a1", "a2", "a3", "a4", "a5", "a6")  # the hand's joints do not carry it
     assert PayloadModel(urdf_path().read_text(), "sdh_palm").torque_joints == model.torque_joints
     with pytest.raises(InvalidRequestError) as raised:
         PayloadModel(urdf_path().read_text(), "gripper")
@@ -90,22 +90,22 @@ def test_several_poses_give_the_mass_within_1_percent_and_the_centre_of_mass_wit
 
 def test_one_pose_leaves_the_component_along_gravity_unobservable(model):
     robot = Robot()
-    home = np.array(HOME_RAD)                            # the flange points down: its x axis along gravity
+    home = np.array(HOME_RAD)  # the flange points down: its x axis along gravity
     estimate = estimate_payload(model, home[None], robot.torques(home)[None])
     assert estimate.mass_kg == pytest.approx(MASS_KG, rel=0.01)
     assert estimate.com_observable.tolist() == [False, True, True]
     assert math.isnan(estimate.com_m[0]) and math.isinf(estimate.com_std_m[0])
     assert np.allclose(estimate.com_m[1:], COM_M[1:], atol=0.003)
     assert "x not observable" in estimate.describe() and "other orientations" in estimate.note
-    near = home + np.array([0.0, 0.0, 0.0, 0.002, -0.002, 0.0] + [0.0] * 7)     # home within a goal's tolerance
+    near = home + np.array([0.0, 0.0, 0.0, 0.002, -0.002, 0.0] + [0.0] * 7)  # home within a goal's tolerance
     estimate = estimate_payload(model, near[None], robot.torques(near)[None])
     assert estimate.com_observable.tolist() == [False, True, True]
     assert np.allclose(estimate.com_m[1:], COM_M[1:], atol=0.003)
 
-    tilted = poses(1, seed=9)                            # a general pose: gravity mixes every axis of c
+    tilted = poses(1, seed=9)  # a general pose: gravity mixes every axis of c
     estimate = estimate_payload(model, tilted, robot.torques(tilted[0])[None])
     assert estimate.mass_kg == pytest.approx(MASS_KG, rel=0.01)
-    assert not estimate.com_observable.any()             # not invented: none is determined alone
+    assert not estimate.com_observable.any()  # not invented: none is determined alone
 
 
 def test_noise_makes_the_standard_deviation_grow_and_covers_the_error(model):
@@ -120,7 +120,7 @@ def test_noise_makes_the_standard_deviation_grow_and_covers_the_error(model):
         assert np.all(np.abs(estimate.com_m - COM_M) < 4 * estimate.com_std_m)
         assert estimate.residual_rms_nm == pytest.approx(noise_nm, rel=0.5)
         stds.append((estimate.mass_std_kg, estimate.com_std_m))
-    assert 5 < stds[1][0] / stds[0][0] < 20                       # about 10 x the noise, 10 x the std
+    assert 5 < stds[1][0] / stds[0][0] < 20  # about 10 x the noise, 10 x the std
     assert np.all(stds[1][1] > 5 * stds[0][1])
 
 
@@ -145,11 +145,11 @@ def test_rest_mask_keeps_out_the_edges_of_a_motion():
     t = np.arange(0.0, 3.0, PERIOD_S)
     q = np.zeros((len(t), 2))
     moving = (t >= 1.0) & (t < 2.0)
-    q[moving, 0] = 0.5 * (t[moving] - 1.0) ** 2            # accelerates from rest at 1 rad/s^2
+    q[moving, 0] = 0.5 * (t[moving] - 1.0) ** 2  # accelerates from rest at 1 rad/s^2
     q[t >= 2.0, 0] = 0.5
     at_rest = rest_mask(t, q, 0.01, 0.1)
     assert not at_rest[moving].any()
-    assert not at_rest[t < 0.1].any() and not at_rest[t > 2.9].any()    # not covered both ways
+    assert not at_rest[t < 0.1].any() and not at_rest[t > 2.9].any()  # not covered both ways
     assert at_rest[(t > 0.15) & (t < 0.85)].all() and at_rest[(t > 2.15) & (t < 2.85)].all()
     # the look-ahead: just before the start the pose still holds, but the motion is seen coming
     assert not at_rest[(t > 0.95) & (t < 1.0)].all()
@@ -157,8 +157,15 @@ def test_rest_mask_keeps_out_the_edges_of_a_motion():
     assert len(groups) == 2 and np.all(q[groups[1], 0] == 0.5)
 
 
-def stream(window: PayloadWindow, robot: Robot, rest_poses: np.ndarray, rest_s: float = 1.0,
-           move_s: float = 0.8, t0: float = 100.0, rng=None) -> float:
+def stream(
+    window: PayloadWindow,
+    robot: Robot,
+    rest_poses: np.ndarray,
+    rest_s: float = 1.0,
+    move_s: float = 0.8,
+    t0: float = 100.0,
+    rng=None,
+) -> float:
     """Feed `window` rest at each pose and straight moves between them (torques of the moves are off by
     up to 5 N m, as inertia would make them), at 250 Hz; returns the last stamp."""
     t = t0
@@ -188,7 +195,7 @@ def test_the_window_estimates_from_its_rest_poses_and_forgets_old_samples(model)
 
     short = PayloadWindow(model, window_s=1.5, min_samples=100)
     stream(short, robot, poses(4, seed=6))
-    assert short.estimate().poses == 1                         # only the last rest is still in the window
+    assert short.estimate().poses == 1  # only the last rest is still in the window
     assert short.newest_s - 1.5 <= 100.0 + 4 * 1.0 + 3 * 0.8
 
 
@@ -196,7 +203,7 @@ def test_a_moving_robot_gets_a_reason_not_an_estimate(model):
     robot = Robot()
     window = PayloadWindow(model, window_s=2.0, min_samples=100)
     start, end = poses(2, seed=8)
-    for k in range(400):                                        # 1.6 s of motion
+    for k in range(400):  # 1.6 s of motion
         q = start + (end - start) * k / 400
         window.add(100.0 + k * PERIOD_S, JOINT_NAMES, q, list(robot.torques(q)) + [0.0] * 7)
     with pytest.raises(NotReadyError) as raised:

@@ -60,7 +60,7 @@ def exact_cdr(message, type_name: str) -> bytes:
     data = serialize_message(message)
     msgdef = store.get_msgdef(type_name)
     _decoded, end = msgdef.deserialize_cdr_le(data[4:], 0, msgdef.cls, store)
-    return data[:4 + end]
+    return data[: 4 + end]
 
 
 def goal_event(positions) -> GotoPosition.Impl.SendGoalService.Event:
@@ -111,30 +111,42 @@ def feedback(remaining: float) -> GotoPosition.Impl.FeedbackMessage:
 
 def report() -> Report:
     msg = Report(active_goal_id="g-1", progress=0.25)
-    msg.components = [ComponentStatus(name="robot", node="/sarathi/robot", plugin="kuka_kr5_sdh"),
-                      ComponentStatus(name="path_planner", node="/sarathi/path_planner")]
+    msg.components = [
+        ComponentStatus(name="robot", node="/sarathi/robot", plugin="kuka_kr5_sdh"),
+        ComponentStatus(name="path_planner", node="/sarathi/path_planner"),
+    ]
     msg.robot_state = JointState(name=["a1", "a2"], position=[0.1, -0.2])
     return msg
 
 
 #: topic -> (type, messages)
 CONTENT = {
-    "/joint_states": ("sensor_msgs/msg/JointState",
-                      [JointState(name=["a1", "a2"], position=[0.01 * i, -0.02 * i]) for i in range(25)]),
+    "/joint_states": (
+        "sensor_msgs/msg/JointState",
+        [JointState(name=["a1", "a2"], position=[0.01 * i, -0.02 * i]) for i in range(25)],
+    ),
     "/sarathi/report": ("sarathi_msgs/msg/Report", [report(), report()]),
     "/robot_description": ("std_msgs/msg/String", [String(data="<robot name='r'/>")]),
     "/sarathi/goto_position/_action/send_goal/_service_event": (EVENT, [goal_event([0.5, -1.2, 1.8, 0.3, 0.8, -0.4])]),
     "/sarathi/set_scene/_service_event": ("sarathi_msgs/srv/SetScene_Event", [scene_call()]),
     "/sarathi/goto_position/_action/cancel_goal/_service_event": ("action_msgs/srv/CancelGoal_Event", [cancel_call()]),
     "/sarathi/goto_position/_action/status": ("action_msgs/msg/GoalStatusArray", [goal_status()]),
-    "/sarathi/goto_position/_action/feedback": ("sarathi_msgs/action/GotoPosition_FeedbackMessage",
-                                                [feedback(0.5), feedback(0.25)]),
+    "/sarathi/goto_position/_action/feedback": (
+        "sarathi_msgs/action/GotoPosition_FeedbackMessage",
+        [feedback(0.5), feedback(0.25)],
+    ),
 }
 #: the types stored as ros2idl (a service's or an action's, or a message using char); the rest ros2msg
-IDL_TYPES = {EVENT, "sarathi_msgs/srv/SetScene_Event", "action_msgs/srv/CancelGoal_Event",
-             "sarathi_msgs/action/GotoPosition_FeedbackMessage"}
-QOS = {"/robot_description": [QosSettings(reliable=True, transient_local=True, depth=1)],
-       "/joint_states": [QosSettings(reliable=True, depth=50)]}
+IDL_TYPES = {
+    EVENT,
+    "sarathi_msgs/srv/SetScene_Event",
+    "action_msgs/srv/CancelGoal_Event",
+    "sarathi_msgs/action/GotoPosition_FeedbackMessage",
+}
+QOS = {
+    "/robot_description": [QosSettings(reliable=True, transient_local=True, depth=1)],
+    "/joint_states": [QosSettings(reliable=True, depth=50)],
+}
 
 
 def write_bag(path: pathlib.Path, bag_format: str) -> dict[str, list[tuple[int, bytes]]]:
@@ -164,12 +176,13 @@ def check_with_rosbags(path: pathlib.Path, written: dict) -> None:
         assert bag.custom_data["why"] == "test" and int(bag.custom_data[STARTED_KEY]) > 0
         store = bag.typestore()
         read = list(bag.messages())
-        assert [s for _t, s, _d in read] == sorted(s for m in written.values() for s, _d in m)   # in time order
+        assert [s for _t, s, _d in read] == sorted(s for m in written.values() for s, _d in m)  # in time order
         by_topic: dict[str, list] = {}
         for topic, _stamp, data in read:
             by_topic.setdefault(topic, []).append(store.deserialize_cdr(data, topics[topic].type_name))
-        assert [list(m.position) for m in by_topic["/joint_states"]] == \
-            [pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)]
+        assert [list(m.position) for m in by_topic["/joint_states"]] == [
+            pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)
+        ]
         first = by_topic["/sarathi/report"][0]
         assert [c.name for c in first.components] == ["robot", "path_planner"]
         assert first.components[0].plugin == "kuka_kr5_sdh" and first.progress == 0.25
@@ -199,7 +212,7 @@ def check_metadata(path: pathlib.Path, storage: str) -> None:
 
 
 def _share(package: str, relative: str) -> str:
-    for prefix in DEFINITIONS._prefixes:   # noqa: SLF001 (the same search path)
+    for prefix in DEFINITIONS._prefixes:  # noqa: SLF001 (the same search path)
         candidate = prefix / "share" / package / relative
         if candidate.is_file():
             return str(candidate)
@@ -215,38 +228,43 @@ def test_mcap_bag_is_read_back_by_rosbags_and_by_the_mcap_library(tmp_path):
     check_metadata(path, "mcap")
     check_with_rosbags(path, written)
 
-    with open(next(path.glob("*.mcap")), "rb") as stream:      # the mcap library, independently
+    with open(next(path.glob("*.mcap")), "rb") as stream:  # the mcap library, independently
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         assert reader.get_header().profile == "ros2"
         summary = reader.get_summary()
         schemas = {s.name: s for s in summary.schemas.values()}
         assert set(schemas) == {c[0] for c in CONTENT.values()}
-        assert {n: s.encoding for n, s in schemas.items()} == \
-            {n: "ros2idl" if n in IDL_TYPES else "ros2msg" for n in schemas}
+        assert {n: s.encoding for n, s in schemas.items()} == {
+            n: "ros2idl" if n in IDL_TYPES else "ros2msg" for n in schemas
+        }
         assert all(s.data == DEFINITIONS.definition(n).text.encode() for n, s in schemas.items())
         report_schema = schemas["sarathi_msgs/msg/Report"].data.decode()
         assert "MSG: sarathi_msgs/ComponentStatus" in report_schema and "MSG: sensor_msgs/JointState" in report_schema
         assert "IDL: sarathi_msgs/action/GotoPosition" in schemas[EVENT].data.decode()
         channels = {c.topic: c for c in summary.channels.values()}
         assert "offered_qos_profiles" in channels["/robot_description"].metadata
-        assert {channels[t].id: n for t, n in ((t, len(c[1])) for t, c in CONTENT.items())} == \
-            dict(summary.statistics.channel_message_counts)
+        assert {channels[t].id: n for t, n in ((t, len(c[1])) for t, c in CONTENT.items())} == dict(
+            summary.statistics.channel_message_counts
+        )
         decoded: dict[str, list] = {}
         for schema, channel, message in reader.iter_messages(log_time_order=True):
             assert message.log_time == message.publish_time
             raw = message.data
-            if schema.encoding == "ros2idl":       # mcap_ros2 decodes ros2msg only: rclpy decodes these
+            if schema.encoding == "ros2idl":  # mcap_ros2 decodes ros2msg only: rclpy decodes these
                 cls = type(CONTENT[channel.topic][1][0])
                 decoded.setdefault(channel.topic, []).append(deserialize_message(raw, cls))
             else:
                 decoded.setdefault(channel.topic, []).append(
-                    DecoderFactory().decoder_for(channel.message_encoding, schema)(raw))
-    assert [list(m.position) for m in decoded["/joint_states"]] == \
-        [pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)]
+                    DecoderFactory().decoder_for(channel.message_encoding, schema)(raw)
+                )
+    assert [list(m.position) for m in decoded["/joint_states"]] == [
+        pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)
+    ]
     assert [c.plugin for c in decoded["/sarathi/report"][1].components] == ["kuka_kr5_sdh", ""]
     assert decoded["/robot_description"][0].data == "<robot name='r'/>"
-    assert list(decoded["/sarathi/goto_position/_action/send_goal/_service_event"][0]
-                .request[0].goal.target.positions) == [0.5, -1.2, 1.8, 0.3, 0.8, -0.4]
+    assert list(
+        decoded["/sarathi/goto_position/_action/send_goal/_service_event"][0].request[0].goal.target.positions
+    ) == [0.5, -1.2, 1.8, 0.3, 0.8, -0.4]
     status = decoded["/sarathi/goto_position/_action/status"][0].status_list[0]
     assert status.status == GoalStatus.STATUS_EXECUTING and list(status.goal_info.goal_id.uuid) == list(range(16))
 
@@ -259,15 +277,20 @@ def test_sqlite3_bag_is_read_back_by_rosbags_and_by_sqlite(tmp_path):
     with Bag(path) as bag:
         assert bag.format == BagFormat.SQLITE3
 
-    database = sqlite3.connect(next(path.glob("*.db3")))     # rosbag2's schema, read with SQL
-    topics = {name: (tid, type_name, fmt, qos) for tid, name, type_name, fmt, qos in
-              database.execute("SELECT id, name, type, serialization_format, offered_qos_profiles FROM topics")}
+    database = sqlite3.connect(next(path.glob("*.db3")))  # rosbag2's schema, read with SQL
+    topics = {
+        name: (tid, type_name, fmt, qos)
+        for tid, name, type_name, fmt, qos in database.execute(
+            "SELECT id, name, type, serialization_format, offered_qos_profiles FROM topics"
+        )
+    }
     assert {n: t[1] for n, t in topics.items()} == {t: c[0] for t, c in CONTENT.items()}
     assert "transient_local" in topics["/robot_description"][3]
     definitions = dict(database.execute("SELECT topic_type, encoding FROM message_definitions"))
     assert definitions == {c[0]: "ros2idl" if c[0] in IDL_TYPES else "ros2msg" for c in CONTENT.values()}
-    text = database.execute("SELECT encoded_message_definition FROM message_definitions WHERE topic_type = ?",
-                            ("sarathi_msgs/msg/Report",)).fetchone()[0]
+    text = database.execute(
+        "SELECT encoded_message_definition FROM message_definitions WHERE topic_type = ?", ("sarathi_msgs/msg/Report",)
+    ).fetchone()[0]
     assert text == DEFINITIONS.definition("sarathi_msgs/msg/Report").text
     ids = {t[0]: (n, type(CONTENT[n][1][0])) for n, t in topics.items()}
     rows = database.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp").fetchall()
@@ -294,8 +317,9 @@ def test_bags_describe_themselves_to_rosbags_anyreader(tmp_path, bag_format):
         for connection, _stamp, raw in reader.messages():
             decoded.setdefault(connection.topic, []).append(reader.deserialize(raw, connection.msgtype))
     assert {t: len(m) for t, m in decoded.items()} == {t: len(c[1]) for t, c in CONTENT.items()}
-    assert [list(m.position) for m in decoded["/joint_states"]] == \
-        [pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)]
+    assert [list(m.position) for m in decoded["/joint_states"]] == [
+        pytest.approx([0.01 * i, -0.02 * i]) for i in range(25)
+    ]
     assert decoded["/sarathi/report"][0].components[0].plugin == "kuka_kr5_sdh"
     assert decoded["/robot_description"][0].data == "<robot name='r'/>"
     goal = decoded["/sarathi/goto_position/_action/send_goal/_service_event"][0]
@@ -317,11 +341,13 @@ def test_bags_of_earlier_versions_are_still_read(tmp_path):
 
     separator = "=" * 80 + "\n"
     request, response = pathlib.Path(_share("sarathi_msgs", "srv/SetScene.srv")).read_text().split("\n---\n")
-    old_text = ("service_msgs/ServiceEventInfo info\nsarathi_msgs/SetScene_Request[<=1] request\n"
-                f"sarathi_msgs/SetScene_Response[<=1] response\n{separator}MSG: sarathi_msgs/SetScene_Request\n"
-                f"{request.strip()}\n{separator}MSG: sarathi_msgs/SetScene_Response\n{response.strip()}\n")
+    old_text = (
+        "service_msgs/ServiceEventInfo info\nsarathi_msgs/SetScene_Request[<=1] request\n"
+        f"sarathi_msgs/SetScene_Response[<=1] response\n{separator}MSG: sarathi_msgs/SetScene_Request\n"
+        f"{request.strip()}\n{separator}MSG: sarathi_msgs/SetScene_Response\n{response.strip()}\n"
+    )
     for used in ("service_msgs/msg/ServiceEventInfo", "sarathi_msgs/msg/SceneObject", "sarathi_msgs/msg/ErrorCode"):
-        old_text += f"{separator}MSG: {used.replace('/msg/', '/')}\n" + DEFINITIONS._msg_text(used)   # noqa: SLF001
+        old_text += f"{separator}MSG: {used.replace('/msg/', '/')}\n" + DEFINITIONS._msg_text(used)  # noqa: SLF001
 
     class Old:
         def definition(self, type_name: str) -> Definition:
@@ -329,10 +355,11 @@ def test_bags_of_earlier_versions_are_still_read(tmp_path):
 
     with Recording(tmp_path / "old", definitions=Old()) as recording:
         recording.add_topic("/sarathi/set_scene/_service_event", "sarathi_msgs/srv/SetScene_Event")
-        recording.write("/sarathi/set_scene/_service_event", exact_cdr(scene_call(), "sarathi_msgs/srv/SetScene_Event"),
-                        T0_NS)
+        recording.write(
+            "/sarathi/set_scene/_service_event", exact_cdr(scene_call(), "sarathi_msgs/srv/SetScene_Event"), T0_NS
+        )
     with Bag(tmp_path / "old") as bag:
-        (_topic, _stamp, raw), = bag.messages()
+        ((_topic, _stamp, raw),) = bag.messages()
         event = bag.typestore().deserialize_cdr(raw, "sarathi_msgs/srv/SetScene_Event")
     assert event.request[0].file_path == "appendix_b.iv" and event.request[0].objects[0].id == "crate"
 
@@ -344,13 +371,17 @@ def test_rosbags_hashes_every_definition_as_rosidl_does(package):
 
     names = set()
     for description in pathlib.Path(_share(package, "package.xml")).parent.glob("*/*.json"):
-        names |= {h["type_name"] for h in json.loads(description.read_text())["type_hashes"]
-                  if h["type_name"].startswith(f"{package}/")}
+        names |= {
+            h["type_name"]
+            for h in json.loads(description.read_text())["type_hashes"]
+            if h["type_name"].startswith(f"{package}/")
+        }
     checked, parsed = 0, {}
     for type_name in sorted(names):
         if "/msg/" not in type_name and not type_name.endswith(
-                ("_Request", "_Response", "_Event", "_Goal", "_Result", "_Feedback", "_FeedbackMessage")):
-            continue                                              # a service or action, not a type of messages
+            ("_Request", "_Response", "_Event", "_Goal", "_Result", "_Feedback", "_FeedbackMessage")
+        ):
+            continue  # a service or action, not a type of messages
         definition = DEFINITIONS.definition(type_name)
         store = get_typestore(Stores.EMPTY)
         store.register(rosbags_types(definition.text, type_name, parsed))
@@ -364,33 +395,48 @@ def test_definitions_are_complete_and_hashed_as_rosidl_does():
     assert event.encoding == "ros2idl" and "#include" not in event.text
     before, own, *used = event.text.split("=" * 80 + "\n")
     assert before == "" and own.startswith(f"IDL: {EVENT}\n")
-    for line in ("struct GotoPosition_SendGoal_Event {", "service_msgs::msg::ServiceEventInfo info;",
-                 "sequence<sarathi_msgs::action::GotoPosition_SendGoal_Request, 1> request;",
-                 "sequence<sarathi_msgs::action::GotoPosition_SendGoal_Response, 1> response;",
-                 "struct GotoPosition_SendGoal_Request {", "sarathi_msgs::action::GotoPosition_Goal goal;",
-                 "struct GotoPosition_SendGoal_Response {", "builtin_interfaces::msg::Time stamp;"):
+    for line in (
+        "struct GotoPosition_SendGoal_Event {",
+        "service_msgs::msg::ServiceEventInfo info;",
+        "sequence<sarathi_msgs::action::GotoPosition_SendGoal_Request, 1> request;",
+        "sequence<sarathi_msgs::action::GotoPosition_SendGoal_Response, 1> response;",
+        "struct GotoPosition_SendGoal_Request {",
+        "sarathi_msgs::action::GotoPosition_Goal goal;",
+        "struct GotoPosition_SendGoal_Response {",
+        "builtin_interfaces::msg::Time stamp;",
+    ):
         assert line in {text.strip() for text in own.splitlines()}, line
     names = [block.splitlines()[0] for block in used]
-    assert len(names) == len(set(names))                          # each used file once
-    for needed in ("service_msgs/msg/ServiceEventInfo", "sarathi_msgs/action/GotoPosition",
-                   "sarathi_msgs/msg/KeyPoint", "geometry_msgs/msg/PoseStamped",
-                   "unique_identifier_msgs/msg/UUID", "builtin_interfaces/msg/Time"):
+    assert len(names) == len(set(names))  # each used file once
+    for needed in (
+        "service_msgs/msg/ServiceEventInfo",
+        "sarathi_msgs/action/GotoPosition",
+        "sarathi_msgs/msg/KeyPoint",
+        "geometry_msgs/msg/PoseStamped",
+        "unique_identifier_msgs/msg/UUID",
+        "builtin_interfaces/msg/Time",
+    ):
         assert f"IDL: {needed}" in names
     hashes = json.loads(pathlib.Path(_share("sarathi_msgs", "action/GotoPosition.json")).read_text())["type_hashes"]
     assert event.rihs01 == next(h["hash_string"] for h in hashes if h["type_name"] == EVENT)
     feedback = DEFINITIONS.definition("sarathi_msgs/action/GotoPosition_FeedbackMessage").text
-    assert "unique_identifier_msgs::msg::UUID goal_id;\n      sarathi_msgs::action::GotoPosition_Feedback feedback;" \
+    assert (
+        "unique_identifier_msgs::msg::UUID goal_id;\n      sarathi_msgs::action::GotoPosition_Feedback feedback;"
         in feedback
-    request = DEFINITIONS.definition("sarathi_msgs/srv/SetScene_Request").text   # the .srv's .idl, as rosidl wrote it
+    )
+    request = DEFINITIONS.definition("sarathi_msgs/srv/SetScene_Request").text  # the .srv's .idl, as rosidl wrote it
     assert request.startswith("=" * 80 + "\nIDL: sarathi_msgs/srv/SetScene\n") and "const uint8 REPLACE = 0;" in request
-    report = DEFINITIONS.definition("sarathi_msgs/msg/Report")                  # messages: ros2msg, as rosbag2
-    assert report.encoding == "ros2msg" and report.text.startswith(pathlib.Path(
-        _share("sarathi_msgs", "msg/Report.msg")).read_text().rstrip("\n") + "\n" + "=" * 80 + "\nMSG: ")
+    report = DEFINITIONS.definition("sarathi_msgs/msg/Report")  # messages: ros2msg, as rosbag2
+    assert report.encoding == "ros2msg" and report.text.startswith(
+        pathlib.Path(_share("sarathi_msgs", "msg/Report.msg")).read_text().rstrip("\n") + "\n" + "=" * 80 + "\nMSG: "
+    )
     # a message of char fields is IDL: rosbags' ros2msg parser takes char for a type of its own, rosidl for uint8
     assert DEFINITIONS.definition("service_msgs/msg/ServiceEventInfo").encoding == "ros2idl"
     assert DEFINITIONS.definition("std_srvs/srv/Trigger_Event").rihs01.startswith("RIHS01_")
-    assert field_types("uint8 X=1\nKeyPoint[] k  # c\nstd_msgs/Header h\nstring<=5[] s\n", "pkg") == \
-        ["pkg/msg/KeyPoint", "std_msgs/msg/Header"]
+    assert field_types("uint8 X=1\nKeyPoint[] k  # c\nstd_msgs/Header h\nstring<=5[] s\n", "pkg") == [
+        "pkg/msg/KeyPoint",
+        "std_msgs/msg/Header",
+    ]
     assert split_type_name("std_msgs/String") == ("std_msgs", "msg", "String")
     with pytest.raises(DefinitionError):
         split_type_name("not_a_type")
@@ -418,7 +464,7 @@ def test_unwritable_places_and_misuse_are_refused_clearly(tmp_path):
 
     recording = Recording(tmp_path / "run")
     recording.add_topic("/a", "std_msgs/msg/String")
-    recording.add_topic("/a", "std_msgs/msg/String")          # again: nothing changes
+    recording.add_topic("/a", "std_msgs/msg/String")  # again: nothing changes
     with pytest.raises(RecordingError, match="recorded as std_msgs/msg/String"):
         recording.add_topic("/a", "sensor_msgs/msg/JointState")
     with pytest.raises(RecordingError, match="not a topic of this recording"):
@@ -436,7 +482,7 @@ def test_a_damaged_bag_is_refused_with_a_hint_not_a_traceback(tmp_path):
     write_bag(tmp_path / "mcap", "mcap")
     data = tmp_path / "mcap" / "mcap.mcap"
     size = data.stat().st_size
-    with open(data, "r+b") as stream:         # a chunk's records overwritten, the summary intact: it opens
+    with open(data, "r+b") as stream:  # a chunk's records overwritten, the summary intact: it opens
         stream.seek(size // 4)
         stream.write(b"\xff" * (size // 5))
     with Bag(tmp_path / "mcap") as bag, pytest.raises(RecordingError, match="is damaged: reading failed") as caught:
@@ -444,7 +490,7 @@ def test_a_damaged_bag_is_refused_with_a_hint_not_a_traceback(tmp_path):
     assert caught.value.code == ErrorCode.INVALID_REQUEST and "mcap recover" in caught.value.hint
     write_bag(tmp_path / "db", "sqlite3")
     data = tmp_path / "db" / "db.db3"
-    data.write_bytes(data.read_bytes()[:4096])                  # cut short
+    data.write_bytes(data.read_bytes()[:4096])  # cut short
     with pytest.raises(RecordingError, match="cannot read the bag") as caught:
         Bag(tmp_path / "db")
     assert "damaged or cut short" in caught.value.hint

@@ -94,7 +94,8 @@ def recording():
     goto C at 6 s, cancelled at 6.5 s while it runs; C ends (cancelled) at 6.6 s."""
     scene_request, scene_response = call_events(T0, T0 + S // 10, sequence=1)
     return [  # in the order a bag may hold them (by receive time, not by the servers' stamps)
-        (*SCENE, scene_request), (*SCENE, scene_response),
+        (*SCENE, scene_request),
+        (*SCENE, scene_response),
         (*SEND_GOTO, goal_event(GotoPosition, 1, T0 + 1 * S, timeout=30.0)),
         (*SEND_PLAN, goal_event(PlanPath, 2, T0 + 5 * S)),
         (*RESULT_GOTO, result_event(GotoPosition, 1, T0 + 4 * S)),
@@ -102,15 +103,19 @@ def recording():
         (*SEND_GOTO, goal_event(GotoPosition, 3, T0 + 6 * S)),
         (*CANCEL_GOTO, cancel_event(3, T0 + 6 * S + S // 2)),
         (*RESULT_GOTO, result_event(GotoPosition, 3, T0 + 6 * S + 6 * S // 10, status=5, code=-26)),
-        ("/joint_states", "sensor_msgs/msg/JointState", None),     # not a request: ignored
+        ("/joint_states", "sensor_msgs/msg/JointState", None),  # not a request: ignored
     ]
 
 
 def test_requests_are_collected_in_order_with_their_answers():
     requests = collect(recording())
     assert [(r.kind, r.interface) for r in requests] == [
-        (RequestKind.CALL, "/sarathi/set_scene"), (RequestKind.GOAL, GOTO), (RequestKind.GOAL, PLAN),
-        (RequestKind.GOAL, GOTO), (RequestKind.CANCEL, GOTO)]
+        (RequestKind.CALL, "/sarathi/set_scene"),
+        (RequestKind.GOAL, GOTO),
+        (RequestKind.GOAL, PLAN),
+        (RequestKind.GOAL, GOTO),
+        (RequestKind.CANCEL, GOTO),
+    ]
     scene, a, b, c, cancel = requests
     assert scene.interface_type == "sarathi_msgs/srv/SetScene" and scene.message.file_path == "appendix_b.iv"
     assert scene.answered_ns == T0 + S // 10 and list(scene.answer.object_ids) == ["table", "cyl"]
@@ -122,18 +127,18 @@ def test_requests_are_collected_in_order_with_their_answers():
     assert outcome(scene) == "SUCCESS, object_ids=[table, cyl], revision=3"
     assert outcome(cancel) == "-"
 
-    later = collect(recording(), since_ns=T0 + 5 * S)          # the latched history before the start
+    later = collect(recording(), since_ns=T0 + 5 * S)  # the latched history before the start
     assert [r.interface for r in later] == [PLAN, GOTO, GOTO]
-    assert collect(recording() + recording()) == requests      # an event read twice counts once
+    assert collect(recording() + recording()) == requests  # an event read twice counts once
 
 
 def test_a_replay_waits_for_the_goals_that_ended_before_and_not_for_those_still_running():
     steps = schedule(collect(recording()), rate=2.0)
     assert [s.offset_s for s in steps] == pytest.approx([0.0, 0.5, 2.5, 3.0, 3.25])
     assert steps[0].waits == () and steps[1].waits == ()
-    assert steps[2].waits == ((1, pytest.approx(0.5)),)         # B came 1 s after A ended: 0.5 s at 2x
-    assert steps[3].waits == ((2, pytest.approx(0.25)),)        # C came 0.5 s after B ended
-    assert steps[4].waits == ()                                 # the cancel went while C ran: no wait
+    assert steps[2].waits == ((1, pytest.approx(0.5)),)  # B came 1 s after A ended: 0.5 s at 2x
+    assert steps[3].waits == ((2, pytest.approx(0.25)),)  # C came 0.5 s after B ended
+    assert steps[4].waits == ()  # the cancel went while C ran: no wait
 
     # A takes 3 s longer in the replay: B follows A's result by its gap; the rest keeps B's spacing
     start = 100.0
@@ -186,10 +191,15 @@ def test_replaying_a_bag_whose_requests_all_predate_it_says_so():
 
     scene_request, scene_response = call_events(T0, T0 + S // 10, sequence=1)
     events = [(*SCENE, scene_request), (*SCENE, scene_response)]
-    with pytest.raises(RecordingError) as caught:      # recorded from the latched history only
-        replay_requests(_Bag(events, started_ns=T0 + 5 * S), argparse.Namespace(topics=["/sarathi/set_scene"], rate=1.0))
-    assert "no requests of /sarathi/set_scene made while it recorded: its 1 are from before it began" \
-        in caught.value.message and "start the recording, then" in caught.value.hint
-    with pytest.raises(RecordingError) as caught:      # none at all of what was asked for
+    with pytest.raises(RecordingError) as caught:  # recorded from the latched history only
+        replay_requests(
+            _Bag(events, started_ns=T0 + 5 * S), argparse.Namespace(topics=["/sarathi/set_scene"], rate=1.0)
+        )
+    assert (
+        "no requests of /sarathi/set_scene made while it recorded: its 1 are from before it began"
+        in caught.value.message
+        and "start the recording, then" in caught.value.hint
+    )
+    with pytest.raises(RecordingError) as caught:  # none at all of what was asked for
         replay_requests(_Bag(events, started_ns=T0 - S), argparse.Namespace(topics=["/sarathi/move_to"], rate=1.0))
     assert caught.value.message.endswith("holds no requests of /sarathi/move_to") and "--topics" in caught.value.hint

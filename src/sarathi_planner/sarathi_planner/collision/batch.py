@@ -113,7 +113,9 @@ class BatchBounds:
             self.sphere_rows[g] = np.concatenate(rows)
         identity = np.zeros(FRAME_ROWS)
         identity[[0, 4, 8, 12]] = 1.0
-        self.static_features = np.stack([robot.feature_rows(s) @ identity for s in ordered[self.moving_count :]]) if static else None
+        self.static_features = (
+            np.stack([robot.feature_rows(s) @ identity for s in ordered[self.moving_count :]]) if static else None
+        )
 
         # ---- tested pairs, oriented: A moving; B static, or the upstream solid of a self pair
         self.pairs = list(pairs)
@@ -140,7 +142,9 @@ class BatchBounds:
             by_cluster.setdefault((cluster(pa[k]), cluster(pb[k])), []).append(k)
         keys = sorted(by_cluster, key=lambda key: (key[1] >= 0, key))  # moving-static first
         self.cluster_pairs = keys
-        self.cp_pairs = np.concatenate([np.array(by_cluster[k], dtype=np.int64) for k in keys]) if keys else np.zeros(0, np.int64)
+        self.cp_pairs = (
+            np.concatenate([np.array(by_cluster[k], dtype=np.int64) for k in keys]) if keys else np.zeros(0, np.int64)
+        )
         self.cp_count = np.array([len(by_cluster[k]) for k in keys], dtype=np.int64)
         self.cp_start = np.concatenate([[0], np.cumsum(self.cp_count)[:-1]]).astype(np.int64)
         ms = [(a, -1 - b) for a, b in keys if b < 0]

@@ -417,8 +417,9 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ edges
 
-    def motion_screen(self, q_a: Sequence[float] | np.ndarray, q_b: Sequence[float] | np.ndarray,
-                      step_rad: float | None = None) -> bool:
+    def motion_screen(
+        self, q_a: Sequence[float] | np.ndarray, q_b: Sequence[float] | np.ndarray, step_rad: float | None = None
+    ) -> bool:
         """False if the segment is surely blocked; True means only *probably* free.
 
         The end states and one state per ``step_rad`` (default the options'
@@ -432,8 +433,9 @@ class CollisionChecker:
         compute, model, data, manager = self._compute, self._model, self._data, self._manager
         step = b - a
         count = max(1, math.ceil(float(np.max(np.abs(step))) / (step_rad or self.options.screen_step_rad)))
-        fractions = (1.0, 0.0) + (_SCREEN_ORDER[:count] if count <= _SCREEN_MAX else
-                                  tuple((np.arange(1, count) / count).tolist()))
+        fractions = (1.0, 0.0) + (
+            _SCREEN_ORDER[:count] if count <= _SCREEN_MAX else tuple((np.arange(1, count) / count).tolist())
+        )
         self.counters.screens += 1
         for fraction in fractions:
             full[index] = a + fraction * step
@@ -471,7 +473,7 @@ class CollisionChecker:
         b = self._active(q_b)
         self.counters.edges += 1
         key = a.tobytes() + b.tobytes()
-        if key in self._certified:          # certified before (e.g. a motion controller's re-check)
+        if key in self._certified:  # certified before (e.g. a motion controller's re-check)
             self._certified.move_to_end(key)
             return True
         if self._certify_edge(a, b):
@@ -544,9 +546,7 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ independent re-check
 
-    def certify(
-        self, waypoints: Sequence[Sequence[float]] | np.ndarray, resolution: float = 1e-3
-    ) -> Certificate:
+    def certify(self, waypoints: Sequence[Sequence[float]] | np.ndarray, resolution: float = 1e-3) -> Certificate:
         """Re-check a path state by state at a fine joint resolution, exactly and
         independently of the broad phases and of `motion_valid`'s bound.
 

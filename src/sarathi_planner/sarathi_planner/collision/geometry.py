@@ -212,9 +212,14 @@ def _check_pose(what: str, pose: object) -> np.ndarray:
     if arr.shape != (4, 4) or not np.isfinite(arr).all():
         raise InvalidRequestError(f"{what} is not a finite 4x4 transform", code=ErrorCode.INVALID_SCENE)
     rot = arr[:3, :3]
-    if np.abs(rot @ rot.T - np.eye(3)).max() > 1e-6 or np.linalg.det(rot) < 0.0 or np.abs(arr[3] - [0, 0, 0, 1]).max() > 0:
+    if (
+        np.abs(rot @ rot.T - np.eye(3)).max() > 1e-6
+        or np.linalg.det(rot) < 0.0
+        or np.abs(arr[3] - [0, 0, 0, 1]).max() > 0
+    ):
         raise InvalidRequestError(
-            f"{what} is not a rigid transform", hint="[[R, p], [0, 0, 0, 1]] with R a rotation",
+            f"{what} is not a rigid transform",
+            hint="[[R, p], [0, 0, 0, 1]] with R a rotation",
             code=ErrorCode.INVALID_SCENE,
         )
     return arr
@@ -417,9 +422,7 @@ class RobotModel:
     def _solid(name: str, owner: str, group: int, placement: pin.SE3, geometry: object, index: int) -> Solid:
         offset, half, disc, rounding, solid = _shape_solid(geometry)
         rot = np.array(placement.rotation)
-        return Solid(
-            name, owner, group, placement.translation + rot @ offset, rot, half, disc, rounding, solid, index
-        )
+        return Solid(name, owner, group, placement.translation + rot @ offset, rot, half, disc, rounding, solid, index)
 
     @staticmethod
     def _frame_matrix(fixed: np.ndarray) -> np.ndarray:
@@ -562,4 +565,3 @@ class RobotModel:
                 # a shift moves every point beyond it by exactly |dq|
                 arms[s, k] = 1.0 if self.chain[k].prismatic else arm
         return arms
-

@@ -206,9 +206,7 @@ def select_pairs(
     return PairSelection(tuple(obstacle_pairs + candidates), tuple(disabled))
 
 
-def _sample_hits(
-    robot: RobotModel, candidates: list[tuple[int, int]], samples: int, random_seed: int
-) -> np.ndarray:
+def _sample_hits(robot: RobotModel, candidates: list[tuple[int, int]], samples: int, random_seed: int) -> np.ndarray:
     """How often each pair collides in the held configuration and ``samples`` random ones."""
     model = robot.model
     probe = pin.GeometryModel()

@@ -49,7 +49,7 @@ class PlanningProblem:
     time_limit_s: float
     simplify: bool = True
     scene_revision: int = 0
-    joint_names: tuple[str, ...] = ()     # of the active joints, for messages
+    joint_names: tuple[str, ...] = ()  # of the active joints, for messages
     cancelled: Callable[[], bool] | None = None
 
 
@@ -77,8 +77,9 @@ class PlannerPlugin(Plugin):
 def check_cancelled(problem: PlanningProblem) -> None:
     """Raise CANCELLED if `problem`'s request has been cancelled."""
     if problem.cancelled is not None and problem.cancelled():
-        raise SarathiError("planning was cancelled", code=ErrorCode.CANCELLED,
-                           hint="nothing was moved; send a new request when ready")
+        raise SarathiError(
+            "planning was cancelled", code=ErrorCode.CANCELLED, hint="nothing was moved; send a new request when ready"
+        )
 
 
 def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
@@ -88,22 +89,32 @@ def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
     for index, q in enumerate(points):
         which = "the start" if index == 0 else f"key point {index}"
         if q.shape != problem.start.shape or not np.all(np.isfinite(q)):
-            raise SarathiError(f"{which} is not {len(problem.start)} finite joint values",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="give one value per active joint")
-        outside = [f"{names[i]} = {q[i]:.4f} rad not in [{problem.lower[i]:.4f}, {problem.upper[i]:.4f}]"
-                   for i in np.flatnonzero((q < problem.lower - 1e-9) | (q > problem.upper + 1e-9))]
+            raise SarathiError(
+                f"{which} is not {len(problem.start)} finite joint values",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="give one value per active joint",
+            )
+        outside = [
+            f"{names[i]} = {q[i]:.4f} rad not in [{problem.lower[i]:.4f}, {problem.upper[i]:.4f}]"
+            for i in np.flatnonzero((q < problem.lower - 1e-9) | (q > problem.upper + 1e-9))
+        ]
         if outside:
-            raise SarathiError(f"{which} is outside the joint limits: {'; '.join(outside)}",
-                               code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="choose values within the joint limits (the message gives them; the robot "
-                                    "description's <limit> elements on /robot_description)")
+            raise SarathiError(
+                f"{which} is outside the joint limits: {'; '.join(outside)}",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="choose values within the joint limits (the message gives them; the robot "
+                "description's <limit> elements on /robot_description)",
+            )
         if not problem.validity.is_valid(q):
             contacts = getattr(problem.validity, "collisions", None)
             touching = ", ".join(f"{a} touches {b}" for a, b in contacts(q)) if contacts else ""
             code = ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.GOAL_IN_COLLISION
-            raise SarathiError(f"{which} is in collision" + (f": {touching}" if touching else ""),
-                               code=code, hint="move it away from the obstacles ('./sarathi scene show', service "
-                                               "/sarathi/get_scene, lists them) or from the robot's own links")
+            raise SarathiError(
+                f"{which} is in collision" + (f": {touching}" if touching else ""),
+                code=code,
+                hint="move it away from the obstacles ('./sarathi scene show', service "
+                "/sarathi/get_scene, lists them) or from the robot's own links",
+            )
 
 
 class PathBlocked(SarathiError):
@@ -114,8 +125,14 @@ class PathBlocked(SarathiError):
         self.index = index
 
 
-def check_path(points: np.ndarray, validity, lower: np.ndarray, upper: np.ndarray,
-               joint_names: tuple[str, ...] = (), probe_step_rad: float = 0.005) -> None:
+def check_path(
+    points: np.ndarray,
+    validity,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    joint_names: tuple[str, ...] = (),
+    probe_step_rad: float = 0.005,
+) -> None:
     """Raise a PathBlocked unless every point of `points` (n, dof), rad, is finite, within the limits and
     free, and every straight edge between consecutive points is certified free by `validity`.
     For a blocked edge the message names what touches what where the edge is probed every
@@ -123,16 +140,25 @@ def check_path(points: np.ndarray, validity, lower: np.ndarray, upper: np.ndarra
     names = joint_names or tuple(f"joint {i + 1}" for i in range(points.shape[1]))
     for index, q in enumerate(points):
         which = "the start" if index == 0 else f"point {index + 1} of {len(points)}"
-        outside = [f"{names[i]} = {q[i]:.4f} rad not in [{lower[i]:.4f}, {upper[i]:.4f}]"
-                   for i in np.flatnonzero((q < lower - 1e-9) | (q > upper + 1e-9))]
+        outside = [
+            f"{names[i]} = {q[i]:.4f} rad not in [{lower[i]:.4f}, {upper[i]:.4f}]"
+            for i in np.flatnonzero((q < lower - 1e-9) | (q > upper + 1e-9))
+        ]
         if outside:
-            raise PathBlocked(f"{which} is outside the joint limits: {'; '.join(outside)}", index,
-                              ErrorCode.JOINT_LIMITS_VIOLATED, "plan within the robot's limits")
+            raise PathBlocked(
+                f"{which} is outside the joint limits: {'; '.join(outside)}",
+                index,
+                ErrorCode.JOINT_LIMITS_VIOLATED,
+                "plan within the robot's limits",
+            )
         if not validity.is_valid(q):
             touching = ", ".join(f"{a} touches {b}" for a, b in validity.collisions(q))
-            raise PathBlocked(f"{which} is in collision: {touching or 'touches'}", index,
-                              ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.PATH_IN_COLLISION,
-                              "the scene changed since the path was planned: plan again")
+            raise PathBlocked(
+                f"{which} is in collision: {touching or 'touches'}",
+                index,
+                ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.PATH_IN_COLLISION,
+                "the scene changed since the path was planned: plan again",
+            )
     for index in range(len(points) - 1):
         a, b = points[index], points[index + 1]
         if validity.motion_valid(a, b):
@@ -144,6 +170,10 @@ def check_path(points: np.ndarray, validity, lower: np.ndarray, upper: np.ndarra
             if touching:
                 where = f": {', '.join(f'{x} touches {y}' for x, y in touching)} at {t:.0%} of it"
                 break
-        raise PathBlocked(f"the edge from point {index + 1} to {index + 2} of {len(points)} is not free{where}"
-                          + ("" if where else " (it passes within the checker's margin of something)"), index,
-                          ErrorCode.PATH_IN_COLLISION, "the scene changed since the path was planned: plan again")
+        raise PathBlocked(
+            f"the edge from point {index + 1} to {index + 2} of {len(points)} is not free{where}"
+            + ("" if where else " (it passes within the checker's margin of something)"),
+            index,
+            ErrorCode.PATH_IN_COLLISION,
+            "the scene changed since the path was planned: plan again",
+        )

@@ -45,18 +45,29 @@ class PathPlanner(Component):
     PLUGIN_INTERFACE = PlannerPlugin
     DEFAULT_PLUGIN = "rrt_connect"
     PARAMETERS = (
-        ParameterSpec("planning_time", 5.0, "Time limit per planning request, s.",
-                      min_value=0.01, max_value=600.0),
-        ParameterSpec("space_type", "joint", "Default space of key points without a type (thesis spaceType).",
-                      choices=("joint", "cartesian")),
+        ParameterSpec("planning_time", 5.0, "Time limit per planning request, s.", min_value=0.01, max_value=600.0),
+        ParameterSpec(
+            "space_type",
+            "joint",
+            "Default space of key points without a type (thesis spaceType).",
+            choices=("joint", "cartesian"),
+        ),
         ParameterSpec("simplify", True, "Shortcut and simplify planned paths."),
-        ParameterSpec("ik_solutions", 4, "IK solutions tried per Cartesian key point.", min_value=1,
-                      max_value=32),
-        ParameterSpec("scene_file", "", "Scene file (YAML or Open Inventor), loaded at configure and whenever "
-                      "this is set; a relative path is relative to the working directory or the checkout. Empty: none."),
-        ParameterSpec("held_joints", [""], "Joints held at their current values while planning but checked "
-                      "for collision (a gripper: thesis 5.5.1); the others are planned. [''] = the robot's own "
-                      "(its gripper group on /robot_description_semantic).", read_only=True),
+        ParameterSpec("ik_solutions", 4, "IK solutions tried per Cartesian key point.", min_value=1, max_value=32),
+        ParameterSpec(
+            "scene_file",
+            "",
+            "Scene file (YAML or Open Inventor), loaded at configure and whenever "
+            "this is set; a relative path is relative to the working directory or the checkout. Empty: none.",
+        ),
+        ParameterSpec(
+            "held_joints",
+            [""],
+            "Joints held at their current values while planning but checked "
+            "for collision (a gripper: thesis 5.5.1); the others are planned. [''] = the robot's own "
+            "(its gripper group on /robot_description_semantic).",
+            read_only=True,
+        ),
     )
 
     def __init__(self, **kwargs) -> None:
@@ -85,7 +96,7 @@ class PathPlanner(Component):
     def check_parameter(self, name: str, value) -> str | None:
         if name != "scene_file" or not value:
             return None
-        try:                                   # a file that does not load is refused, with where and why
+        try:  # a file that does not load is refused, with where and why
             self._checked_scene = (value, load_scene(_scene_path(value)))
         except SarathiError as exc:
             return str(exc)
@@ -112,12 +123,14 @@ class PathPlanner(Component):
     def _prepare(self) -> None:
         """Build the collision checker for the new scene now, in the background, so the next
         plan does not pay for it (pair selection takes ~0.5 s); skipped while robot or state is missing."""
+
         def build() -> None:
             try:
                 with self._lock:
                     self.world.checker()
             except SarathiError:
-                pass           # not ready yet: the first plan builds it
+                pass  # not ready yet: the first plan builds it
+
         threading.Thread(target=build, name="path_planner-prepare", daemon=True).start()
 
     def _on_robot_model(self, urdf: str, groups: JointGroups) -> None:
@@ -132,7 +145,7 @@ class PathPlanner(Component):
 
     def _on_joint_state(self, msg: JointState) -> None:
         self.world.set_joint_state(list(msg.name), np.asarray(msg.position, float))
-        if not getattr(self, "_prepared_state", True):   # the first state of a new robot
+        if not getattr(self, "_prepared_state", True):  # the first state of a new robot
             self._prepared_state = True
             self._prepare()
 
@@ -161,16 +174,21 @@ class PathPlanner(Component):
         self.state.values["planning_status"] = f"scene with {len(response.object_ids)} obstacles"
         self._scene_changed()
         mode = "added to" if request.mode == SetScene.Request.ADD else "replaced"
-        self.emit(Event.INFO, "scene_set", message=f"scene {mode}: revision {response.revision}, obstacles "
-                  f"{', '.join(response.object_ids) or 'none'}", data={"revision": response.revision})
+        self.emit(
+            Event.INFO,
+            "scene_set",
+            message=f"scene {mode}: revision {response.revision}, obstacles {', '.join(response.object_ids) or 'none'}",
+            data={"revision": response.revision},
+        )
         return response
 
     @service_handler
     def _get_scene(self, request: GetScene.Request, response: GetScene.Response) -> GetScene.Response:
         self.require_active()
         scene = self.world.scene
-        response.objects = [scene_messages.obstacle_msg(o, scene.robot_pose, self.world.base_frame)
-                            for o in scene.obstacles]
+        response.objects = [
+            scene_messages.obstacle_msg(o, scene.robot_pose, self.world.base_frame) for o in scene.obstacles
+        ]
         response.revision = scene.revision
         response.robot_name = self.world.robot_name
         response.base_frame = self.world.base_frame
@@ -184,10 +202,13 @@ class PathPlanner(Component):
         self.require_active()
         points = self._active_points(request.path)
         deadline = time.monotonic() + 10.0
-        while not self._planning.acquire(timeout=0.05):       # the checker is not thread-safe
+        while not self._planning.acquire(timeout=0.05):  # the checker is not thread-safe
             if time.monotonic() > deadline:
-                raise SarathiError("the path planner was busy for 10 s", code=ErrorCode.BUSY,
-                                   hint="ask again; './sarathi status path_planner' shows what it does")
+                raise SarathiError(
+                    "the path planner was busy for 10 s",
+                    code=ErrorCode.BUSY,
+                    hint="ask again; './sarathi status path_planner' shows what it does",
+                )
         try:
             with self._lock:
                 active = list(self.world.active_joints)
@@ -207,38 +228,55 @@ class PathPlanner(Component):
         self.world.require_robot()
         active, names = list(self.world.active_joints), list(path.joint_names)
         if sorted(names) != sorted(active):
-            raise SarathiError(f"the path names {', '.join(names) or 'no joints'}", code=ErrorCode.INVALID_JOINT_NAMES,
-                               hint=f"give the planned joints, each once: {', '.join(active)}")
+            raise SarathiError(
+                f"the path names {', '.join(names) or 'no joints'}",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint=f"give the planned joints, each once: {', '.join(active)}",
+            )
         if not path.points or any(len(p.positions) != len(names) for p in path.points):
-            raise SarathiError("the path is empty or a point has the wrong number of positions",
-                               code=ErrorCode.INVALID_JOINT_VALUES, hint="one position per joint name, start first")
+            raise SarathiError(
+                "the path is empty or a point has the wrong number of positions",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="one position per joint name, start first",
+            )
         order = [names.index(j) for j in active]
         points = np.array([[p.positions[k] for k in order] for p in path.points], float)
         if not np.isfinite(points).all():
-            raise SarathiError("the path holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES,
-                               hint="check the path")
+            raise SarathiError(
+                "the path holds a value that is not finite", code=ErrorCode.INVALID_JOINT_VALUES, hint="check the path"
+            )
         return points
 
     def _plan_path(self, goal_handle) -> PlanPath.Result:
         goal = goal_handle.request
         planner_name, planner = self.plugin_for_request(goal.planner)
         if not goal.key_points:
-            raise SarathiError("plan_path needs at least one key point", code=ErrorCode.INVALID_REQUEST,
-                               hint="give the destination as the last key point")
+            raise SarathiError(
+                "plan_path needs at least one key point",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give the destination as the last key point",
+            )
         if not (np.isfinite(goal.allowed_planning_time) and goal.allowed_planning_time >= 0.0):
-            raise SarathiError(f"allowed_planning_time {goal.allowed_planning_time} is not a time",
-                               code=ErrorCode.INVALID_REQUEST, hint="seconds > 0, or 0 for the planning_time parameter")
+            raise SarathiError(
+                f"allowed_planning_time {goal.allowed_planning_time} is not a time",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="seconds > 0, or 0 for the planning_time parameter",
+            )
         time_limit = goal.allowed_planning_time or self.param("planning_time")
         result = PlanPath.Result(planner=planner_name)
         feedback = PlanPath.Feedback()
         cancelled = cancel_requested(goal_handle)
-        while not self._planning.acquire(timeout=0.02):       # another request plans: wait our turn
+        while not self._planning.acquire(timeout=0.02):  # another request plans: wait our turn
             if cancelled():
-                raise SarathiError("planning was cancelled while another request was planned",
-                                   code=ErrorCode.CANCELLED, hint="nothing was moved; send a new request when ready")
-        try:       # the time limit and the planning time count from here
-            return self._plan_locked(goal_handle, goal, planner_name, planner, time_limit, result, feedback,
-                                     time.perf_counter())
+                raise SarathiError(
+                    "planning was cancelled while another request was planned",
+                    code=ErrorCode.CANCELLED,
+                    hint="nothing was moved; send a new request when ready",
+                )
+        try:  # the time limit and the planning time count from here
+            return self._plan_locked(
+                goal_handle, goal, planner_name, planner, time_limit, result, feedback, time.perf_counter()
+            )
         finally:
             self._planning.release()
 
@@ -255,15 +293,20 @@ class PathPlanner(Component):
             feedback.elapsed = time.perf_counter() - began
             goal_handle.publish_feedback(feedback)
             self.state.values["planner_status"] = "planning"
-            problem = PlanningProblem(start, key_points, *self.world.active_limits(), checker,
-                                      max(0.001, time_limit - (time.perf_counter() - began)),
-                                      self.param("simplify") and not goal.skip_simplification,
-                                      self.world.scene.revision, self.world.active_joints,
-                                      cancel_requested(goal_handle))
-            check_endpoints([start, *key_points], problem)    # whatever the plugin does
+            problem = PlanningProblem(
+                start,
+                key_points,
+                *self.world.active_limits(),
+                checker,
+                max(0.001, time_limit - (time.perf_counter() - began)),
+                self.param("simplify") and not goal.skip_simplification,
+                self.world.scene.revision,
+                self.world.active_joints,
+                cancel_requested(goal_handle),
+            )
+            check_endpoints([start, *key_points], problem)  # whatever the plugin does
             planning = threading.Event()
-            reporter = threading.Thread(target=self._report_progress, args=(goal_handle, began, planning),
-                                        daemon=True)
+            reporter = threading.Thread(target=self._report_progress, args=(goal_handle, began, planning), daemon=True)
             reporter.start()
             try:
                 planned = planner.plan(problem)
@@ -276,8 +319,9 @@ class PathPlanner(Component):
         result.planning_time = time.perf_counter() - began
         result.path_length = float(np.sum(np.linalg.norm(np.diff(planned.waypoints, axis=0), axis=1)))
         self._path_pub.publish(result.path)
-        self.state.values["planning_status"] = (f"planned {len(planned.waypoints)} waypoints in "
-                                                f"{result.planning_time * 1000:.1f} ms")
+        self.state.values["planning_status"] = (
+            f"planned {len(planned.waypoints)} waypoints in {result.planning_time * 1000:.1f} ms"
+        )
         return result
 
     @staticmethod

@@ -40,7 +40,7 @@ def _ompl():
     import ompl.util as ou
 
     if ou.getLogLevel() in (ou.LogLevel.LOG_INFO, ou.LogLevel.LOG_DEBUG):
-        ou.setLogLevel(ou.LogLevel.LOG_WARN)     # OMPL's per-query Info lines would flood the log
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's per-query Info lines would flood the log
     return ob, og
 
 
@@ -50,24 +50,26 @@ class OmplPlanner(PlannerPlugin):
     interface_version = 2
     OMPL_CLASS = ""
     MULTI_QUERY = False
-    OPTIMIZING = False     # asymptotically optimal: uses the time it is given
+    OPTIMIZING = False  # asymptotically optimal: uses the time it is given
     parameters = (
-        ParameterSpec("range_rad", 0.0, "Longest tree edge, rad; 0: OMPL's default.", min_value=0.0,
-                      max_value=10.0),
-        ParameterSpec("simplify_time_s", 0.5, "Longest simplification per segment, s.",
-                      min_value=0.0, max_value=60.0),
-        ParameterSpec("lazy_edges", True, "Grow the search with a cheap edge screen and certify only the "
-                      "edges of the path found (a blocked one is planned again, certified); false: certify "
-                      "every edge the planner tries."),
+        ParameterSpec("range_rad", 0.0, "Longest tree edge, rad; 0: OMPL's default.", min_value=0.0, max_value=10.0),
+        ParameterSpec("simplify_time_s", 0.5, "Longest simplification per segment, s.", min_value=0.0, max_value=60.0),
+        ParameterSpec(
+            "lazy_edges",
+            True,
+            "Grow the search with a cheap edge screen and certify only the "
+            "edges of the path found (a blocked one is planned again, certified); false: certify "
+            "every edge the planner tries.",
+        ),
     )
 
     def configure(self, context) -> None:
         super().configure(context)
-        _ompl()                   # import now: the first request should not pay for it
+        _ompl()  # import now: the first request should not pay for it
         self._roadmap_key: tuple | None = None
         self._setup = None
-        self._simplified = 0      # seeds the shortcutter: reproducible, different per segment
-        self._fallbacks = 0       # lazy edges the certificate refused
+        self._simplified = 0  # seeds the shortcutter: reproducible, different per segment
+        self._fallbacks = 0  # lazy edges the certificate refused
 
     # ------------------------------------------------------------------ setup
     def _make_setup(self, problem: PlanningProblem):
@@ -99,10 +101,15 @@ class OmplPlanner(PlannerPlugin):
         return setup
 
     def _setup_for(self, problem: PlanningProblem):
-        key = (problem.scene_revision, tuple(problem.lower), tuple(problem.upper), id(problem.validity),
-               self._lazy(problem))
+        key = (
+            problem.scene_revision,
+            tuple(problem.lower),
+            tuple(problem.upper),
+            id(problem.validity),
+            self._lazy(problem),
+        )
         if self.MULTI_QUERY and self._setup is not None and key == self._roadmap_key:
-            return self._setup           # the roadmap stays valid: same scene, same limits
+            return self._setup  # the roadmap stays valid: same scene, same limits
         self._setup, self._roadmap_key = self._make_setup(problem), key
         return self._setup
 
@@ -118,25 +125,28 @@ class OmplPlanner(PlannerPlugin):
         waypoints = [points[0]]
         indices = []
         for index, (a, b) in enumerate(zip(points[:-1], points[1:])):
-            if problem.validity.motion_valid(a, b):   # a free straight segment needs no search, nor time
+            if problem.validity.motion_valid(a, b):  # a free straight segment needs no search, nor time
                 waypoints.append(b)
                 indices.append(len(waypoints) - 1)
                 continue
             check_cancelled(problem)
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
-                raise SarathiError(f"no path to key point {index + 1} of {len(points) - 1} within the time "
-                                   f"({problem.time_limit_s:.2f} s): it ran out before the search", code=ErrorCode.TIMEOUT,
-                                   hint="allow more planning time, or use fewer key points")
-            segments_left = len(points) - 1 - index       # share what is left fairly
-            segment = self._segment(problem, a, b, remaining / segments_left if self.OPTIMIZING else remaining,
-                                    index)
+                raise SarathiError(
+                    f"no path to key point {index + 1} of {len(points) - 1} within the time "
+                    f"({problem.time_limit_s:.2f} s): it ran out before the search",
+                    code=ErrorCode.TIMEOUT,
+                    hint="allow more planning time, or use fewer key points",
+                )
+            segments_left = len(points) - 1 - index  # share what is left fairly
+            segment = self._segment(problem, a, b, remaining / segments_left if self.OPTIMIZING else remaining, index)
             waypoints.extend(segment[1:])
             indices.append(len(waypoints) - 1)
         return PlannedPath(np.array(waypoints), tuple(indices), time.perf_counter() - began, self.OMPL_CLASS)
 
-    def _segment(self, problem: PlanningProblem, a: np.ndarray, b: np.ndarray, budget_s: float,
-                 index: int) -> list[np.ndarray]:
+    def _segment(
+        self, problem: PlanningProblem, a: np.ndarray, b: np.ndarray, budget_s: float, index: int
+    ) -> list[np.ndarray]:
         """Search a path from `a` to `b`, whose straight segment is known to be blocked."""
         ob, og = _ompl()
         setup = self._setup_for(problem)
@@ -160,11 +170,12 @@ class OmplPlanner(PlannerPlugin):
                 f"{self.OMPL_CLASS} found no path to key point {index + 1} within {budget_s:.2f} s ({status})",
                 code=ErrorCode.TIMEOUT if timed_out else ErrorCode.PLANNING_FAILED,
                 hint="allow more planning time (allowed_planning_time or the planning_time parameter), try "
-                     "another planner (e.g. rrt_connect), or move the key point away from obstacles")
+                "another planner (e.g. rrt_connect), or move the key point away from obstacles",
+            )
         path = setup.getSolutionPath()
         dof = len(a)
         states = np.array([[path.getState(k)[i] for i in range(dof)] for k in range(path.getStateCount())])
-        states[0], states[-1] = a, b      # exactly the key points, not float copies
+        states[0], states[-1] = a, b  # exactly the key points, not float copies
         # shortcuts are certified as they are made; what is left of the search's own edges is
         # certified after (answers shared: no edge is checked twice) — with lazy edges, and also
         # without: OMPL's KPIECE planners keep the valid part of a refused motion (checkMotion with
@@ -179,9 +190,9 @@ class OmplPlanner(PlannerPlugin):
         states = self._certified(problem, validity, states, budget_s, index)
         return list(states)
 
-
-    def _certified(self, problem: PlanningProblem, validity: Validity, states: np.ndarray, budget_s: float,
-                   index: int) -> np.ndarray:
+    def _certified(
+        self, problem: PlanningProblem, validity: Validity, states: np.ndarray, budget_s: float, index: int
+    ) -> np.ndarray:
         """`states` with every edge certified: an edge the search let through but the
         certificate refuses is planned again with certified edges (rare)."""
         out = [states[0]]
@@ -190,9 +201,18 @@ class OmplPlanner(PlannerPlugin):
                 out.append(b)
                 continue
             self._fallbacks += 1
-            strict = PlanningProblem(a, b[None], problem.lower, problem.upper, _Certifying(problem.validity),
-                                     max(0.01, budget_s), False, problem.scene_revision, problem.joint_names,
-                                     problem.cancelled)
+            strict = PlanningProblem(
+                a,
+                b[None],
+                problem.lower,
+                problem.upper,
+                _Certifying(problem.validity),
+                max(0.01, budget_s),
+                False,
+                problem.scene_revision,
+                problem.joint_names,
+                problem.cancelled,
+            )
             detour = type(self)._segment(self, strict, a, b, budget_s, index)
             out.extend(detour[1:])
         return np.array(out)
@@ -245,11 +265,17 @@ def _Motions(info, motion_ok, dof: int):  # noqa: N802 (a class factory: OMPL's 
 
 
 def _planner(ompl_class: str, multi_query: bool = False, optimizing: bool = False) -> type[OmplPlanner]:
-    return type(ompl_class, (OmplPlanner,), {
-        "OMPL_CLASS": ompl_class, "MULTI_QUERY": multi_query, "OPTIMIZING": optimizing,
-        "summary": f"OMPL {ompl_class}" + (" (multi-query roadmap)" if multi_query else ""),
-        "__doc__": f"OMPL's {ompl_class} with certified edge checks.",
-    })
+    return type(
+        ompl_class,
+        (OmplPlanner,),
+        {
+            "OMPL_CLASS": ompl_class,
+            "MULTI_QUERY": multi_query,
+            "OPTIMIZING": optimizing,
+            "summary": f"OMPL {ompl_class}" + (" (multi-query roadmap)" if multi_query else ""),
+            "__doc__": f"OMPL's {ompl_class} with certified edge checks.",
+        },
+    )
 
 
 RRTConnect = _planner("RRTConnect")

@@ -36,16 +36,20 @@ def obstacle_from_msg(msg: SceneObject, robot_pose: np.ndarray) -> Obstacle:
         object_pose = base @ pose_to_matrix(msg.pose)
         parts = []
         if len(msg.primitive_poses) != len(msg.primitives) or len(msg.mesh_poses) != len(msg.meshes):
-            raise _bad(f"object '{msg.id}': one pose per primitive and per mesh is needed",
-                       "fill primitive_poses / mesh_poses alongside primitives / meshes")
+            raise _bad(
+                f"object '{msg.id}': one pose per primitive and per mesh is needed",
+                "fill primitive_poses / mesh_poses alongside primitives / meshes",
+            )
         for primitive, pose in zip(msg.primitives, msg.primitive_poses):
             parts.append(Part(_primitive(primitive, msg.id), object_pose @ pose_to_matrix(pose)))
         for mesh, pose in zip(msg.meshes, msg.mesh_poses):
             vertices = np.array([[p.x, p.y, p.z] for p in mesh.vertices], float)
             triangles = np.array([list(t.vertex_indices) for t in mesh.triangles], np.int64)
             if len(triangles) == 0 or triangles.max(initial=0) >= len(vertices):
-                raise _bad(f"object '{msg.id}': a mesh has no triangles or bad vertex indices",
-                           "give triangles that index the mesh's vertices")
+                raise _bad(
+                    f"object '{msg.id}': a mesh has no triangles or bad vertex indices",
+                    "give triangles that index the mesh's vertices",
+                )
             parts.append(Part(Shape.mesh(vertices, triangles), object_pose @ pose_to_matrix(pose)))
     except ValueError as exc:
         raise _bad(f"object '{msg.id}': {exc}", "give finite positions and non-zero quaternions") from exc
@@ -64,8 +68,10 @@ def _primitive(primitive: SolidPrimitive, obstacle_id: str) -> Shape:
         return Shape.sphere(d[0])
     if primitive.type == SolidPrimitive.CYLINDER and len(d) == 2:
         return Shape.cylinder(radius=d[SolidPrimitive.CYLINDER_RADIUS], height=d[SolidPrimitive.CYLINDER_HEIGHT])
-    raise _bad(f"object '{obstacle_id}': unsupported primitive type {primitive.type} with {len(d)} dimensions",
-               "use BOX [x, y, z], SPHERE [radius] or CYLINDER [height, radius]")
+    raise _bad(
+        f"object '{obstacle_id}': unsupported primitive type {primitive.type} with {len(d)} dimensions",
+        "use BOX [x, y, z], SPHERE [radius] or CYLINDER [height, radius]",
+    )
 
 
 def obstacle_msg(obstacle: Obstacle, robot_pose: np.ndarray, base_frame: str) -> SceneObject:
@@ -78,9 +84,12 @@ def obstacle_msg(obstacle: Obstacle, robot_pose: np.ndarray, base_frame: str) ->
         pose = matrix_to_pose(to_base @ part.pose)
         shape = part.shape
         if shape.kind == ShapeKind.MESH:
-            msg.meshes.append(Mesh(
-                vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in shape.vertices],
-                triangles=[MeshTriangle(vertex_indices=[int(i) for i in t]) for t in shape.triangles]))
+            msg.meshes.append(
+                Mesh(
+                    vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in shape.vertices],
+                    triangles=[MeshTriangle(vertex_indices=[int(i) for i in t]) for t in shape.triangles],
+                )
+            )
             msg.mesh_poses.append(pose)
             continue
         primitive = SolidPrimitive()
@@ -113,7 +122,7 @@ def scene_from_request(request: SetScene.Request, current: Scene) -> Scene:
         scene = loaded if loaded is not None else Scene(robot_pose=current.robot_pose)
     else:
         scene = current
-        for obstacle in (loaded.obstacles if loaded is not None else ()):
+        for obstacle in loaded.obstacles if loaded is not None else ():
             scene = scene.with_obstacle(obstacle)
     ids = [o.id for o in request.objects]
     if len(set(ids)) != len(ids):

@@ -40,14 +40,20 @@ def reduce_vertices(waypoints: np.ndarray, validity: Validity, deadline: float) 
         while j > i + 1 and time.perf_counter() < deadline and not validity.motion_valid(points[i], points[j]):
             j -= 1
         if j > i + 1 and time.perf_counter() >= deadline:
-            j = i + 1                     # out of time: keep the rest as it is
+            j = i + 1  # out of time: keep the rest as it is
         kept.append(points[j])
         i = j
     return np.array(kept)
 
 
-def shortcut(waypoints: np.ndarray, validity: Validity, deadline: float, rng: np.random.Generator,
-             patience: int = 2, min_gain: float = 1e-3) -> np.ndarray:
+def shortcut(
+    waypoints: np.ndarray,
+    validity: Validity,
+    deadline: float,
+    rng: np.random.Generator,
+    patience: int = 2,
+    min_gain: float = 1e-3,
+) -> np.ndarray:
     """Random partial shortcuts; waypoints shape (n, dof), rad. Ends stay exactly as given."""
     points = np.asarray(waypoints, float).copy()
     failures = 0
@@ -60,7 +66,7 @@ def shortcut(waypoints: np.ndarray, validity: Validity, deadline: float, rng: np
         s1, s2 = np.sort(rng.uniform(0.0, total, 2))
         k1 = min(int(np.searchsorted(cumulative, s1, side="right")) - 1, len(lengths) - 1)
         k2 = min(int(np.searchsorted(cumulative, s2, side="right")) - 1, len(lengths) - 1)
-        if k1 == k2:                      # both on one straight edge: nothing to gain
+        if k1 == k2:  # both on one straight edge: nothing to gain
             failures += 1
             continue
         q1 = _along(points, cumulative, lengths, k1, s1)
@@ -70,7 +76,7 @@ def shortcut(waypoints: np.ndarray, validity: Validity, deadline: float, rng: np
             failures += 1
             continue
         # q1 lies on the certified edge k1, q2 on edge k2: both halves stay certified
-        points = np.vstack((points[: k1 + 1], q1, q2, points[k2 + 1:]))
+        points = np.vstack((points[: k1 + 1], q1, q2, points[k2 + 1 :]))
         points = _drop_duplicates(points)
         failures = 0
     return points
@@ -110,7 +116,7 @@ def _along(points: np.ndarray, cumulative: np.ndarray, lengths: np.ndarray, k: i
 
 def _drop_duplicates(points: np.ndarray, tolerance: float = 1e-12) -> np.ndarray:
     keep = np.concatenate(([True], np.linalg.norm(np.diff(points, axis=0), axis=1) > tolerance))
-    if not keep[-1] and len(points) > 2:   # the end stays; its twin before it goes
+    if not keep[-1] and len(points) > 2:  # the end stays; its twin before it goes
         keep[-1], keep[-2] = True, bool(len(points) - 2 == 0)
     keep[0] = keep[-1] = True
     return points[keep]

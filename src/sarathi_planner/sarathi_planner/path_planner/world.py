@@ -43,7 +43,7 @@ class PlanningWorld:
         self._scene_set = False
         self._names: tuple[str, ...] = ()
         self._positions = np.zeros(0)
-        self._held_mean = np.zeros(0)     # running mean of every joint's samples; used for held joints
+        self._held_mean = np.zeros(0)  # running mean of every joint's samples; used for held joints
         self._checker = None
         self._checker_key: tuple | None = None
 
@@ -62,14 +62,17 @@ class PlanningWorld:
             self.kinematics = Kinematics(urdf, active_joints=active)
             self.active_joints = active
             children = {j.find("child").get("link") for j in root.findall("joint") if j.find("child") is not None}
-            self.base_frame = next((link.get("name") for link in root.findall("link")
-                                    if link.get("name") not in children), "base_link")
+            self.base_frame = next(
+                (link.get("name") for link in root.findall("link") if link.get("name") not in children), "base_link"
+            )
             self._checker = None
 
     def require_robot(self) -> None:
         if self.kinematics is None:
-            raise NotReadyError("the path planner has no robot yet (nothing on /robot_description)",
-                                hint="start the robot component; it publishes /robot_description")
+            raise NotReadyError(
+                "the path planner has no robot yet (nothing on /robot_description)",
+                hint="start the robot component; it publishes /robot_description",
+            )
 
     def set_joint_state(self, names: list[str], positions: np.ndarray) -> None:
         """The latest joint state; shape (len(names),), rad. Also updates the held joints' running mean."""
@@ -80,8 +83,9 @@ class PlanningWorld:
             if names != self._names or mean.shape != positions.shape or not np.isfinite(mean).all():
                 mean = positions.copy()
             else:
-                mean = np.where(np.abs(positions - mean) > HELD_JUMP_RAD, positions,
-                                mean + HELD_SMOOTHING * (positions - mean))
+                mean = np.where(
+                    np.abs(positions - mean) > HELD_JUMP_RAD, positions, mean + HELD_SMOOTHING * (positions - mean)
+                )
             self._names, self._positions, self._held_mean = names, positions, mean
 
     def joint_state(self) -> tuple[tuple[str, ...], np.ndarray]:
@@ -96,13 +100,17 @@ class PlanningWorld:
             names = self._names
             positions = np.where(self._held_mask(names), self._held_mean, self._positions)
         if not names:
-            raise NotReadyError("no robot state yet (nothing on /joint_states)",
-                                hint="is the robot component active? './sarathi status robot'")
+            raise NotReadyError(
+                "no robot state yet (nothing on /joint_states)",
+                hint="is the robot component active? './sarathi status robot'",
+            )
         index = {n: i for i, n in enumerate(names)}
         missing = [j for j in self.kinematics.joint_names if j not in index]
         if missing:
-            raise NotReadyError(f"/joint_states lacks {', '.join(missing)}",
-                                hint="the robot on /robot_description and on /joint_states differ")
+            raise NotReadyError(
+                f"/joint_states lacks {', '.join(missing)}",
+                hint="the robot on /robot_description and on /joint_states differ",
+            )
         return np.array([positions[index[j]] for j in self.kinematics.joint_names])
 
     def active_limits(self) -> tuple[np.ndarray, np.ndarray]:
@@ -130,20 +138,24 @@ class PlanningWorld:
         from sarathi_planner.collision.checker import CollisionChecker
 
         if not self._scene_set:
-            raise NotReadyError("no scene is set: nothing is planned or checked for collisions before one is",
-                                hint="load one with './sarathi scene load config/scenes/appendix_b.yaml' (service "
-                                "/sarathi/set_scene), or give the path_planner a scene_file in the system config; "
-                                "a scene without obstacles is a YAML file holding 'obstacles: []'")
+            raise NotReadyError(
+                "no scene is set: nothing is planned or checked for collisions before one is",
+                hint="load one with './sarathi scene load config/scenes/appendix_b.yaml' (service "
+                "/sarathi/set_scene), or give the path_planner a scene_file in the system config; "
+                "a scene without obstacles is a YAML file holding 'obstacles: []'",
+            )
         q = self.current()
         if start_state is not None and start_state.name:
             q = _merge(q, self.kinematics.joint_names, list(start_state.name), list(start_state.position))
         held = q[self._passive_indices()]
         key = (self.scene.revision, self.urdf)
         with self._lock:
-            if (self._checker is None or self._checker_key[:2] != key
-                    or np.any(np.abs(self._checker_key[2] - held) > HELD_TOLERANCE_RAD)):
-                self._checker = CollisionChecker(self.urdf, self.scene.robot_pose, self.scene, q,
-                                                 self.active_joints)
+            if (
+                self._checker is None
+                or self._checker_key[:2] != key
+                or np.any(np.abs(self._checker_key[2] - held) > HELD_TOLERANCE_RAD)
+            ):
+                self._checker = CollisionChecker(self.urdf, self.scene.robot_pose, self.scene, q, self.active_joints)
                 self._checker_key = key + (held,)
         return self._checker, q[self.kinematics.active_indices].copy()
 
@@ -164,28 +176,42 @@ class PlanningWorld:
         full[self.kinematics.active_indices] = start
         if key_point.type == KeyPoint.JOINT:
             if not key_point.joint_names and len(key_point.positions) != len(self.active_joints):
-                raise SarathiError(f"{len(key_point.positions)} joint values for {len(self.active_joints)} active "
-                                   "joints", code=ErrorCode.INVALID_JOINT_VALUES,
-                                   hint=f"give {len(self.active_joints)} values ({', '.join(self.active_joints)}), "
-                                        "or name the joints you give")
-            q = _merge(full, self.kinematics.joint_names, list(key_point.joint_names) or
-                       list(self.active_joints[: len(key_point.positions)]), list(key_point.positions))
+                raise SarathiError(
+                    f"{len(key_point.positions)} joint values for {len(self.active_joints)} active joints",
+                    code=ErrorCode.INVALID_JOINT_VALUES,
+                    hint=f"give {len(self.active_joints)} values ({', '.join(self.active_joints)}), "
+                    "or name the joints you give",
+                )
+            q = _merge(
+                full,
+                self.kinematics.joint_names,
+                list(key_point.joint_names) or list(self.active_joints[: len(key_point.positions)]),
+                list(key_point.positions),
+            )
             return q[self.kinematics.active_indices]
         if key_point.type != KeyPoint.CARTESIAN:
-            raise SarathiError(f"unknown key point type {key_point.type}", code=ErrorCode.INVALID_REQUEST,
-                               hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)")
+            raise SarathiError(
+                f"unknown key point type {key_point.type}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="use KeyPoint.JOINT (0) or KeyPoint.CARTESIAN (1)",
+            )
         from sarathi_core.robot.poses import pose_to_matrix
 
         frame = key_point.pose.header.frame_id.lstrip("/")
         if frame not in ("", self.base_frame, "world"):
-            raise SarathiError(f"key point poses must be in '{self.base_frame}' or 'world', not '{frame}'",
-                               code=ErrorCode.INVALID_FRAME, hint="set the pose's header.frame_id")
+            raise SarathiError(
+                f"key point poses must be in '{self.base_frame}' or 'world', not '{frame}'",
+                code=ErrorCode.INVALID_FRAME,
+                hint="set the pose's header.frame_id",
+            )
         try:
             target = pose_to_matrix(key_point.pose.pose)
         except ValueError as exc:
-            raise SarathiError(f"bad pose: {exc}", code=ErrorCode.INVALID_REQUEST,
-                               hint="give a finite position and a unit quaternion ((0, 0, 0, 1): no rotation)") \
-                from exc
+            raise SarathiError(
+                f"bad pose: {exc}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give a finite position and a unit quaternion ((0, 0, 0, 1): no rotation)",
+            ) from exc
         if frame == "world":
             target = np.linalg.inv(self.scene.robot_pose) @ target
         link = key_point.link_name or None
@@ -194,22 +220,33 @@ class PlanningWorld:
             q = solution.q[self.kinematics.active_indices]
             if checker.is_valid(q):
                 return q
-        raise SarathiError(f"every IK solution of the Cartesian key point ({len(found)} tried) is in collision",
-                           code=ErrorCode.GOAL_IN_COLLISION,
-                           hint="move the pose away from the obstacles, or raise ik_solutions")
+        raise SarathiError(
+            f"every IK solution of the Cartesian key point ({len(found)} tried) is in collision",
+            code=ErrorCode.GOAL_IN_COLLISION,
+            hint="move the pose away from the obstacles, or raise ik_solutions",
+        )
 
 
 def _merge(q: np.ndarray, joints: tuple[str, ...], names: list[str], values: list[float]) -> np.ndarray:
     q = q.copy()
     if len(names) != len(values):
-        raise SarathiError(f"{len(names)} joint names but {len(values)} values", code=ErrorCode.INVALID_JOINT_VALUES,
-                           hint="give one value per joint")
+        raise SarathiError(
+            f"{len(names)} joint names but {len(values)} values",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="give one value per joint",
+        )
     for name, value in zip(names, values):
         if name not in joints:
-            raise SarathiError(f"the robot has no joint '{name}'", code=ErrorCode.INVALID_JOINT_NAMES,
-                               hint=f"joints: {', '.join(joints)}")
+            raise SarathiError(
+                f"the robot has no joint '{name}'",
+                code=ErrorCode.INVALID_JOINT_NAMES,
+                hint=f"joints: {', '.join(joints)}",
+            )
         if not np.isfinite(value):
-            raise SarathiError(f"{name} = {value} is not a finite number", code=ErrorCode.INVALID_JOINT_VALUES,
-                               hint="check the values you send")
+            raise SarathiError(
+                f"{name} = {value} is not a finite number",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="check the values you send",
+            )
         q[joints.index(name)] = value
     return q

@@ -26,8 +26,16 @@ class SceneError(SarathiError):
 
     default_code = ErrorCode.INVALID_SCENE
 
-    def __init__(self, message: str, hint: str = "", *, source: str = "", line: int = 0,
-                 column: int = 0, code: ErrorCode | None = None) -> None:
+    def __init__(
+        self,
+        message: str,
+        hint: str = "",
+        *,
+        source: str = "",
+        line: int = 0,
+        column: int = 0,
+        code: ErrorCode | None = None,
+    ) -> None:
         self.reason = message
         self.source = source
         self.line = line

@@ -98,8 +98,9 @@ def _looks_like_path(value: str) -> bool:
     return re.fullmatch(r"\.[A-Za-z0-9]{1,8}", pathlib.PurePath(value).suffix) is not None
 
 
-def _choose(loaders: Mapping[str, type[SceneLoader]], format: str | None, path: pathlib.Path | None,
-            text: str, source: str) -> type[SceneLoader]:
+def _choose(
+    loaders: Mapping[str, type[SceneLoader]], format: str | None, path: pathlib.Path | None, text: str, source: str
+) -> type[SceneLoader]:
     names = ", ".join(sorted(loaders))
     if format:
         wanted = format.lower()
@@ -109,8 +110,11 @@ def _choose(loaders: Mapping[str, type[SceneLoader]], format: str | None, path: 
         for cls in loaders.values():
             if dotted in cls.extensions:
                 return cls
-        raise SceneError(f"unknown scene format '{format}'",
-                         hint=f"use one of the loaders: {names} (or one of their extensions)", source=source)
+        raise SceneError(
+            f"unknown scene format '{format}'",
+            hint=f"use one of the loaders: {names} (or one of their extensions)",
+            source=source,
+        )
     if path is not None:
         suffix = "".join(path.suffixes[-1:]).lower()
         for cls in loaders.values():
@@ -123,18 +127,25 @@ def _choose(loaders: Mapping[str, type[SceneLoader]], format: str | None, path: 
         except Exception:  # a broken plugin's sniff must not stop the others
             logger.warning("scene loader %s failed to sniff %s", cls.__name__, source, exc_info=True)
     if not text.strip():
-        raise SceneError("empty file: there is no scene in it", source=source,
-                         hint="an Inventor scene starts with '#Inventor V2.0 ascii'; a YAML scene "
-                              "has an 'obstacles:' list")
-    raise SceneError("cannot tell the scene format from the extension or the first line",
-                     source=source,
-                     hint=f"pass format= one of {names}; or start an Inventor file with "
-                          "'#Inventor V2.0 ascii'")
+        raise SceneError(
+            "empty file: there is no scene in it",
+            source=source,
+            hint="an Inventor scene starts with '#Inventor V2.0 ascii'; a YAML scene has an 'obstacles:' list",
+        )
+    raise SceneError(
+        "cannot tell the scene format from the extension or the first line",
+        source=source,
+        hint=f"pass format= one of {names}; or start an Inventor file with '#Inventor V2.0 ascii'",
+    )
 
 
-def load_scene(path_or_text: str | os.PathLike[str], format: str | None = None, *,
-               base_dir: pathlib.Path | None = None,
-               loaders: Mapping[str, type[SceneLoader]] | None = None) -> Scene:
+def load_scene(
+    path_or_text: str | os.PathLike[str],
+    format: str | None = None,
+    *,
+    base_dir: pathlib.Path | None = None,
+    loaders: Mapping[str, type[SceneLoader]] | None = None,
+) -> Scene:
     """Load a scene from a file or from its text.
 
     Args:
@@ -157,11 +168,15 @@ def load_scene(path_or_text: str | os.PathLike[str], format: str | None = None, 
         try:
             text = path.read_text(encoding="utf-8-sig")
         except FileNotFoundError:
-            raise SceneError(f"no scene file '{path}'", source=source,
-                             hint=f"check the path (relative paths start at {pathlib.Path.cwd()})") from None
+            raise SceneError(
+                f"no scene file '{path}'",
+                source=source,
+                hint=f"check the path (relative paths start at {pathlib.Path.cwd()})",
+            ) from None
         except (OSError, UnicodeDecodeError) as exc:
-            raise SceneError(f"cannot read scene file '{path}': {exc}", source=source,
-                             hint="scene files are UTF-8 text") from None
+            raise SceneError(
+                f"cannot read scene file '{path}': {exc}", source=source, hint="scene files are UTF-8 text"
+            ) from None
         directory = path.resolve().parent
     else:
         text = str(path_or_text)

@@ -72,7 +72,7 @@ class Obstacle:
     id: str
     parts: tuple[Part, ...]
     check_collision: bool = True
-    source: str = ""          # file (and line) it came from, for messages
+    source: str = ""  # file (and line) it came from, for messages
 
 
 @dataclasses.dataclass(frozen=True)

@@ -25,10 +25,10 @@ from sarathi_planner.scene.model import Obstacle, Part, Scene
 class UpdateOperation(enum.IntEnum):
     """Values equal ``sarathi_msgs/SceneUpdate`` constants."""
 
-    ADD = 0        # add, or replace the obstacle with the same id (keeping its place in the order)
+    ADD = 0  # add, or replace the obstacle with the same id (keeping its place in the order)
     MOVE = 1
     REMOVE = 2
-    CLEAR = 3      # remove every obstacle (the robot's pose stays)
+    CLEAR = 3  # remove every obstacle (the robot's pose stays)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,8 +54,7 @@ class SceneUpdate:
         return SceneUpdate(UpdateOperation.ADD, obstacle.id, obstacle=obstacle)
 
     @staticmethod
-    def move(obstacle_id: str, pose: np.ndarray | None = None,
-             transform: np.ndarray | None = None) -> SceneUpdate:
+    def move(obstacle_id: str, pose: np.ndarray | None = None, transform: np.ndarray | None = None) -> SceneUpdate:
         return SceneUpdate(UpdateOperation.MOVE, obstacle_id, pose=pose, transform=transform)
 
     @staticmethod
@@ -70,21 +69,30 @@ class SceneUpdate:
 def _check_pose(matrix: np.ndarray | None, what: str) -> np.ndarray:
     pose = np.asarray(matrix, dtype=float) if matrix is not None else np.empty(0)
     if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-        raise SceneError(f"{what} must be a finite 4x4 transform, got shape {pose.shape}",
-                         hint="give a homogeneous transform, e.g. numpy.eye(4) with a translation")
+        raise SceneError(
+            f"{what} must be a finite 4x4 transform, got shape {pose.shape}",
+            hint="give a homogeneous transform, e.g. numpy.eye(4) with a translation",
+        )
     rotation = pose[:3, :3]
-    if (not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) or np.linalg.det(rotation) <= 0
-            or not np.allclose(pose[3], [0.0, 0.0, 0.0, 1.0])):
-        raise SceneError(f"{what} is not a rigid transform (rotation and translation)",
-                         hint="the upper-left 3x3 must be a rotation matrix and the last row 0 0 0 1")
+    if (
+        not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6)
+        or np.linalg.det(rotation) <= 0
+        or not np.allclose(pose[3], [0.0, 0.0, 0.0, 1.0])
+    ):
+        raise SceneError(
+            f"{what} is not a rigid transform (rotation and translation)",
+            hint="the upper-left 3x3 must be a rotation matrix and the last row 0 0 0 1",
+        )
     return pose
 
 
 def _unknown(scene: Scene, obstacle_id: str, operation: UpdateOperation) -> SceneError:
     ids = [o.id for o in scene.obstacles]
     listed = ", ".join(ids[:10]) + (", ..." if len(ids) > 10 else "") if ids else "none"
-    return SceneError(f"cannot {operation.name.lower()} '{obstacle_id}': no obstacle has that id",
-                      hint=f"obstacles in scene revision {scene.revision}: {listed}")
+    return SceneError(
+        f"cannot {operation.name.lower()} '{obstacle_id}': no obstacle has that id",
+        hint=f"obstacles in scene revision {scene.revision}: {listed}",
+    )
 
 
 def apply_update(scene: Scene, update: SceneUpdate) -> Scene:
@@ -99,8 +107,9 @@ def apply_update(scene: Scene, update: SceneUpdate) -> Scene:
     if operation is UpdateOperation.ADD:
         obstacle = update.obstacle
         if obstacle is None or not isinstance(obstacle.id, str) or not obstacle.id:
-            raise SceneError("ADD needs an obstacle with a non-empty id",
-                             hint="use SceneUpdate.add(Obstacle(id, parts))")
+            raise SceneError(
+                "ADD needs an obstacle with a non-empty id", hint="use SceneUpdate.add(Obstacle(id, parts))"
+            )
         if not obstacle.parts:
             raise SceneError(f"cannot add '{obstacle.id}': it has no parts", hint="give it at least one shape")
         for number, part in enumerate(obstacle.parts):
@@ -114,8 +123,10 @@ def apply_update(scene: Scene, update: SceneUpdate) -> Scene:
         if index is None:
             raise _unknown(scene, update.obstacle_id, operation)
         if (update.pose is None) == (update.transform is None):
-            raise SceneError(f"MOVE of '{update.obstacle_id}' needs exactly one of pose and transform",
-                             hint="pose: where its first part goes; transform: a displacement of every part")
+            raise SceneError(
+                f"MOVE of '{update.obstacle_id}' needs exactly one of pose and transform",
+                hint="pose: where its first part goes; transform: a displacement of every part",
+            )
         moved = obstacles[index]
         if update.pose is not None:
             target = _check_pose(update.pose, f"the new pose of '{moved.id}'")

@@ -73,12 +73,20 @@ SHAPE_KEYS = ("box", "cylinder", "sphere", "mesh")
 def pose_matrix(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
     """4x4 pose from a translation (m) and fixed-axis roll, pitch, yaw (rad), as URDF."""
     roll, pitch, yaw = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
-                              math.cos(yaw), math.sin(yaw))
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
     pose = np.eye(4)
-    pose[:3, :3] = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                    [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                    [-sp, cp * sr, cp * cr]]
+    pose[:3, :3] = [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
     pose[:3, 3] = [float(v) for v in xyz]
     return pose
 
@@ -91,10 +99,16 @@ def xyz_rpy(pose: np.ndarray) -> tuple[list[float], list[float]]:
     """
     pose = np.asarray(pose, dtype=float)
     r = pose[:3, :3]
-    if (pose.shape != (4, 4) or not np.allclose(r.T @ r, np.eye(3), atol=1e-9)
-            or np.linalg.det(r) <= 0 or not np.allclose(pose[3], [0, 0, 0, 1])):
-        raise SceneError("this pose is not a rotation and a translation, so xyz/rpy cannot express it",
-                         hint="poses must be rigid transforms (orthonormal rotation, determinant +1)")
+    if (
+        pose.shape != (4, 4)
+        or not np.allclose(r.T @ r, np.eye(3), atol=1e-9)
+        or np.linalg.det(r) <= 0
+        or not np.allclose(pose[3], [0, 0, 0, 1])
+    ):
+        raise SceneError(
+            "this pose is not a rotation and a translation, so xyz/rpy cannot express it",
+            hint="poses must be rigid transforms (orthonormal rotation, determinant +1)",
+        )
     cos_pitch = math.hypot(r[0, 0], r[1, 0])
     pitch = math.atan2(-r[2, 0], cos_pitch)
     if cos_pitch > 1e-12:
@@ -129,23 +143,34 @@ class _Reader:
     def where(self, node: yaml.Node) -> str:
         return format_location(self.source, node.start_mark.line + 1, node.start_mark.column + 1)
 
-    def mapping(self, node: yaml.Node, what: str, allowed: tuple[str, ...],
-                required: tuple[str, ...] = ()) -> dict[str, _Entry]:
+    def mapping(
+        self, node: yaml.Node, what: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()
+    ) -> dict[str, _Entry]:
         if not isinstance(node, yaml.MappingNode):
-            raise self.fail(node, f"{what} must be a mapping (key: value), not {self.kind(node)}",
-                            f"{what} takes the keys: {', '.join(allowed)}")
+            raise self.fail(
+                node,
+                f"{what} must be a mapping (key: value), not {self.kind(node)}",
+                f"{what} takes the keys: {', '.join(allowed)}",
+            )
         entries: dict[str, _Entry] = {}
         for key_node, value_node in node.value:
             key = self.scalar(key_node) if isinstance(key_node, yaml.ScalarNode) else None
             if not isinstance(key, str):
-                raise self.fail(key_node, f"a key of {what} must be a name, not {self.kind(key_node)}",
-                                f"{what} takes the keys: {', '.join(allowed)}")
+                raise self.fail(
+                    key_node,
+                    f"a key of {what} must be a name, not {self.kind(key_node)}",
+                    f"{what} takes the keys: {', '.join(allowed)}",
+                )
             if key in entries:
-                raise self.fail(key_node, f"duplicate key '{key}' in {what} (first at "
-                                f"{self.where(entries[key].key)})", "give each key once")
+                raise self.fail(
+                    key_node,
+                    f"duplicate key '{key}' in {what} (first at {self.where(entries[key].key)})",
+                    "give each key once",
+                )
             if key not in allowed:
-                raise self.fail(key_node, f"unknown key '{key}' in {what}",
-                                f"{what} takes the keys: {', '.join(allowed)}")
+                raise self.fail(
+                    key_node, f"unknown key '{key}' in {what}", f"{what} takes the keys: {', '.join(allowed)}"
+                )
             entries[key] = _Entry(key_node, value_node)
         for key in required:
             if key not in entries:
@@ -169,29 +194,39 @@ class _Reader:
     def number(self, node: yaml.Node, what: str, positive: bool = False) -> float:
         value = self.scalar(node)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(node, f"{what} must be a number, not {self.kind(node)}",
-                            "write a plain number such as 0.12 or -1.57")
+            raise self.fail(
+                node, f"{what} must be a number, not {self.kind(node)}", "write a plain number such as 0.12 or -1.57"
+            )
         if not math.isfinite(value):
             raise self.fail(node, f"{what} must be finite, not {node.value}", "NaN and infinity are not allowed")
         if positive and value <= 0:
-            raise self.fail(node, f"{what} must be greater than 0, not {value}",
-                            "scale factors are positive (mirrored meshes are not supported)"
-                            if what.endswith("scale") or "scale[" in what else
-                            "dimensions are positive lengths (full side lengths, radii, heights)")
+            raise self.fail(
+                node,
+                f"{what} must be greater than 0, not {value}",
+                "scale factors are positive (mirrored meshes are not supported)"
+                if what.endswith("scale") or "scale[" in what
+                else "dimensions are positive lengths (full side lengths, radii, heights)",
+            )
         return float(value)
 
     def numbers(self, node: yaml.Node, what: str, count: int, positive: bool = False) -> list[float]:
         if not isinstance(node, yaml.SequenceNode) or len(node.value) != count:
             got = f"{len(node.value)} values" if isinstance(node, yaml.SequenceNode) else self.kind(node)
-            raise self.fail(node, f"{what} must be a list of {count} numbers, not {got}",
-                            f"write e.g. [{', '.join(['0.1'] * count)}]")
+            raise self.fail(
+                node,
+                f"{what} must be a list of {count} numbers, not {got}",
+                f"write e.g. [{', '.join(['0.1'] * count)}]",
+            )
         return [self.number(item, f"{what}[{i}]", positive) for i, item in enumerate(node.value)]
 
     def string(self, node: yaml.Node, what: str) -> str:
         value = self.scalar(node)
         if not isinstance(value, str) or not value:
-            raise self.fail(node, f"{what} must be a non-empty text, not {self.kind(node)}",
-                            "quote it if it looks like a number: \"12\"")
+            raise self.fail(
+                node,
+                f"{what} must be a non-empty text, not {self.kind(node)}",
+                'quote it if it looks like a number: "12"',
+            )
         return value
 
     def boolean(self, node: yaml.Node, what: str) -> bool:
@@ -202,8 +237,9 @@ class _Reader:
 
     def sequence(self, node: yaml.Node, what: str) -> list[yaml.Node]:
         if not isinstance(node, yaml.SequenceNode):
-            raise self.fail(node, f"{what} must be a list, not {self.kind(node)}",
-                            "write it as a list of '- ...' entries")
+            raise self.fail(
+                node, f"{what} must be a list, not {self.kind(node)}", "write it as a list of '- ...' entries"
+            )
         return list(node.value)
 
     # --- the format
@@ -213,13 +249,15 @@ class _Reader:
         if "version" in top:
             version = self.scalar(top["version"].value)
             if version != 1 or isinstance(version, bool):
-                raise self.fail(top["version"].value, f"unknown scene format version {top['version'].value.value!r}",
-                                "this Sarathi reads version 1")
+                raise self.fail(
+                    top["version"].value,
+                    f"unknown scene format version {top['version'].value.value!r}",
+                    "this Sarathi reads version 1",
+                )
         if "units" in top:
             units = self.scalar(top["units"].value)
             if units not in UNITS_M:
-                raise self.fail(top["units"].value, f"unknown units {top['units'].value.value!r}",
-                                "units is m or mm")
+                raise self.fail(top["units"].value, f"unknown units {top['units'].value.value!r}", "units is m or mm")
             self.unit = UNITS_M[units]
         if "description" in top and not isinstance(self.scalar(top["description"].value), str):
             raise self.fail(top["description"].value, "description must be text", "quote it")
@@ -236,8 +274,11 @@ class _Reader:
             for index, item in enumerate(self.sequence(top["obstacles"].value, "obstacles")):
                 obstacle, id_node = self.obstacle(item, index)
                 if obstacle.id in first_place:
-                    raise self.fail(id_node, f"duplicate obstacle id '{obstacle.id}' (first at "
-                                    f"{first_place[obstacle.id]})", "give every obstacle its own id")
+                    raise self.fail(
+                        id_node,
+                        f"duplicate obstacle id '{obstacle.id}' (first at {first_place[obstacle.id]})",
+                        "give every obstacle its own id",
+                    )
                 first_place[obstacle.id] = self.where(id_node)
                 obstacles.append(obstacle)
         return Scene(obstacles=tuple(obstacles), robot_pose=robot_pose, robot_file=robot_file)
@@ -254,13 +295,19 @@ class _Reader:
         obstacle_id = self.string(entries["id"].value, f"{what}.id")
         what = f"obstacle '{obstacle_id}'"
         pose = self.pose(entries["pose"].value, f"{what}.pose") if "pose" in entries else np.eye(4)
-        check = self.boolean(entries["check_collision"].value, f"{what}.check_collision") \
-            if "check_collision" in entries else True
+        check = (
+            self.boolean(entries["check_collision"].value, f"{what}.check_collision")
+            if "check_collision" in entries
+            else True
+        )
         shape_keys = [key for key in SHAPE_KEYS if key in entries]
         if "parts" in entries:
             if shape_keys:
-                raise self.fail(entries[shape_keys[0]].key, f"{what} has both 'parts' and '{shape_keys[0]}'",
-                                "put every shape into 'parts', or use one shape key without 'parts'")
+                raise self.fail(
+                    entries[shape_keys[0]].key,
+                    f"{what} has both 'parts' and '{shape_keys[0]}'",
+                    "put every shape into 'parts', or use one shape key without 'parts'",
+                )
             items = self.sequence(entries["parts"].value, f"{what}.parts")
             if not items:
                 raise self.fail(entries["parts"].value, f"{what}.parts is empty", "give at least one part")
@@ -280,16 +327,21 @@ class _Reader:
         keys = [key for key in SHAPE_KEYS if key in entries]
         if len(keys) != 1:
             place = entries[keys[1]].key if len(keys) > 1 else node
-            raise self.fail(place, f"{what} needs exactly one shape, found {len(keys)} ({', '.join(keys) or 'none'})",
-                            f"give one of {', '.join(SHAPE_KEYS)} (several shapes: a 'parts' list)")
+            raise self.fail(
+                place,
+                f"{what} needs exactly one shape, found {len(keys)} ({', '.join(keys) or 'none'})",
+                f"give one of {', '.join(SHAPE_KEYS)} (several shapes: a 'parts' list)",
+            )
         key, value = keys[0], entries[keys[0]].value
         u = self.unit
         if key == "box":
             return Shape.box(*(v * u for v in self.numbers(value, f"{what}.box", 3, positive=True)))
         if key == "cylinder":
             fields = self.mapping(value, f"{what}.cylinder", ("radius", "height"), ("radius", "height"))
-            return Shape.cylinder(self.number(fields["radius"].value, f"{what}.cylinder.radius", True) * u,
-                                  self.number(fields["height"].value, f"{what}.cylinder.height", True) * u)
+            return Shape.cylinder(
+                self.number(fields["radius"].value, f"{what}.cylinder.radius", True) * u,
+                self.number(fields["height"].value, f"{what}.cylinder.height", True) * u,
+            )
         if key == "sphere":
             fields = self.mapping(value, f"{what}.sphere", ("radius",), ("radius",))
             return Shape.sphere(self.number(fields["radius"].value, f"{what}.sphere.radius", True) * u)
@@ -300,23 +352,35 @@ class _Reader:
         scale = np.ones(3)
         if "scale" in fields:
             value = fields["scale"].value
-            scale = (np.array(self.numbers(value, f"{what}.scale", 3, positive=True))
-                     if isinstance(value, yaml.SequenceNode)
-                     else np.full(3, self.number(value, f"{what}.scale", positive=True)))
+            scale = (
+                np.array(self.numbers(value, f"{what}.scale", 3, positive=True))
+                if isinstance(value, yaml.SequenceNode)
+                else np.full(3, self.number(value, f"{what}.scale", positive=True))
+            )
         if ("file" in fields) == ("vertices" in fields):
-            raise self.fail(node, f"{what} needs either 'file' or 'vertices' (with 'triangles')",
-                            "write mesh: {file: part.stl} or mesh: {vertices: [...], triangles: [...]}")
+            raise self.fail(
+                node,
+                f"{what} needs either 'file' or 'vertices' (with 'triangles')",
+                "write mesh: {file: part.stl} or mesh: {vertices: [...], triangles: [...]}",
+            )
         if "file" in fields:
             if "triangles" in fields:
-                raise self.fail(fields["triangles"].key, f"{what} has 'triangles' next to 'file'",
-                                "triangles come from the file; remove them")
+                raise self.fail(
+                    fields["triangles"].key,
+                    f"{what} has 'triangles' next to 'file'",
+                    "triangles come from the file; remove them",
+                )
             vertices, triangles = self.mesh_file(fields["file"].value, what)
         else:
             if "triangles" not in fields:
                 raise self.fail(node, f"{what} has vertices but no 'triangles'", "add triangles: [[0, 1, 2], ...]")
-            vertices = np.array([self.numbers(v, f"{what}.vertices[{i}]", 3) for i, v in
-                                 enumerate(self.sequence(fields["vertices"].value, f"{what}.vertices"))],
-                                dtype=float).reshape(-1, 3)
+            vertices = np.array(
+                [
+                    self.numbers(v, f"{what}.vertices[{i}]", 3)
+                    for i, v in enumerate(self.sequence(fields["vertices"].value, f"{what}.vertices"))
+                ],
+                dtype=float,
+            ).reshape(-1, 3)
             triangles = self.triangles(fields["triangles"].value, what, len(vertices))
         if len(triangles) == 0:
             raise self.fail(node, f"{what} has no triangles", "a mesh needs at least one triangle")
@@ -328,8 +392,11 @@ class _Reader:
             values = self.numbers(item, f"{what}.triangles[{i}]", 3)
             for value, value_node in zip(values, item.value):
                 if value != int(value) or not 0 <= value < vertex_count:
-                    raise self.fail(value_node, f"{what}.triangles[{i}] has {value:g}, not a vertex index",
-                                    f"indices are whole numbers from 0 to {vertex_count - 1}")
+                    raise self.fail(
+                        value_node,
+                        f"{what}.triangles[{i}] has {value:g}, not a vertex index",
+                        f"indices are whole numbers from 0 to {vertex_count - 1}",
+                    )
             rows.append([int(v) for v in values])
         return np.array(rows, dtype=np.int64).reshape(-1, 3)
 
@@ -339,15 +406,21 @@ class _Reader:
         if not path.is_absolute():
             path = self.base_dir / path
         if not path.is_file():
-            raise self.fail(node, f"mesh file '{name}' not found (looked for {path})",
-                            f"mesh files are relative to the scene file's directory ({self.base_dir})")
+            raise self.fail(
+                node,
+                f"mesh file '{name}' not found (looked for {path})",
+                f"mesh files are relative to the scene file's directory ({self.base_dir})",
+            )
         import trimesh  # only scenes with mesh files pay for importing it
 
         try:
             mesh = trimesh.load(str(path), force="mesh")
         except Exception as exc:  # trimesh raises many kinds for unreadable files
-            raise self.fail(node, f"cannot read mesh file '{name}': {type(exc).__name__}: {exc}",
-                            "use an STL, OBJ or PLY file that trimesh can read") from None
+            raise self.fail(
+                node,
+                f"cannot read mesh file '{name}': {type(exc).__name__}: {exc}",
+                "use an STL, OBJ or PLY file that trimesh can read",
+            ) from None
         vertices = np.asarray(getattr(mesh, "vertices", np.empty((0, 3))), dtype=float).reshape(-1, 3)
         faces = np.asarray(getattr(mesh, "faces", np.empty((0, 3))), dtype=np.int64).reshape(-1, 3)
         if len(faces) == 0:
@@ -375,23 +448,36 @@ class YamlSceneLoader(SceneLoader):
     def load(self, text: str, source: str, base_dir: pathlib.Path) -> Scene:
         text = text.lstrip("\ufeff")
         if not text.strip():
-            raise SceneError("empty file: there is no scene in it", source=source, line=1, column=1,
-                             hint="a YAML scene has at least 'obstacles: []'")
+            raise SceneError(
+                "empty file: there is no scene in it",
+                source=source,
+                line=1,
+                column=1,
+                hint="a YAML scene has at least 'obstacles: []'",
+            )
         loader = yaml.SafeLoader(text)
         try:
             try:
                 root = loader.get_single_node()
             except yaml.MarkedYAMLError as exc:
                 mark = exc.problem_mark or exc.context_mark
-                raise SceneError(f"YAML syntax error: {exc.problem or exc.context}",
-                                 "check the indentation, colons and brackets around this place",
-                                 source=source, line=mark.line + 1 if mark else 0,
-                                 column=mark.column + 1 if mark else 0) from None
+                raise SceneError(
+                    f"YAML syntax error: {exc.problem or exc.context}",
+                    "check the indentation, colons and brackets around this place",
+                    source=source,
+                    line=mark.line + 1 if mark else 0,
+                    column=mark.column + 1 if mark else 0,
+                ) from None
             except yaml.YAMLError as exc:
                 raise SceneError(f"YAML error: {exc}", "the file must be YAML text", source=source) from None
             if root is None:
-                raise SceneError("empty file: only comments, no scene", source=source, line=1, column=1,
-                                 hint="a YAML scene has at least 'obstacles: []'")
+                raise SceneError(
+                    "empty file: only comments, no scene",
+                    source=source,
+                    line=1,
+                    column=1,
+                    hint="a YAML scene has at least 'obstacles: []'",
+                )
             return _Reader(loader, source, pathlib.Path(base_dir)).scene(root)
         finally:
             loader.dispose()
@@ -408,8 +494,12 @@ def _shape_entry(shape: Shape) -> dict[str, Any]:
     if shape.kind is ShapeKind.SPHERE:
         return {"sphere": {"radius": float(shape.dimensions[0])}}
     assert shape.vertices is not None and shape.triangles is not None
-    return {"mesh": {"vertices": np.asarray(shape.vertices, dtype=float).tolist(),
-                     "triangles": np.asarray(shape.triangles, dtype=int).tolist()}}
+    return {
+        "mesh": {
+            "vertices": np.asarray(shape.vertices, dtype=float).tolist(),
+            "triangles": np.asarray(shape.triangles, dtype=int).tolist(),
+        }
+    }
 
 
 def _pose_entry(pose: np.ndarray) -> dict[str, list[float]]:
@@ -431,15 +521,16 @@ def dump_yaml(scene: Scene) -> str:
     obstacles = []
     for obstacle in scene.obstacles:
         if not obstacle.parts:
-            raise SceneError(f"obstacle '{obstacle.id}' has no parts, which the YAML format cannot hold",
-                             hint="remove the empty obstacle, or give it a shape")
+            raise SceneError(
+                f"obstacle '{obstacle.id}' has no parts, which the YAML format cannot hold",
+                hint="remove the empty obstacle, or give it a shape",
+            )
         entry: dict[str, Any] = {"id": obstacle.id}
         if len(obstacle.parts) == 1:
             entry["pose"] = _pose_entry(obstacle.parts[0].pose)
             entry.update(_shape_entry(obstacle.parts[0].shape))
         else:
-            entry["parts"] = [{"pose": _pose_entry(part.pose), **_shape_entry(part.shape)}
-                              for part in obstacle.parts]
+            entry["parts"] = [{"pose": _pose_entry(part.pose), **_shape_entry(part.shape)} for part in obstacle.parts]
         entry["check_collision"] = bool(obstacle.check_collision)
         obstacles.append(entry)
     document["obstacles"] = obstacles

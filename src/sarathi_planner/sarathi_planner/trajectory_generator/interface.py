@@ -18,8 +18,7 @@ class TrajectoryGeneratorPlugin(Plugin):
     INTERFACE_VERSION = 2
 
     @abc.abstractmethod
-    def generate(self, waypoints: np.ndarray, limits: TimingLimits,
-                 sample_period_s: float | None = None) -> Trajectory:
+    def generate(self, waypoints: np.ndarray, limits: TimingLimits, sample_period_s: float | None = None) -> Trajectory:
         """Time the path `waypoints` (shape (n, dof), n >= 2, rad) within `limits`.
 
         The trajectory starts at the first waypoint and ends at the last, both at rest, sampled

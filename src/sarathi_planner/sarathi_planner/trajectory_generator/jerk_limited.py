@@ -77,8 +77,16 @@ class SegmentTiming:
 class _Planner:
     """Plans the segments for given waypoint states; replans the ones that leave their box."""
 
-    def __init__(self, points: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, jerk: np.ndarray,
-                 lower: np.ndarray | None, upper: np.ndarray | None, tolerance: float) -> None:
+    def __init__(
+        self,
+        points: np.ndarray,
+        velocity: np.ndarray,
+        acceleration: np.ndarray,
+        jerk: np.ndarray,
+        lower: np.ndarray | None,
+        upper: np.ndarray | None,
+        tolerance: float,
+    ) -> None:
         import ruckig
 
         self._ruckig = ruckig
@@ -146,9 +154,11 @@ class _Planner:
                 segments[k] = trajectory
                 continue
             if not (v[k].any() or a[k].any() or v[k + 1].any() or a[k + 1].any()):
-                raise SarathiError(f"ruckig found no motion from rest at waypoint {k + 1} to rest at waypoint "
-                                   f"{k + 2}", code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                                   hint="check the limits; or use the toppra generator")
+                raise SarathiError(
+                    f"ruckig found no motion from rest at waypoint {k + 1} to rest at waypoint {k + 2}",
+                    code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+                    hint="check the limits; or use the toppra generator",
+                )
             for end in (k, k + 1):
                 if v[end].any() or a[end].any():
                     v[end], a[end] = 0.0, 0.0
@@ -157,9 +167,15 @@ class _Planner:
         return segments, stopped
 
 
-def jerk_limited(points: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, jerk: np.ndarray,
-                 lower: np.ndarray | None = None, upper: np.ndarray | None = None,
-                 tolerance: float = 0.005) -> SegmentTiming:
+def jerk_limited(
+    points: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    jerk: np.ndarray,
+    lower: np.ndarray | None = None,
+    upper: np.ndarray | None = None,
+    tolerance: float = 0.005,
+) -> SegmentTiming:
     """A jerk-limited motion through every row of `points` (shape (n, dof), n >= 2, rad).
 
     velocity, acceleration, jerk: limits, shape (dof,), rad/s, rad/s^2, rad/s^3; lower,
@@ -174,12 +190,13 @@ def jerk_limited(points: np.ndarray, velocity: np.ndarray, acceleration: np.ndar
     reference = time_optimal(SplinePath(points, lower, upper), velocity, acceleration)
     _, ref_v, ref_a = reference.evaluate(reference.waypoint_times)
     motion = np.diff(points, axis=0)
-    turning = np.ones(points.shape, dtype=bool)     # the ends, and joints that turn back, pass at rest
+    turning = np.ones(points.shape, dtype=bool)  # the ends, and joints that turn back, pass at rest
     turning[1:-1] = np.sign(motion[:-1]) * np.sign(motion[1:]) <= 0
 
     def attempt(factor: float) -> tuple[list, int]:
-        v, a = planner.feasible_state(np.where(turning, 0.0, ref_v * factor),
-                                      np.where(turning, 0.0, ref_a * factor * factor))
+        v, a = planner.feasible_state(
+            np.where(turning, 0.0, ref_v * factor), np.where(turning, 0.0, ref_a * factor * factor)
+        )
         return planner.plan(v, a)
 
     def duration(factor: float) -> float:
@@ -188,15 +205,14 @@ def jerk_limited(points: np.ndarray, velocity: np.ndarray, acceleration: np.ndar
     tried = {f: duration(f) for f in SLOWDOWN_CANDIDATES}
     best = min(tried, key=tried.get)
     step = 0.075
-    for _ in range(4):                                # a few refinements around the best
+    for _ in range(4):  # a few refinements around the best
         for f in (best - step, best + step):
             if 0.05 <= f <= 1.0 and f not in tried:
                 tried[f] = duration(f)
         best = min(tried, key=tried.get)
         step /= 2.0
     segments, stopped = attempt(best)
-    logger.debug("ruckig: waypoint states %.3f x the time-optimal ones; %d waypoints passed at rest",
-                 best, stopped)
+    logger.debug("ruckig: waypoint states %.3f x the time-optimal ones; %d waypoints passed at rest", best, stopped)
     return SegmentTiming(segments, points.shape[1])
 
 
@@ -213,10 +229,20 @@ class Ruckig(TimingLawPlugin):
     summary = "jerk-limited through every waypoint (ruckig, segment by segment)"
     parameters = (
         SAMPLE_PERIOD,
-        ParameterSpec("jerk_ratio", 10.0, "Jerk limit of each joint = this x its acceleration limit, 1/s.",
-                      min_value=0.1, max_value=1000.0),
-        ParameterSpec("overshoot_tolerance_rad", 0.005, "How far a joint may pass beyond the range of a "
-                      "segment's two waypoints, rad.", min_value=0.0, max_value=1.0),
+        ParameterSpec(
+            "jerk_ratio",
+            10.0,
+            "Jerk limit of each joint = this x its acceleration limit, 1/s.",
+            min_value=0.1,
+            max_value=1000.0,
+        ),
+        ParameterSpec(
+            "overshoot_tolerance_rad",
+            0.005,
+            "How far a joint may pass beyond the range of a segment's two waypoints, rad.",
+            min_value=0.0,
+            max_value=1.0,
+        ),
     )
 
     jerk_ratio: float = 10.0
@@ -224,7 +250,12 @@ class Ruckig(TimingLawPlugin):
 
     def time_path(self, request: PathRequest) -> SegmentTiming:
         """The continuous timed path of a checked path of two or more points."""
-        return jerk_limited(request.points, request.velocity, request.acceleration,
-                            request.acceleration * self.jerk_ratio, request.lower, request.upper,
-                            self.overshoot_tolerance_rad)
-
+        return jerk_limited(
+            request.points,
+            request.velocity,
+            request.acceleration,
+            request.acceleration * self.jerk_ratio,
+            request.lower,
+            request.upper,
+            self.overshoot_tolerance_rad,
+        )

@@ -43,13 +43,23 @@ class TrajectoryGenerator(Component):
     DEFAULT_PLUGIN = "toppra"
     PARAMETERS = (
         velocity_scaling("trajectory_generator"),
-        ParameterSpec("acceleration_scaling", 1.0, "Default fraction of the joint acceleration limits.",
-                      min_value=0.001, max_value=1.0),
+        ParameterSpec(
+            "acceleration_scaling",
+            1.0,
+            "Default fraction of the joint acceleration limits.",
+            min_value=0.001,
+            max_value=1.0,
+        ),
         ACCELERATION_RATIO,
-        ParameterSpec("refine_step_rad", 0.05, "Before timing, points are added on the path's straight edges "
-                      "every this much joint motion, so the spline keeps to the edges the planner certified "
-                      "(0: the spline runs through the given points only, and may bow off the edges), rad.",
-                      min_value=0.0, max_value=1.0),
+        ParameterSpec(
+            "refine_step_rad",
+            0.05,
+            "Before timing, points are added on the path's straight edges "
+            "every this much joint motion, so the spline keeps to the edges the planner certified "
+            "(0: the spline runs through the given points only, and may bow off the edges), rad.",
+            min_value=0.0,
+            max_value=1.0,
+        ),
         ACCELERATION_LIMITS,
     )
 
@@ -64,8 +74,7 @@ class TrajectoryGenerator(Component):
 
     # ----------------------------------------------------------------- inputs
     def check_parameter(self, name: str, value) -> str | None:
-        if name == "acceleration_limits" and not all(isinstance(v, (int, float)) and math.isfinite(v)
-                                                     for v in value):
+        if name == "acceleration_limits" and not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value):
             return f"acceleration_limits must be numbers (rad/s^2; <= 0: derived), got {list(value)!r}"
         return None
 
@@ -81,36 +90,45 @@ class TrajectoryGenerator(Component):
 
     # -------------------------------------------------------------- interface
     @service_handler
-    def _generate(self, request: GenerateTrajectory.Request,
-                  response: GenerateTrajectory.Response) -> GenerateTrajectory.Response:
+    def _generate(
+        self, request: GenerateTrajectory.Request, response: GenerateTrajectory.Response
+    ) -> GenerateTrajectory.Response:
         name, generator = self.plugin_for_request(request.generator)
         with self._robot_lock:
             robot = self._robot
         if robot is None:
-            raise NotReadyError("the trajectory generator has no robot yet (nothing on /robot_description)",
-                                hint="start the robot component; it publishes /robot_description")
+            raise NotReadyError(
+                "the trajectory generator has no robot yet (nothing on /robot_description)",
+                hint="start the robot component; it publishes /robot_description",
+            )
         names, waypoints = path_from_msg(request.path)
-        limits = robot.for_joints(names, robot.acceleration(self.param("acceleration_ratio"),
-                                                             self.param("acceleration_limits")),
-                                  requested_scaling("velocity_scaling", request.velocity_scaling,
-                                           self.param("velocity_scaling")),
-                                  requested_scaling("acceleration_scaling", request.acceleration_scaling,
-                                           self.param("acceleration_scaling")))
+        limits = robot.for_joints(
+            names,
+            robot.acceleration(self.param("acceleration_ratio"), self.param("acceleration_limits")),
+            requested_scaling("velocity_scaling", request.velocity_scaling, self.param("velocity_scaling")),
+            requested_scaling("acceleration_scaling", request.acceleration_scaling, self.param("acceleration_scaling")),
+        )
         period = request.sample_period
         if not (math.isfinite(period) and period >= 0.0):
-            raise SarathiError(f"sample_period {period} is not a period", code=ErrorCode.INVALID_REQUEST,
-                               hint="seconds > 0, or 0 for the generator's sample_period_s parameter")
+            raise SarathiError(
+                f"sample_period {period} is not a period",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="seconds > 0, or 0 for the generator's sample_period_s parameter",
+            )
         with self.busy(f"timing a path of {len(waypoints)} points with {name}"):
             began = time.perf_counter()
             trajectory = generator.generate(refine(waypoints, self.param("refine_step_rad")), limits, period or None)
             response.computation_time = time.perf_counter() - began
-        response.trajectory = trajectory_msg(trajectory, names, request.path.header.frame_id,
-                                             self.get_clock().now().to_msg())
+        response.trajectory = trajectory_msg(
+            trajectory, names, request.path.header.frame_id, self.get_clock().now().to_msg()
+        )
         response.generator = name
         response.duration = trajectory.duration
         self._trajectory_pub.publish(response.trajectory)
-        self.state.values["timing_status"] = (f"{name}: {len(waypoints)} points -> {trajectory.duration:.3f} s "
-                                              f"in {response.computation_time * 1000:.1f} ms")
+        self.state.values["timing_status"] = (
+            f"{name}: {len(waypoints)} points -> {trajectory.duration:.3f} s "
+            f"in {response.computation_time * 1000:.1f} ms"
+        )
         return response
 
 
@@ -124,17 +142,24 @@ def path_from_msg(path: JointTrajectory) -> tuple[list[str], np.ndarray]:
     """
     names = list(path.joint_names)
     if not path.points:
-        raise SarathiError("the path has no points", code=ErrorCode.INVALID_REQUEST,
-                           hint="give the path planner's path: the start and every waypoint to the goal")
+        raise SarathiError(
+            "the path has no points",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give the path planner's path: the start and every waypoint to the goal",
+        )
     if len(path.points) < 2:
-        raise SarathiError("the path has one point: a trajectory needs at least a start and an end",
-                           code=ErrorCode.INVALID_REQUEST,
-                           hint="include the start configuration as the first point")
+        raise SarathiError(
+            "the path has one point: a trajectory needs at least a start and an end",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="include the start configuration as the first point",
+        )
     for index, point in enumerate(path.points):
         if len(point.positions) != len(names):
-            raise SarathiError(f"path point {index + 1} has {len(point.positions)} positions for "
-                               f"{len(names)} joint names", code=ErrorCode.INVALID_JOINT_VALUES,
-                               hint="give one position per name in path.joint_names, in that order")
+            raise SarathiError(
+                f"path point {index + 1} has {len(point.positions)} positions for {len(names)} joint names",
+                code=ErrorCode.INVALID_JOINT_VALUES,
+                hint="give one position per name in path.joint_names, in that order",
+            )
     # finite values, limits: checked by the generator (trajectory_generator.path)
     return names, np.array([point.positions for point in path.points], dtype=float).reshape(len(path.points), -1)
 

@@ -41,14 +41,21 @@ def as_path_array(waypoints: np.ndarray) -> np.ndarray:
     try:
         points = np.asarray(waypoints, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise SarathiError(f"a path is an (n, dof) array of joint values: {exc}", code=ErrorCode.INVALID_REQUEST,
-                           hint="give the same number of joint values in every path point") from exc
+        raise SarathiError(
+            f"a path is an (n, dof) array of joint values: {exc}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give the same number of joint values in every path point",
+        ) from exc
     if points.size == 0:
-        raise SarathiError("the path is empty", code=ErrorCode.INVALID_REQUEST,
-                           hint="give at least a start and an end point")
+        raise SarathiError(
+            "the path is empty", code=ErrorCode.INVALID_REQUEST, hint="give at least a start and an end point"
+        )
     if points.ndim != 2:
-        raise SarathiError(f"a path is an (n, dof) array of joint values, got shape {points.shape}",
-                           code=ErrorCode.INVALID_REQUEST, hint="give one row of joint values per path point")
+        raise SarathiError(
+            f"a path is an (n, dof) array of joint values, got shape {points.shape}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give one row of joint values per path point",
+        )
     return points
 
 
@@ -62,17 +69,18 @@ def refine(waypoints: np.ndarray, step_rad: float) -> np.ndarray:
     rounding at the corners. `step_rad` <= 0 returns the path as it is."""
     points = np.asarray(waypoints, float)
     if step_rad <= 0.0 or len(points) < 2 or points.ndim != 2 or not np.all(np.isfinite(points)):
-        return points              # nothing to refine, or a path the timing law refuses with the reason
+        return points  # nothing to refine, or a path the timing law refuses with the reason
     refined = [points[0]]
     for a, b in zip(points[:-1], points[1:]):
         count = max(1, int(np.ceil(float(np.max(np.abs(b - a))) / step_rad)))
         refined.extend(a + (b - a) * (k / count) for k in range(1, count))
-        refined.append(b)                      # exactly: a + (b - a) * 1.0 may differ from b by rounding
+        refined.append(b)  # exactly: a + (b - a) * 1.0 may differ from b by rounding
     return np.array(refined)
 
 
-def clean_waypoints(waypoints: np.ndarray, lower: np.ndarray | None = None,
-                    upper: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def clean_waypoints(
+    waypoints: np.ndarray, lower: np.ndarray | None = None, upper: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The waypoints, checked, without consecutive duplicates.
 
     Returns the kept points, shape (m, dof), rad, 1 <= m <= n, the first and the last
@@ -90,30 +98,36 @@ def clean_waypoints(waypoints: np.ndarray, lower: np.ndarray | None = None,
     """
     points = as_path_array(waypoints)
     if len(points) < 2:
-        raise SarathiError(f"a path needs at least two points (a start and an end), got {len(points)}",
-                           code=ErrorCode.INVALID_REQUEST,
-                           hint="include the start configuration as the first path point")
+        raise SarathiError(
+            f"a path needs at least two points (a start and an end), got {len(points)}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="include the start configuration as the first path point",
+        )
     bad = np.argwhere(~np.isfinite(points))
     if len(bad):
         point, joint = bad[0]
-        raise SarathiError(f"path point {point + 1} has a value that is not finite (joint {joint + 1}: "
-                           f"{points[point, joint]})", code=ErrorCode.INVALID_JOINT_VALUES,
-                           hint="every joint value must be a finite number of radians")
+        raise SarathiError(
+            f"path point {point + 1} has a value that is not finite (joint {joint + 1}: {points[point, joint]})",
+            code=ErrorCode.INVALID_JOINT_VALUES,
+            hint="every joint value must be a finite number of radians",
+        )
     if lower is not None and upper is not None:
         outside = np.argwhere((points < lower - LIMIT_TOLERANCE_RAD) | (points > upper + LIMIT_TOLERANCE_RAD))
         if len(outside):
             point, joint = outside[0]
-            raise SarathiError(f"path point {point + 1} is outside the position limits: joint {joint + 1} = "
-                               f"{points[point, joint]:.6f} rad not in [{lower[joint]:.6f}, {upper[joint]:.6f}]",
-                               code=ErrorCode.JOINT_LIMITS_VIOLATED,
-                               hint="plan the path within the robot's joint limits")
+            raise SarathiError(
+                f"path point {point + 1} is outside the position limits: joint {joint + 1} = "
+                f"{points[point, joint]:.6f} rad not in [{lower[joint]:.6f}, {upper[joint]:.6f}]",
+                code=ErrorCode.JOINT_LIMITS_VIOLATED,
+                hint="plan the path within the robot's joint limits",
+            )
     keep, index = [0], np.zeros(len(points), dtype=int)
     for i in range(1, len(points)):
         if np.max(np.abs(points[i] - points[keep[-1]])) > DUPLICATE_TOLERANCE_RAD:
             keep.append(i)
         index[i] = len(keep) - 1
     if len(keep) > 1 and keep[-1] != len(points) - 1:
-        keep[-1] = len(points) - 1            # a run of duplicates at the end: keep the exact last point
+        keep[-1] = len(points) - 1  # a run of duplicates at the end: keep the exact last point
     if len(keep) < len(points):
         logger.debug("dropped %d duplicate path points", len(points) - len(keep))
     return points[keep], index
@@ -137,8 +151,7 @@ class SplinePath:
             left the position limits.
     """
 
-    def __init__(self, waypoints: np.ndarray, lower: np.ndarray | None = None,
-                 upper: np.ndarray | None = None) -> None:
+    def __init__(self, waypoints: np.ndarray, lower: np.ndarray | None = None, upper: np.ndarray | None = None) -> None:
         points = np.asarray(waypoints, dtype=float)
         self.waypoints_rad = points
         self.knots = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))))
@@ -147,14 +160,17 @@ class SplinePath:
         if lower is not None and upper is not None:
             low, high = self.position_range()
             # the waypoints may touch a limit within LIMIT_TOLERANCE_RAD: they bound the check too
-            over = np.flatnonzero((low < np.minimum(lower, points.min(axis=0)))
-                                  | (high > np.maximum(upper, points.max(axis=0))))
+            over = np.flatnonzero(
+                (low < np.minimum(lower, points.min(axis=0))) | (high > np.maximum(upper, points.max(axis=0)))
+            )
             if len(over):
                 monotone = _power_basis(PchipInterpolator(self.knots, points))
                 self.coefficients[:, :, over] = monotone[:, :, over]
                 self.shape_preserving = tuple(int(j) for j in over)
-                logger.debug("cubic spline overshoots the position limits in joints %s: shape-preserving "
-                             "interpolation there", [j + 1 for j in over])
+                logger.debug(
+                    "cubic spline overshoots the position limits in joints %s: shape-preserving interpolation there",
+                    [j + 1 for j in over],
+                )
 
     @property
     def dof(self) -> int:
@@ -182,7 +198,7 @@ class SplinePath:
         scalar = np.ndim(s) == 0
         s = np.atleast_1d(np.asarray(s, dtype=float))
         index = self.segment_of(s) if segment is None else np.atleast_1d(segment)
-        c = self.coefficients[index]                    # (m, 4, dof)
+        c = self.coefficients[index]  # (m, 4, dof)
         h = (s - self.knots[index])[:, None]
         if order == 0:
             value = c[:, 0] + h * (c[:, 1] + h * (c[:, 2] + h * c[:, 3]))
@@ -198,7 +214,7 @@ class SplinePath:
 
     def position_range(self) -> tuple[np.ndarray, np.ndarray]:
         """The exact lowest and highest value of each joint along the path, shape (dof,) each, rad."""
-        c = self.coefficients                           # (n-1, 4, dof)
+        c = self.coefficients  # (n-1, 4, dof)
         widths = np.diff(self.knots)[:, None]
         candidates = [c[:, 0], c[:, 0] + widths * (c[:, 1] + widths * (c[:, 2] + widths * c[:, 3]))]
         # stationary points: c1 + 2 c2 h + 3 c3 h^2 = 0 inside the segment
@@ -206,8 +222,10 @@ class SplinePath:
         with np.errstate(divide="ignore", invalid="ignore"):
             root = np.sqrt(np.maximum(b * b - 4.0 * a * k, 0.0))
             quadratic = np.abs(a) > 1e-12 * (np.abs(b) + np.abs(k) + 1e-300)
-            roots = (np.where(quadratic, (-b + root) / (2.0 * a), -k / b),
-                     np.where(quadratic, (-b - root) / (2.0 * a), -k / b))
+            roots = (
+                np.where(quadratic, (-b + root) / (2.0 * a), -k / b),
+                np.where(quadratic, (-b - root) / (2.0 * a), -k / b),
+            )
         for h in roots:
             valid = np.isfinite(h) & (h > 0.0) & (h < widths) & (b * b - 4.0 * a * k >= 0.0)
             h = np.where(valid, h, 0.0)

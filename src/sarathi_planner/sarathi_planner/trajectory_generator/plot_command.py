@@ -31,8 +31,11 @@ def generator_names(text: str | None) -> list[str]:
         return list(DEFAULT_GENERATORS)
     names = list(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
     if not names:
-        raise SarathiError("--generators names no generator", code=ErrorCode.INVALID_REQUEST,
-                           hint=f"e.g. --generators {','.join(DEFAULT_GENERATORS)}")
+        raise SarathiError(
+            "--generators names no generator",
+            code=ErrorCode.INVALID_REQUEST,
+            hint=f"e.g. --generators {','.join(DEFAULT_GENERATORS)}",
+        )
     return names
 
 
@@ -43,8 +46,11 @@ def check_scaling(value: float) -> float:
         SarathiError: INVALID_REQUEST otherwise.
     """
     if not (math.isfinite(value) and 0.0 < value <= 1.0):
-        raise SarathiError(f"--velocity-scaling {value} is outside (0, 1]", code=ErrorCode.INVALID_REQUEST,
-                           hint="give a fraction of the joint velocity limits, e.g. 0.5 (1: the full limits)")
+        raise SarathiError(
+            f"--velocity-scaling {value} is outside (0, 1]",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give a fraction of the joint velocity limits, e.g. 0.5 (1: the full limits)",
+        )
     return value
 
 
@@ -57,13 +63,20 @@ def default_robot() -> str:
         robot = (yaml.safe_load(config.read_text()).get("components") or {}).get("robot") or {}
         return str(robot.get("plugin") or "mock")
     except (OSError, yaml.YAMLError, AttributeError) as exc:
-        raise SarathiError(f"cannot read the robot of {config}: {exc}", code=ErrorCode.INVALID_REQUEST,
-                           hint="name a robot plugin: --robot NAME (./sarathi plugins lists them)") from exc
+        raise SarathiError(
+            f"cannot read the robot of {config}: {exc}",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="name a robot plugin: --robot NAME (./sarathi plugins lists them)",
+        ) from exc
 
 
-def plot_trajectories(generators: Sequence[str], velocity_scaling: float = 1.0,
-                      out_dir: str | pathlib.Path = "plots", path_file: str | pathlib.Path | None = None,
-                      robot: str | None = None) -> list[pathlib.Path]:
+def plot_trajectories(
+    generators: Sequence[str],
+    velocity_scaling: float = 1.0,
+    out_dir: str | pathlib.Path = "plots",
+    path_file: str | pathlib.Path | None = None,
+    robot: str | None = None,
+) -> list[pathlib.Path]:
     """Time the path with each of `generators` within the limits of the robot plugin `robot`
     (None: `default_robot`) and write the plots into `out_dir`; the paths written.
 
@@ -82,9 +95,11 @@ def plot_trajectories(generators: Sequence[str], velocity_scaling: float = 1.0,
     available = reference.available_generators()
     unknown = [name for name in generators if name not in available]
     if unknown:
-        raise SarathiError(f"not an installed trajectory generator: {', '.join(repr(n) for n in unknown)}",
-                           code=ErrorCode.UNKNOWN_PLUGIN,
-                           hint=f"--generators takes a comma-separated list of: {', '.join(available)}")
+        raise SarathiError(
+            f"not an installed trajectory generator: {', '.join(repr(n) for n in unknown)}",
+            code=ErrorCode.UNKNOWN_PLUGIN,
+            hint=f"--generators takes a comma-separated list of: {', '.join(available)}",
+        )
     plugins = {name: reference.generator(name) for name in generators}
     description = describe_robot_plugin(robot or default_robot())
     if path_file is None:
@@ -106,20 +121,31 @@ class PlotCommand(CommandExtension):
     """``sarathi plot trajectory [--generators A,B] [--velocity-scaling S] [--path F] [--robot R] [--out D]``."""
 
     NAME = "plot"
-    HELP = ("PNG plots of position, velocity, acceleration and jerk of each trajectory generator, limits "
-            "drawn (no running system needed)")
+    HELP = (
+        "PNG plots of position, velocity, acceleration and jerk of each trajectory generator, limits "
+        "drawn (no running system needed)"
+    )
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument("what", choices=("trajectory",))
-        parser.add_argument("--generators", help=f"comma-separated generator plugins (default: "
-                                                 f"{','.join(DEFAULT_GENERATORS)})")
-        parser.add_argument("--velocity-scaling", type=float, default=1.0,
-                            help="fraction of the joint velocity limits, in (0, 1] (default 1)")
+        parser.add_argument(
+            "--generators", help=f"comma-separated generator plugins (default: {','.join(DEFAULT_GENERATORS)})"
+        )
+        parser.add_argument(
+            "--velocity-scaling",
+            type=float,
+            default=1.0,
+            help="fraction of the joint velocity limits, in (0, 1] (default 1)",
+        )
         parser.add_argument("--out", help="directory for the PNGs (default: plots/ under the current directory)")
-        parser.add_argument("--path", help="YAML file with joint_names and points: [[...], ...] (rad); "
-                                           "default: the trajectory bench's 50-point path of the robot")
-        parser.add_argument("--robot", help="robot plugin whose URDF limits apply (default: the robot of "
-                                            "config/sim.yaml)")
+        parser.add_argument(
+            "--path",
+            help="YAML file with joint_names and points: [[...], ...] (rad); "
+            "default: the trajectory bench's 50-point path of the robot",
+        )
+        parser.add_argument(
+            "--robot", help="robot plugin whose URDF limits apply (default: the robot of config/sim.yaml)"
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from sarathi_core.cli.main import USAGE_ERROR, fail
@@ -130,8 +156,9 @@ class PlotCommand(CommandExtension):
         except SarathiError as exc:
             return fail(exc, code=USAGE_ERROR)
         try:
-            paths = plot_trajectories(names, args.velocity_scaling, args.out or pathlib.Path.cwd() / "plots",
-                                      args.path, args.robot)
+            paths = plot_trajectories(
+                names, args.velocity_scaling, args.out or pathlib.Path.cwd() / "plots", args.path, args.robot
+            )
         except SarathiError as exc:
             return fail(exc, code=USAGE_ERROR if exc.code == ErrorCode.UNKNOWN_PLUGIN else 1)
         for path in paths:

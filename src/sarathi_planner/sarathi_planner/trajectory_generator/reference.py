@@ -30,7 +30,6 @@ REFERENCE_SEED = 850
 REFERENCE_POINTS = 50
 
 
-
 def arm_limits(urdf: str, joint_names: Sequence[str], velocity_scaling: float = 1.0) -> TimingLimits:
     """The limits of `joint_names` (in that order) of the robot in the URDF text `urdf`, velocities
     times `velocity_scaling`, accelerations by the trajectory generator's default rule.
@@ -39,12 +38,12 @@ def arm_limits(urdf: str, joint_names: Sequence[str], velocity_scaling: float = 
         SarathiError: INVALID_JOINT_NAMES for a joint the robot does not have, or a repeated one.
     """
     robot = RobotLimits.from_urdf(urdf)
-    return robot.for_joints(list(joint_names), robot.acceleration(ACCELERATION_RATIO.default), velocity_scaling,
-                            1.0)
+    return robot.for_joints(list(joint_names), robot.acceleration(ACCELERATION_RATIO.default), velocity_scaling, 1.0)
 
 
-def smooth_path(rng: np.random.Generator, points: int, lower: np.ndarray, upper: np.ndarray,
-                rough_rad: float = 0.0) -> np.ndarray:
+def smooth_path(
+    rng: np.random.Generator, points: int, lower: np.ndarray, upper: np.ndarray, rough_rad: float = 0.0
+) -> np.ndarray:
     """A cubic through six random configurations within 80 % of [lower, upper], `points` samples,
     plus `rough_rad` of Gaussian noise per waypoint and joint; shape (points, dof), rad."""
     middle, half = (upper + lower) / 2.0, (upper - lower) / 2.0 * 0.8
@@ -56,11 +55,11 @@ def smooth_path(rng: np.random.Generator, points: int, lower: np.ndarray, upper:
     return np.clip(path, lower, upper)
 
 
-def reference_path(limits: TimingLimits, seed: int = REFERENCE_SEED, points: int = REFERENCE_POINTS,
-                   rough_rad: float = 0.0) -> np.ndarray:
+def reference_path(
+    limits: TimingLimits, seed: int = REFERENCE_SEED, points: int = REFERENCE_POINTS, rough_rad: float = 0.0
+) -> np.ndarray:
     """The bench's path within the position limits of `limits`, shape (points, dof), rad."""
-    return smooth_path(np.random.default_rng(seed), points, limits.position_lower, limits.position_upper,
-                       rough_rad)
+    return smooth_path(np.random.default_rng(seed), points, limits.position_lower, limits.position_upper, rough_rad)
 
 
 def available_generators() -> list[str]:
@@ -76,8 +75,11 @@ def generator(name: str, **parameters) -> TrajectoryGeneratorPlugin:
     """
     available = available_generators()
     if name not in available:
-        raise PluginError(f"no trajectory generator '{name}' is installed", code=ErrorCode.UNKNOWN_PLUGIN,
-                          hint=f"generators: {', '.join(available) or 'none'}")
+        raise PluginError(
+            f"no trajectory generator '{name}' is installed",
+            code=ErrorCode.UNKNOWN_PLUGIN,
+            hint=f"generators: {', '.join(available) or 'none'}",
+        )
     return configured_plugin(TrajectoryGeneratorPlugin, name, "trajectory_generator", **parameters)  # type: ignore[return-value]
 
 

@@ -58,13 +58,13 @@ class MotionLaw:
         if not 0.0 < blend <= 0.5:
             raise ValueError(f"blend fraction {blend} is not in (0, 0.5]")
         self.blend = blend
-        self.rate = 1.0 / (1.0 - blend)            # sigma' in the constant phase
+        self.rate = 1.0 / (1.0 - blend)  # sigma' in the constant phase
 
     def __call__(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """sigma and its first three derivatives at `tau` (shape (n,), in [0, 1])."""
         tau = np.asarray(tau, dtype=float)
         mirrored = tau > 0.5
-        t = np.where(mirrored, 1.0 - tau, tau)     # by symmetry, sigma(tau) = 1 - sigma(1 - tau)
+        t = np.where(mirrored, 1.0 - tau, tau)  # by symmetry, sigma(tau) = 1 - sigma(1 - tau)
         r, c = self.blend, self.rate
         w = math.pi / r
         blending = t < r
@@ -81,7 +81,7 @@ class MotionLaw:
         table = np.linspace(0.0, 1.0, 4001)
         values = self(table)[0]
         tau = np.interp(sigma, values, table)
-        for _ in range(3):                          # Newton steps from the table's estimate
+        for _ in range(3):  # Newton steps from the table's estimate
             value, rate = self(tau)[:2]
             tau = np.clip(tau - np.where(rate > 1e-9, (value - sigma) / np.maximum(rate, 1e-9), 0.0), 0.0, 1.0)
         return tau
@@ -101,13 +101,12 @@ class ScaledTiming:
         s = np.clip(length * sigma, 0.0, length)
         p1, p2 = self.path(s, 1), self.path(s, 2)
         rate = (length * d1 / duration)[:, None]
-        return (self.path(s, 0), p1 * rate,
-                p1 * (length * d2 / duration ** 2)[:, None] + p2 * rate * rate)
+        return (self.path(s, 0), p1 * rate, p1 * (length * d2 / duration**2)[:, None] + p2 * rate * rate)
 
 
 def _stationary_s(path: SplinePath) -> np.ndarray:
     """s of every stationary point of a joint's p' (p'' = 0) inside a piece."""
-    c = path.coefficients                           # (n-1, 4, dof)
+    c = path.coefficients  # (n-1, 4, dof)
     with np.errstate(divide="ignore", invalid="ignore"):
         h = -c[:, 2] / (3.0 * c[:, 3])
     widths = np.diff(path.knots)[:, None]
@@ -115,21 +114,28 @@ def _stationary_s(path: SplinePath) -> np.ndarray:
     return np.unique((path.knots[:-1, None] + np.where(inside, h, 0.0))[inside])
 
 
-def _derivatives(path: SplinePath, length: float, s: np.ndarray, segment: np.ndarray, law_values: tuple,
-                 third: bool) -> list[np.ndarray]:
+def _derivatives(
+    path: SplinePath, length: float, s: np.ndarray, segment: np.ndarray, law_values: tuple, third: bool
+) -> list[np.ndarray]:
     """d^k q / dtau^k of q(tau) = p(L sigma(tau)) for k = 1, 2 (and 3), each shape (n, dof)."""
     _, d1, d2, d3 = law_values
     p1, p2 = path(s, 1, segment), path(s, 2, segment)
     rate, rate_change = (length * d1)[:, None], (length * d2)[:, None]
     out = [p1 * rate, p1 * rate_change + p2 * rate * rate]
     if third:
-        out.append(path(s, 3, segment) * rate ** 3 + 3.0 * p2 * rate * rate_change + p1 * (length * d3)[:, None])
+        out.append(path(s, 3, segment) * rate**3 + 3.0 * p2 * rate * rate_change + p1 * (length * d3)[:, None])
     return out
 
 
-def required_duration(path: SplinePath, law: MotionLaw, velocity: np.ndarray, acceleration: np.ndarray,
-                      jerk: np.ndarray | None = None, samples: int = 2000,
-                      stationary_s: np.ndarray | None = None) -> float:
+def required_duration(
+    path: SplinePath,
+    law: MotionLaw,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    jerk: np.ndarray | None = None,
+    samples: int = 2000,
+    stationary_s: np.ndarray | None = None,
+) -> float:
     """The shortest duration of `path` under `law` within the limits (eq. 3.7 on the composite
     curve), from `samples` values of tau (half of them in the blends), the instants of
     `stationary_s` (s) and of every knot.
@@ -138,9 +144,14 @@ def required_duration(path: SplinePath, law: MotionLaw, velocity: np.ndarray, ac
     and every joint's p''' does.
     """
     length, knots = path.length, path.knots
-    r = law.blend                                   # half the samples in the blends, where sigma'' lives
-    tau = np.concatenate((np.linspace(0.0, r, samples // 4 + 1), np.linspace(r, 1.0 - r, samples // 2 + 1),
-                          np.linspace(1.0 - r, 1.0, samples // 4 + 1)))
+    r = law.blend  # half the samples in the blends, where sigma'' lives
+    tau = np.concatenate(
+        (
+            np.linspace(0.0, r, samples // 4 + 1),
+            np.linspace(r, 1.0 - r, samples // 2 + 1),
+            np.linspace(1.0 - r, 1.0, samples // 4 + 1),
+        )
+    )
     if stationary_s is not None and len(stationary_s):
         tau = np.union1d(tau, law.inverse(stationary_s / length))
     values = law(tau)
@@ -148,17 +159,21 @@ def required_duration(path: SplinePath, law: MotionLaw, velocity: np.ndarray, ac
     derivatives = _derivatives(path, length, s, path.segment_of(s), values, jerk is not None)
     at_knots = law(law.inverse(knots / length))
     pieces = np.arange(len(knots) - 1)
-    for knot in (pieces, pieces + 1):               # each piece at the knots at both its ends
-        more = _derivatives(path, length, knots[knot], pieces, tuple(v[knot] for v in at_knots),
-                            jerk is not None)
+    for knot in (pieces, pieces + 1):  # each piece at the knots at both its ends
+        more = _derivatives(path, length, knots[knot], pieces, tuple(v[knot] for v in at_knots), jerk is not None)
         derivatives = [np.concatenate((d, e)) for d, e in zip(derivatives, more)]
     limits = [velocity, acceleration] + ([jerk] if jerk is not None else [])
-    return float(max(np.max(np.abs(d) / limit) ** (1.0 / order)
-                     for order, (d, limit) in enumerate(zip(derivatives, limits), start=1)))
+    return float(
+        max(
+            np.max(np.abs(d) / limit) ** (1.0 / order)
+            for order, (d, limit) in enumerate(zip(derivatives, limits), start=1)
+        )
+    )
 
 
-def scaled_timing(path: SplinePath, velocity: np.ndarray, acceleration: np.ndarray,
-                  jerk: np.ndarray | None = None) -> ScaledTiming:
+def scaled_timing(
+    path: SplinePath, velocity: np.ndarray, acceleration: np.ndarray, jerk: np.ndarray | None = None
+) -> ScaledTiming:
     """The fastest timing of `path` by a constant rate with cycloidal blends within the limits.
 
     velocity, acceleration, jerk: shape (dof,), rad/s, rad/s^2, rad/s^3 (jerk None: not limited).
@@ -194,9 +209,11 @@ def scaled_timing(path: SplinePath, velocity: np.ndarray, acceleration: np.ndarr
     law = MotionLaw(best)
     duration = required_duration(path, law, velocity, acceleration, jerk, 20_000, stationary)
     if not (math.isfinite(duration) and duration > 0.0):
-        raise SarathiError(f"no duration keeps the path within the limits (got {duration})",
-                           code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                           hint="check that the velocity and acceleration limits are > 0")
+        raise SarathiError(
+            f"no duration keeps the path within the limits (got {duration})",
+            code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+            hint="check that the velocity and acceleration limits are > 0",
+        )
     return ScaledTiming(path, law, duration * (1.0 + 1e-9))
 
 
@@ -215,8 +232,14 @@ class SplineScaling(TimingLawPlugin):
     summary = "the thesis's timing law: a cubic spline at a constant rate (eq. 3.7), cycloidal start and stop"
     parameters = (
         SAMPLE_PERIOD,
-        ParameterSpec("jerk_ratio", 0.0, "Jerk limit of each joint = this x its acceleration limit, 1/s "
-                      "(the third term of eq. 3.7); 0: jerk not limited.", min_value=0.0, max_value=1000.0),
+        ParameterSpec(
+            "jerk_ratio",
+            0.0,
+            "Jerk limit of each joint = this x its acceleration limit, 1/s "
+            "(the third term of eq. 3.7); 0: jerk not limited.",
+            min_value=0.0,
+            max_value=1000.0,
+        ),
     )
 
     jerk_ratio: float = 0.0
@@ -226,4 +249,3 @@ class SplineScaling(TimingLawPlugin):
         path = SplinePath(request.points, request.lower, request.upper)
         jerk = request.acceleration * self.jerk_ratio if self.jerk_ratio > 0.0 else None
         return scaled_timing(path, request.velocity, request.acceleration, jerk)
-

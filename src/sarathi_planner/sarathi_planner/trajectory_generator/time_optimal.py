@@ -75,9 +75,11 @@ class GridTiming:
         self.path_acceleration = (self.x[1:] - self.x[:-1]) / (2.0 * self._ds)
         speed_sum = self._sd[:-1] + self._sd[1:]
         if np.any(speed_sum <= 0.0):
-            raise SarathiError("the timing stops on the path before its end",
-                               code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                               hint="check the limits; or use the spline_scaling generator")
+            raise SarathiError(
+                "the timing stops on the path before its end",
+                code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+                hint="check the limits; or use the spline_scaling generator",
+            )
         self._dt = 2.0 * self._ds / speed_sum
         self._t = np.concatenate(([0.0], np.cumsum(self._dt)))
         self._piece = path.segment_of(0.5 * (grid[:-1] + grid[1:]))
@@ -110,7 +112,7 @@ class GridTiming:
             x = self.x[:-1] + 2.0 * u * (s - grid[:-1])
             values.append(self.path(s, 1, piece) * u[:, None] + self.path(s, 2, piece) * x[:, None])
         f0, fm, f1 = values
-        b, c = -3.0 * f0 + 4.0 * fm - f1, 2.0 * f0 - 4.0 * fm + 2.0 * f1     # f(r) = f0 + b r + c r^2
+        b, c = -3.0 * f0 + 4.0 * fm - f1, 2.0 * f0 - 4.0 * fm + 2.0 * f1  # f(r) = f0 + b r + c r^2
         with np.errstate(divide="ignore", invalid="ignore"):
             r = np.clip(np.nan_to_num(np.where(c != 0.0, -b / (2.0 * c), 0.0)), 0.0, 1.0)
         peak_acc = np.maximum(np.maximum(np.abs(f0), np.abs(f1)), np.abs(f0 + r * (b + c * r)))
@@ -119,13 +121,19 @@ class GridTiming:
         s = (grid[:-1, None] + np.outer(self._ds, fractions)).ravel()
         pieces = np.repeat(piece, len(fractions))
         x = np.repeat(self.x[:-1], len(fractions)) + 2.0 * np.repeat(u, len(fractions)) * (
-            s - np.repeat(grid[:-1], len(fractions)))
+            s - np.repeat(grid[:-1], len(fractions))
+        )
         speed = np.abs(self.path(s, 1, pieces)) * np.sqrt(np.maximum(x, 0.0))[:, None]
         return float(np.max(speed / velocity)), float(np.max(peak_acc / acceleration))
 
 
-def gridpoints(path: SplinePath, intervals: int, acceleration: np.ndarray | None = None,
-               guide: GridTiming | None = None, tolerance: float = BULGE_TOLERANCE) -> np.ndarray:
+def gridpoints(
+    path: SplinePath,
+    intervals: int,
+    acceleration: np.ndarray | None = None,
+    guide: GridTiming | None = None,
+    tolerance: float = BULGE_TOLERANCE,
+) -> np.ndarray:
     """About `intervals` grid intervals on `path`, plus the spline's knots.
 
     Without a `guide` the grid is uniform in s. With one (a coarse solution), the
@@ -141,8 +149,10 @@ def gridpoints(path: SplinePath, intervals: int, acceleration: np.ndarray | None
     knots = path.knots
     if guide is None:
         step = path.length / intervals
-        pieces = [np.linspace(start, end, max(1, math.ceil((end - start) / step - 1e-9)) + 1)[:-1]
-                  for start, end in zip(knots[:-1], knots[1:])]
+        pieces = [
+            np.linspace(start, end, max(1, math.ceil((end - start) / step - 1e-9)) + 1)[:-1]
+            for start, end in zip(knots[:-1], knots[1:])
+        ]
         grid = np.concatenate(pieces + [knots[-1:]])
     else:
         s = np.union1d(np.linspace(0.0, path.length, 8 * intervals + 1), knots)
@@ -169,8 +179,7 @@ def _with_knots(points: np.ndarray, knots: np.ndarray) -> np.ndarray:
     is_knot = np.isin(grid, knots)
     gaps = np.diff(grid)
     left, right = np.concatenate(([np.inf], gaps)), np.concatenate((gaps, [np.inf]))
-    sliver = ~is_knot & ((np.roll(is_knot, 1) & (left < 0.25 * right))
-                         | (np.roll(is_knot, -1) & (right < 0.25 * left)))
+    sliver = ~is_knot & ((np.roll(is_knot, 1) & (left < 0.25 * right)) | (np.roll(is_knot, -1) & (right < 0.25 * left)))
     return grid[~sliver]
 
 
@@ -183,10 +192,13 @@ def _constraints(velocity: np.ndarray, acceleration: np.ndarray) -> list:
     """toppra's joint velocity and acceleration constraints ("interpolation" discretisation)."""
     import toppra.constraint
 
-    return [toppra.constraint.JointVelocityConstraint(np.column_stack((-velocity, velocity))),
-            toppra.constraint.JointAccelerationConstraint(
-                np.column_stack((-acceleration, acceleration)),
-                discretization_scheme=toppra.constraint.DiscretizationType.Interpolation)]
+    return [
+        toppra.constraint.JointVelocityConstraint(np.column_stack((-velocity, velocity))),
+        toppra.constraint.JointAccelerationConstraint(
+            np.column_stack((-acceleration, acceleration)),
+            discretization_scheme=toppra.constraint.DiscretizationType.Interpolation,
+        ),
+    ]
 
 
 def _solve(path: SplinePath, grid: np.ndarray, constraints: list) -> GridTiming:
@@ -196,15 +208,17 @@ def _solve(path: SplinePath, grid: np.ndarray, constraints: list) -> GridTiming:
     instance = toppra.algorithm.TOPPRA(constraints, path, gridpoints=grid, solver_wrapper="seidel")
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
     if sd is None or not np.all(np.isfinite(sd)):
-        raise SarathiError(f"TOPP-RA found no timing of the path ({instance.problem_data.return_code})",
-                           code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                           hint="check that the velocity and acceleration limits are > 0; or use the "
-                                "spline_scaling generator")
+        raise SarathiError(
+            f"TOPP-RA found no timing of the path ({instance.problem_data.return_code})",
+            code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+            hint="check that the velocity and acceleration limits are > 0; or use the spline_scaling generator",
+        )
     return GridTiming(path, grid, np.asarray(sd, dtype=float) ** 2)
 
 
-def time_optimal(path: SplinePath, velocity: np.ndarray, acceleration: np.ndarray,
-                 intervals: int = 400, guide_intervals: int = 60) -> GridTiming:
+def time_optimal(
+    path: SplinePath, velocity: np.ndarray, acceleration: np.ndarray, intervals: int = 400, guide_intervals: int = 60
+) -> GridTiming:
     """The time-optimal rest-to-rest timing of `path` within the limits (shape (dof,), rad/s, rad/s^2).
 
     TOPP-RA runs twice: on a coarse uniform grid of `guide_intervals`, then on a grid
@@ -221,8 +235,11 @@ def time_optimal(path: SplinePath, velocity: np.ndarray, acceleration: np.ndarra
     peak_velocity, peak_acceleration = timing.peak_ratios(velocity, acceleration)
     scale = max(1.0, peak_velocity, math.sqrt(peak_acceleration))
     if scale > 1.0:
-        logger.debug("TOPP-RA exceeds the limits between grid points by %.2e: slowed by %.6f",
-                     max(peak_velocity, peak_acceleration) - 1.0, scale)
+        logger.debug(
+            "TOPP-RA exceeds the limits between grid points by %.2e: slowed by %.6f",
+            max(peak_velocity, peak_acceleration) - 1.0,
+            scale,
+        )
         timing = timing.rescaled(scale * (1.0 + 1e-9))
     return timing
 
@@ -242,9 +259,14 @@ class Toppra(TimingLawPlugin):
     summary = "time-optimal under joint velocity and acceleration limits (TOPP-RA on a C2 cubic spline)"
     parameters = (
         SAMPLE_PERIOD,
-        ParameterSpec("grid_points", 400, "About how many intervals TOPP-RA's grid has on the path (the "
-                      "spline's knots are added); more: closer to time-optimal, slower.",
-                      min_value=20, max_value=100_000),
+        ParameterSpec(
+            "grid_points",
+            400,
+            "About how many intervals TOPP-RA's grid has on the path (the "
+            "spline's knots are added); more: closer to time-optimal, slower.",
+            min_value=20,
+            max_value=100_000,
+        ),
     )
 
     grid_points: int = 400
@@ -253,4 +275,3 @@ class Toppra(TimingLawPlugin):
         """The continuous time-optimal trajectory of a checked path of two or more points."""
         path = SplinePath(request.points, request.lower, request.upper)
         return time_optimal(path, request.velocity, request.acceleration, self.grid_points)
-

@@ -22,8 +22,13 @@ from sarathi_planner.trajectory_generator.interface import TimingLimits, Traject
 from sarathi_planner.trajectory_generator.path import as_path_array, clean_waypoints
 
 #: every generator's output period (the 4 ms control cycle of the KUKA arm server)
-SAMPLE_PERIOD = ParameterSpec("sample_period_s", 0.004, "Period of the trajectory's samples when the "
-                              "request gives none, s.", min_value=0.0001, max_value=1.0)
+SAMPLE_PERIOD = ParameterSpec(
+    "sample_period_s",
+    0.004,
+    "Period of the trajectory's samples when the request gives none, s.",
+    min_value=0.0001,
+    max_value=1.0,
+)
 #: a trajectory longer than this is refused rather than sampled (a day at 4 ms is 21.6 M samples)
 MAX_SAMPLES = 5_000_000
 
@@ -67,13 +72,14 @@ def check_limits(limits: TimingLimits, dof: int) -> tuple[np.ndarray, np.ndarray
             not a finite number > 0.
     """
     arrays = []
-    for name, unit, value in (("velocity", "rad/s", limits.velocity), ("acceleration", "rad/s^2",
-                                                                      limits.acceleration)):
+    for name, unit, value in (("velocity", "rad/s", limits.velocity), ("acceleration", "rad/s^2", limits.acceleration)):
         array = np.asarray(value, dtype=float)
         if array.shape != (dof,) or not np.all(np.isfinite(array)) or np.any(array <= 0.0):
-            raise SarathiError(f"{name} limits must be {dof} finite numbers > 0 ({unit}), got {array.tolist()}",
-                               code=ErrorCode.INVALID_REQUEST,
-                               hint="give one limit per joint of the path, in the path's joint order")
+            raise SarathiError(
+                f"{name} limits must be {dof} finite numbers > 0 ({unit}), got {array.tolist()}",
+                code=ErrorCode.INVALID_REQUEST,
+                hint="give one limit per joint of the path, in the path's joint order",
+            )
         arrays.append(array)
     return arrays[0], arrays[1]
 
@@ -84,8 +90,11 @@ def position_limits(limits: TimingLimits, dof: int) -> tuple[np.ndarray | None, 
         return None, None
     lower, upper = (np.asarray(v, dtype=float) for v in (limits.position_lower, limits.position_upper))
     if lower.shape != (dof,) or upper.shape != (dof,) or np.any(lower > upper):
-        raise SarathiError(f"position limits must be {dof} pairs lower <= upper (rad)",
-                           code=ErrorCode.INVALID_REQUEST, hint="give one limit pair per joint of the path")
+        raise SarathiError(
+            f"position limits must be {dof} pairs lower <= upper (rad)",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give one limit pair per joint of the path",
+        )
     return lower, upper
 
 
@@ -138,15 +147,20 @@ def sample(timed: TimedPath, period_s: float, request: PathRequest) -> Trajector
             for a trajectory of more than MAX_SAMPLES samples.
     """
     if not (math.isfinite(period_s) and period_s > 0.0):
-        raise SarathiError(f"sample period {period_s} s is not > 0", code=ErrorCode.INVALID_REQUEST,
-                           hint="give the period in seconds, e.g. 0.004, or 0 for the generator's default")
+        raise SarathiError(
+            f"sample period {period_s} s is not > 0",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="give the period in seconds, e.g. 0.004, or 0 for the generator's default",
+        )
     duration = float(timed.duration)
     steps = math.ceil(duration / period_s - 1e-9) if duration > 0.0 else 0
     if steps + 1 > MAX_SAMPLES:
-        raise SarathiError(f"the trajectory lasts {duration:.1f} s: {steps + 1} samples at {period_s} s are "
-                           f"more than {MAX_SAMPLES}", code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
-                           hint="sample it more coarsely, or raise the velocity and acceleration scaling")
-    stretch = steps * period_s / duration if steps else 1.0      # >= 1
+        raise SarathiError(
+            f"the trajectory lasts {duration:.1f} s: {steps + 1} samples at {period_s} s are more than {MAX_SAMPLES}",
+            code=ErrorCode.TRAJECTORY_GENERATION_FAILED,
+            hint="sample it more coarsely, or raise the velocity and acceleration scaling",
+        )
+    stretch = steps * period_s / duration if steps else 1.0  # >= 1
     times = np.arange(steps + 1) * period_s
     positions, velocities, accelerations = timed.evaluate(np.minimum(times / stretch, duration))
     velocities /= stretch
@@ -186,6 +200,5 @@ class TimingLawPlugin(TrajectoryGeneratorPlugin):
     def time_path(self, request: PathRequest) -> TimedPath:
         raise NotImplementedError
 
-    def generate(self, waypoints: np.ndarray, limits: TimingLimits,
-                 sample_period_s: float | None = None) -> Trajectory:
+    def generate(self, waypoints: np.ndarray, limits: TimingLimits, sample_period_s: float | None = None) -> Trajectory:
         return generate(self.time_path, waypoints, limits, sample_period_s or self.sample_period_s)

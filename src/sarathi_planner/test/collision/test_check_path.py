@@ -30,8 +30,11 @@ def blocked(checker, points) -> PathBlocked:
 def test_a_free_path_passes_and_each_kind_of_block_is_named(checker):
     states = free_states(checker, 400)
     start = states[0]
-    near = next(start + d for d in np.random.default_rng(2).normal(0.0, 0.03, (100, 6))
-                if checker.is_valid(start + d) and checker.motion_valid(start, start + d))
+    near = next(
+        start + d
+        for d in np.random.default_rng(2).normal(0.0, 0.03, (100, 6))
+        if checker.is_valid(start + d) and checker.motion_valid(start, start + d)
+    )
     check_path(np.array([start, near, start]), checker, checker.lower_limits, checker.upper_limits, NAMES)
 
     # an edge between two free states that is not free: named, with its index and a contact
@@ -42,8 +45,11 @@ def test_a_free_path_passes_and_each_kind_of_block_is_named(checker):
     assert "plan again" in refused.hint
 
     # a point in collision
-    inside = next(q for q in np.random.default_rng(9).uniform(checker.lower_limits, checker.upper_limits, (500, 6))
-                  if not checker.is_valid(q))
+    inside = next(
+        q
+        for q in np.random.default_rng(9).uniform(checker.lower_limits, checker.upper_limits, (500, 6))
+        if not checker.is_valid(q)
+    )
     refused = blocked(checker, [start, inside])
     assert refused.code == ErrorCode.PATH_IN_COLLISION and refused.index == 1 and "touches" in refused.message
     refused = blocked(checker, [inside, start])

@@ -20,7 +20,9 @@ def test_batched_kinematics_matches_pinocchio(checker, random_states):
     data, geometry_data = robot.model.createData(), pin.GeometryData(robot.geometry_model)
     slot = checker._batch.slot
     for n, q in enumerate(states):
-        pin.updateGeometryPlacements(robot.model, data, robot.geometry_model, geometry_data, checker.full_configuration(q))
+        pin.updateGeometryPlacements(
+            robot.model, data, robot.geometry_model, geometry_data, checker.full_configuration(q)
+        )
         for i, solid in enumerate(robot.solids[: robot.robot_count]):
             placement = geometry_data.oMg[solid.geometry_index]
             f = feats[n, slot[i]]

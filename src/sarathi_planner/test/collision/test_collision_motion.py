@@ -104,7 +104,8 @@ def test_path_valid_and_certify(checker, random_states):
 
 
 def test_an_edge_certified_before_is_answered_without_new_checks_and_a_rejected_one_is_checked_again(
-        checker, random_states):
+    checker, random_states
+):
     rng = np.random.default_rng(5)
     edges = _edges(checker, random_states[:400], rng, 40, (0.2, 1.0))
     first = [checker.motion_valid(a, b) for a, b in edges]
@@ -113,7 +114,7 @@ def test_an_edge_certified_before_is_answered_without_new_checks_and_a_rejected_
     blocked = [(a, b) for (a, b), ok in zip(edges, first) if not ok]
     before = checker.counters.edge_checks
     assert all(checker.motion_valid(a, b) for a, b in free)
-    assert all(checker.motion_valid(b, a) for a, b in free)            # the way back too
+    assert all(checker.motion_valid(b, a) for a, b in free)  # the way back too
     assert checker.counters.edge_checks == before
     assert not any(checker.motion_valid(a, b) for a, b in blocked)
-    assert checker.counters.edge_checks > before                     # not remembered: checked again
+    assert checker.counters.edge_checks > before  # not remembered: checked again

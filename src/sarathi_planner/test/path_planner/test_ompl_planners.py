@@ -40,23 +40,48 @@ def make(cls, **parameters):
 
 
 def problem(start, *key_points, time_limit_s=2.0, validity=None, revision=0):
-    return PlanningProblem(np.array(start, float), np.array(key_points, float), LOWER, UPPER,
-                           validity or Wall(), time_limit_s, True, revision)
+    return PlanningProblem(
+        np.array(start, float),
+        np.array(key_points, float),
+        LOWER,
+        UPPER,
+        validity or Wall(),
+        time_limit_s,
+        True,
+        revision,
+    )
 
 
 def path_is_free(waypoints, wall):
     return all(wall.motion_valid(a, b) for a, b in zip(waypoints[:-1], waypoints[1:]))
 
 
-@pytest.mark.parametrize("name", ["RRTConnect", "RRT", "PRM", "BITstar", "KPIECE1", "BKPIECE1", "LBKPIECE1",
-                                  "RRTstar", "InformedRRTstar", "PRMstar", "FMT", "BFMT", "AORRTC", "SORRTstar"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "RRTConnect",
+        "RRT",
+        "PRM",
+        "BITstar",
+        "KPIECE1",
+        "BKPIECE1",
+        "LBKPIECE1",
+        "RRTstar",
+        "InformedRRTstar",
+        "PRMstar",
+        "FMT",
+        "BFMT",
+        "AORRTC",
+        "SORRTstar",
+    ],
+)
 def test_every_planner_finds_a_certified_path_through_the_gap(name):
     planner = make(getattr(ompl_planners, name))
     wall = Wall()
     result = planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=1.0, validity=wall))
     assert np.array_equal(result.waypoints[0], [-0.5, 0.5]) and np.array_equal(result.waypoints[-1], [0.5, 0.5])
     assert path_is_free(result.waypoints, Wall())
-    assert min(result.waypoints[:, 1]) < -0.6        # it went through the gap
+    assert min(result.waypoints[:, 1]) < -0.6  # it went through the gap
 
 
 def test_key_points_are_passed_in_order():
@@ -72,17 +97,20 @@ def test_key_points_are_passed_in_order():
 def test_a_free_straight_segment_is_taken_without_search():
     wall = Wall()
     result = make(ompl_planners.RRTConnect).plan(problem([-0.5, 0.5], [-0.5, -0.5], validity=wall))
-    assert len(result.waypoints) == 2 and wall.motions == 1     # one edge check, no search
+    assert len(result.waypoints) == 2 and wall.motions == 1  # one edge check, no search
     quick = make(ompl_planners.BITstar).plan(problem([-0.5, 0.5], [-0.5, -0.5], time_limit_s=1e-9))
-    assert len(quick.waypoints) == 2                            # answered, whatever the time limit
+    assert len(quick.waypoints) == 2  # answered, whatever the time limit
 
 
-@pytest.mark.parametrize("start, goal, code", [
-    ([0.0, 0.5], [0.5, 0.5], ErrorCode.START_STATE_IN_COLLISION),
-    ([-0.5, 0.5], [0.7, 0.7], ErrorCode.GOAL_IN_COLLISION),
-    ([-0.5, 0.5], [1.5, 0.5], ErrorCode.JOINT_LIMITS_VIOLATED),
-    ([-0.5, 0.5], [float("nan"), 0.5], ErrorCode.INVALID_JOINT_VALUES),
-])
+@pytest.mark.parametrize(
+    "start, goal, code",
+    [
+        ([0.0, 0.5], [0.5, 0.5], ErrorCode.START_STATE_IN_COLLISION),
+        ([-0.5, 0.5], [0.7, 0.7], ErrorCode.GOAL_IN_COLLISION),
+        ([-0.5, 0.5], [1.5, 0.5], ErrorCode.JOINT_LIMITS_VIOLATED),
+        ([-0.5, 0.5], [float("nan"), 0.5], ErrorCode.INVALID_JOINT_VALUES),
+    ],
+)
 def test_bad_endpoints_are_named(start, goal, code):
     with pytest.raises(SarathiError) as caught:
         make(ompl_planners.RRTConnect).plan(problem(start, goal))
@@ -93,25 +121,28 @@ def test_an_unsolvable_problem_ends_at_its_time_limit_with_timeout():
     # a sampling planner cannot tell "no path" from "not found yet": it is a timeout
     class Closed(Wall):
         def is_valid(self, q):
-            return abs(q[0]) >= 0.05 and super().is_valid(q)      # no gap at all
+            return abs(q[0]) >= 0.05 and super().is_valid(q)  # no gap at all
+
     with pytest.raises(SarathiError) as caught:
-        make(ompl_planners.RRTConnect).plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=0.2,
-                                                    validity=Closed()))
+        make(ompl_planners.RRTConnect).plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=0.2, validity=Closed()))
     assert caught.value.code == ErrorCode.TIMEOUT and "time" in caught.value.hint
 
 
 @pytest.mark.parametrize("name", ["RRTstar", "RRTConnect", "PRM", "BITstar"])
 def test_a_cancelled_request_stops_searching_soon_with_cancelled(name):
-    class Closed(Wall):                 # unsolvable: the search would use its whole time
+    class Closed(Wall):  # unsolvable: the search would use its whole time
         def is_valid(self, q):
             return abs(q[0]) >= 0.05 and super().is_valid(q)
+
     asked = time.monotonic()
-    cancelled = dataclasses.replace(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=10.0, validity=Closed()),
-                                    cancelled=lambda: time.monotonic() > asked + 0.2)
+    cancelled = dataclasses.replace(
+        problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=10.0, validity=Closed()),
+        cancelled=lambda: time.monotonic() > asked + 0.2,
+    )
     with pytest.raises(SarathiError) as caught:
         make(getattr(ompl_planners, name)).plan(cancelled)
     assert caught.value.code == ErrorCode.CANCELLED and caught.value.hint
-    assert time.monotonic() - asked < 5.0           # not the 10 s it was given (a loaded machine: seconds)
+    assert time.monotonic() - asked < 5.0  # not the 10 s it was given (a loaded machine: seconds)
 
 
 def test_prm_keeps_its_roadmap_while_the_scene_stays_the_same():
@@ -120,9 +151,9 @@ def test_prm_keeps_its_roadmap_while_the_scene_stays_the_same():
     planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=3.0, validity=wall, revision=3))
     first = planner._setup
     planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=3.0, validity=wall, revision=3))
-    assert planner._setup is first                     # reused
+    assert planner._setup is first  # reused
     planner.plan(problem([-0.4, 0.6], [0.6, 0.4], time_limit_s=3.0, validity=wall, revision=4))
-    assert planner._setup is not first                 # the scene changed: a new roadmap
+    assert planner._setup is not first  # the scene changed: a new roadmap
 
 
 def test_the_shortcutter_shortens_and_keeps_every_edge_certified():
@@ -135,7 +166,7 @@ def test_the_shortcutter_shortens_and_keeps_every_edge_certified():
     assert path_length(short) < path_length(detour) - 0.2
     assert np.array_equal(short[0], detour[0]) and np.array_equal(short[-1], detour[-1])
     assert path_is_free(short, Wall()) and len(short) <= len(detour)
-    assert min(short[:, 1]) < -0.6                     # still through the gap: no edge cut the wall
+    assert min(short[:, 1]) < -0.6  # still through the gap: no edge cut the wall
 
 
 class Careless(Wall):
@@ -149,7 +180,7 @@ class Careless(Wall):
 def test_lazy_edges_are_certified_and_a_refused_one_is_planned_again(name):
     planner = make(getattr(ompl_planners, name))
     result = planner.plan(problem([-0.5, 0.5], [0.5, 0.5], time_limit_s=2.0, validity=Careless()))
-    assert path_is_free(result.waypoints, Wall())          # through the gap, whatever the screen said
+    assert path_is_free(result.waypoints, Wall())  # through the gap, whatever the screen said
     assert planner._fallbacks >= 1
 
 

@@ -30,10 +30,13 @@ def test_without_a_scene_nothing_is_planned_and_the_hint_says_how_to_load_one(wo
     assert "./sarathi scene load" in caught.value.hint and "obstacles: []" in caught.value.hint
 
 
-@pytest.mark.parametrize("position, quaternion, says", [
-    ((math.nan, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0), "position is not finite"),
-    ((0.5, 0.0, 0.5), (0.0, 0.0, 0.0, 0.0), "quaternion is zero"),
-])
+@pytest.mark.parametrize(
+    "position, quaternion, says",
+    [
+        ((math.nan, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0), "position is not finite"),
+        ((0.5, 0.0, 0.5), (0.0, 0.0, 0.0, 0.0), "quaternion is zero"),
+    ],
+)
 def test_a_malformed_pose_is_an_invalid_request_not_an_internal_error(world, position, quaternion, says):
     point = KeyPoint(type=KeyPoint.CARTESIAN, link_name="tcp")
     p = point.pose.pose
@@ -55,18 +58,18 @@ def test_encoder_noise_on_the_held_hand_keeps_the_checker_and_a_moved_hand_rebui
     rest = np.where(held, 0.2, 0.0)
     world.set_scene(Scene())
     rng = np.random.default_rng(7)
-    noisy = lambda: rest + rng.normal(0.0, 1e-3, len(names))       # noqa: E731  1 mrad encoders
+    noisy = lambda: rest + rng.normal(0.0, 1e-3, len(names))  # noqa: E731  1 mrad encoders
     for _ in range(50):
         world.set_joint_state(names, noisy())
     first, _ = world.checker()
     rebuilt = 0
-    for _ in range(40):                                              # requests, 5 samples apart
+    for _ in range(40):  # requests, 5 samples apart
         for _ in range(5):
             world.set_joint_state(names, noisy())
         checker, start = world.checker()
         rebuilt += checker is not first
         first = checker
-        assert np.allclose(start, 0.0, atol=5e-3)                    # the active joints: the latest sample
+        assert np.allclose(start, 0.0, atol=5e-3)  # the active joints: the latest sample
     assert rebuilt == 0
     # the held values are the mean: within a few tenths of a milliradian of the truth
     q_held = first.full_configuration(np.zeros(6))[world._passive_indices()]

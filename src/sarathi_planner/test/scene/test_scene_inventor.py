@@ -51,15 +51,19 @@ def fails(body, line, column, text, **kwargs):
 
 
 def test_translation_then_rotation_turns_the_shape_in_place():
-    part = only_part("Translation { translation 100 0 0 }\nRotation { rotation 0 0 1 1.5707963267948966 }\n"
-                     "DEF __triangulate__ Cube { width 10 height 20 depth 30 }")
+    part = only_part(
+        "Translation { translation 100 0 0 }\nRotation { rotation 0 0 1 1.5707963267948966 }\n"
+        "DEF __triangulate__ Cube { width 10 height 20 depth 30 }"
+    )
     assert np.allclose(part.pose[:3, 3], [0.1, 0, 0], atol=TOL)
     assert np.allclose(part.pose[:3, :3], rotation_z(math.pi / 2), atol=TOL)
 
 
 def test_rotation_then_translation_moves_along_the_turned_axis():
-    part = only_part("Rotation { rotation 0 0 1 1.5707963267948966 }\nTranslation { translation 100 0 0 }\n"
-                     "DEF __triangulate__ Cube { width 10 height 20 depth 30 }")
+    part = only_part(
+        "Rotation { rotation 0 0 1 1.5707963267948966 }\nTranslation { translation 100 0 0 }\n"
+        "DEF __triangulate__ Cube { width 10 height 20 depth 30 }"
+    )
     assert np.allclose(part.pose[:3, 3], [0, 0.1, 0], atol=TOL)
     assert np.allclose(part.pose[:3, :3], rotation_z(math.pi / 2), atol=TOL)
 
@@ -87,15 +91,16 @@ def test_separators_restore_the_transform_groups_do_not():
 
 
 def test_rotations_accumulate_left_to_right():
-    part = only_part("Rotation { rotation 0 0 1 0.3 }\nRotation { rotation 1 0 0 0.4 }\n"
-                     "DEF __triangulate__ Cube {}")
+    part = only_part("Rotation { rotation 0 0 1 0.3 }\nRotation { rotation 1 0 0 0.4 }\nDEF __triangulate__ Cube {}")
     expected = axis_angle_matrix((0, 0, 1), 0.3) @ axis_angle_matrix((1, 0, 0), 0.4)
     assert np.allclose(part.pose, expected, atol=TOL)
 
 
 def test_scale_scales_later_translations_and_dimensions_only():
-    part = only_part("Scale { scaleFactor 2 3 4 }\nTranslation { translation 10 10 10 }\n"
-                     "DEF __triangulate__ Cube { width 10 height 10 depth 10 }")
+    part = only_part(
+        "Scale { scaleFactor 2 3 4 }\nTranslation { translation 10 10 10 }\n"
+        "DEF __triangulate__ Cube { width 10 height 10 depth 10 }"
+    )
     assert np.allclose(part.pose[:3, 3], [0.02, 0.03, 0.04], atol=TOL)
     assert part.shape.kind is ShapeKind.BOX
     assert np.allclose(part.shape.dimensions, [0.02, 0.03, 0.04], atol=TOL)
@@ -105,16 +110,21 @@ def test_millimetres_become_metres_and_the_unit_is_an_option():
     part = only_part("Translation { translation 1000 -250 5 }\nDEF __triangulate__ Cube { width 1 height 2 depth 3 }")
     assert np.allclose(part.pose[:3, 3], [1.0, -0.25, 0.005], atol=TOL)
     assert np.allclose(part.shape.dimensions, [0.001, 0.002, 0.003], atol=TOL)
-    metres = only_part("Translation { translation 1 2 3 }\nDEF __triangulate__ Sphere {}",
-                       options=InventorOptions(length_unit_m=1.0))
+    metres = only_part(
+        "Translation { translation 1 2 3 }\nDEF __triangulate__ Sphere {}", options=InventorOptions(length_unit_m=1.0)
+    )
     assert np.allclose(metres.pose[:3, 3], [1, 2, 3]) and metres.shape.dimensions == (1.0,)
 
 
 def test_transform_node_equals_its_translation_rotation_scale():
-    combined = only_part("Transform { translation 10 20 30 rotation 0 1 0 0.7 scaleFactor 2 2 2 }\n"
-                         "DEF __triangulate__ Sphere { radius 5 }")
-    separate = only_part("Translation { translation 10 20 30 }\nRotation { rotation 0 1 0 0.7 }\n"
-                         "Scale { scaleFactor 2 2 2 }\nDEF __triangulate__ Sphere { radius 5 }")
+    combined = only_part(
+        "Transform { translation 10 20 30 rotation 0 1 0 0.7 scaleFactor 2 2 2 }\n"
+        "DEF __triangulate__ Sphere { radius 5 }"
+    )
+    separate = only_part(
+        "Translation { translation 10 20 30 }\nRotation { rotation 0 1 0 0.7 }\n"
+        "Scale { scaleFactor 2 2 2 }\nDEF __triangulate__ Sphere { radius 5 }"
+    )
     assert np.allclose(combined.pose, separate.pose, atol=TOL)
     assert combined.shape.dimensions == pytest.approx((0.01,)) == separate.shape.dimensions
 
@@ -125,8 +135,10 @@ def test_transform_centre_rotates_about_that_point():
 
 
 def test_matrix_transform_and_rotation_xyz():
-    part = only_part("MatrixTransform { matrix 1 0 0 0  0 1 0 0  0 0 1 0  10 20 30 1 }\n"
-                     "RotationXYZ { axis Z angle 1.5707963267948966 }\nDEF __triangulate__ Cube {}")
+    part = only_part(
+        "MatrixTransform { matrix 1 0 0 0  0 1 0 0  0 0 1 0  10 20 30 1 }\n"
+        "RotationXYZ { axis Z angle 1.5707963267948966 }\nDEF __triangulate__ Cube {}"
+    )
     assert np.allclose(part.pose[:3, 3], [0.01, 0.02, 0.03], atol=TOL)
     assert np.allclose(part.pose[:3, :3], rotation_z(math.pi / 2), atol=TOL)
 
@@ -149,20 +161,23 @@ def test_defaults_of_the_shapes():
 def test_an_inventor_cylinder_lies_along_y():
     part = only_part("DEF __triangulate__ Cylinder { radius 10 height 40 }")
     assert part.shape.kind is ShapeKind.CYLINDER
-    assert np.allclose(part.pose[:3, 2], [0, 1, 0], atol=TOL)   # our axis (z) is Inventor's y
+    assert np.allclose(part.pose[:3, 2], [0, 1, 0], atol=TOL)  # our axis (z) is Inventor's y
     assert np.isclose(np.linalg.det(part.pose[:3, :3]), 1.0)
 
 
 def test_a_scale_along_the_cylinder_axis_is_fine_across_it_is_refused():
     part = only_part("Scale { scaleFactor 2 3 2 }\nDEF __triangulate__ Cylinder { radius 10 height 40 }")
     assert part.shape.dimensions == pytest.approx((0.02, 0.12))
-    fails("DEF o mpkObstacle {\nScale { scaleFactor 2 1 1 }\nDEF __triangulate__ Cylinder {}\n}", 4, 21,
-          "elliptic")
+    fails("DEF o mpkObstacle {\nScale { scaleFactor 2 1 1 }\nDEF __triangulate__ Cylinder {}\n}", 4, 21, "elliptic")
 
 
 def test_non_uniform_scale_on_a_sphere_is_refused():
-    error = fails("DEF o mpkObstacle {\n  Scale { scaleFactor 1 2 1 }\n  DEF __triangulate__ Sphere { radius 5 }\n}",
-                  4, 23, "ellipsoid")
+    error = fails(
+        "DEF o mpkObstacle {\n  Scale { scaleFactor 1 2 1 }\n  DEF __triangulate__ Sphere { radius 5 }\n}",
+        4,
+        23,
+        "ellipsoid",
+    )
     assert "same factor" in error.hint
 
 
@@ -175,9 +190,11 @@ def test_uniform_and_mirrored_scales_keep_primitives():
 
 
 def test_a_sheared_cube_becomes_its_exact_parallelepiped():
-    part = only_part("Translation { translation 5 0 0 }\nScale { scaleFactor 2 1 1 }\n"
-                     "Rotation { rotation 0 0 1 0.7853981633974483 }\n"
-                     "DEF __triangulate__ Cube { width 10 height 10 depth 10 }")
+    part = only_part(
+        "Translation { translation 5 0 0 }\nScale { scaleFactor 2 1 1 }\n"
+        "Rotation { rotation 0 0 1 0.7853981633974483 }\n"
+        "DEF __triangulate__ Cube { width 10 height 10 depth 10 }"
+    )
     assert part.shape.kind is ShapeKind.MESH and part.shape.triangles.shape == (12, 3)
     world = part.shape.vertices + part.pose[:3, 3]
     half = 0.005 * math.sqrt(2)
@@ -194,23 +211,28 @@ def test_non_positive_dimensions_are_refused():
 
 
 def test_indexed_face_set_becomes_a_mesh_in_metres():
-    part = only_part("Translation { translation 0 0 100 }\nCoordinate3 { point [0 0 0, 10 0 0, 10 10 0, 0 10 0] }\n"
-                     "DEF __triangulate__ IndexedFaceSet { coordIndex [0, 1, 2, 3, -1] }")
+    part = only_part(
+        "Translation { translation 0 0 100 }\nCoordinate3 { point [0 0 0, 10 0 0, 10 10 0, 0 10 0] }\n"
+        "DEF __triangulate__ IndexedFaceSet { coordIndex [0, 1, 2, 3, -1] }"
+    )
     assert part.shape.kind is ShapeKind.MESH
     assert part.shape.triangles.tolist() == [[0, 1, 2], [0, 2, 3]]
     assert np.allclose(part.shape.vertices[2] + part.pose[:3, 3], [0.01, 0.01, 0.1])
 
 
 def test_use_repeats_a_node_with_the_current_transform():
-    parts = obstacle("DEF peg Separator { DEF __triangulate__ Cube { width 10 } }\n"
-                     "Translation { translation 0 0 500 }\nUSE peg").parts
+    parts = obstacle(
+        "DEF peg Separator { DEF __triangulate__ Cube { width 10 } }\nTranslation { translation 0 0 500 }\nUSE peg"
+    ).parts
     assert len(parts) == 2 and np.allclose(parts[1].pose[:3, 3], [0, 0, 0.5])
     assert parts[0].shape == parts[1].shape
 
 
 def test_switch_selects_children():
-    parts = obstacle("DEF __triangulate__ Group {\n Switch { Cube {} Sphere {} }\n"
-                     " Switch { whichChild 1 Cube {} Sphere {} }\n Switch { whichChild -3 Cube {} Sphere {} } }").parts
+    parts = obstacle(
+        "DEF __triangulate__ Group {\n Switch { Cube {} Sphere {} }\n"
+        " Switch { whichChild 1 Cube {} Sphere {} }\n Switch { whichChild -3 Cube {} Sphere {} } }"
+    ).parts
     assert [p.shape.kind for p in parts] == [ShapeKind.SPHERE, ShapeKind.BOX, ShapeKind.SPHERE]
 
 
@@ -236,8 +258,10 @@ DEF solid mpkObstacle { DEF __triangulate__ Separator { Cube {} Sphere {} } }
 
 
 def test_robot_pose_file_and_rotation():
-    scene = load('Translation { translation 0 0 1000 }\n'
-                 'DEF robot mpkRobot { fileName "arm.rob" translation 10 20 30 rotation 0 0 1 1.5707963267948966 }')
+    scene = load(
+        "Translation { translation 0 0 1000 }\n"
+        'DEF robot mpkRobot { fileName "arm.rob" translation 10 20 30 rotation 0 0 1 1.5707963267948966 }'
+    )
     assert scene.robot_file == "arm.rob"
     assert np.allclose(scene.robot_pose[:3, 3], [0.01, 0.02, 1.03], atol=TOL)
     assert np.allclose(scene.robot_pose[:3, :3], rotation_z(math.pi / 2), atol=TOL)
@@ -250,8 +274,10 @@ def test_shapes_outside_obstacles_are_not_part_of_the_scene():
 
 def test_unknown_nodes_in_obstacles_are_skipped_with_one_warning(caplog):
     with caplog.at_level(logging.WARNING, "sarathi_planner.scene.inventor"):
-        scene = load("DEF o mpkObstacle {\n Material { diffuseColor 1 0 0 }\n DrawStyle { style LINES }\n"
-                     " Material { }\n DEF __triangulate__ Cube {}\n}")
+        scene = load(
+            "DEF o mpkObstacle {\n Material { diffuseColor 1 0 0 }\n DrawStyle { style LINES }\n"
+            " Material { }\n DEF __triangulate__ Cube {}\n}"
+        )
     assert len(scene.obstacles[0].parts) == 1
     (record,) = [r for r in caplog.records if "skipped" in r.getMessage()]
     assert "DrawStyle (1" in record.getMessage() and "Material (2, first at <test>:3:2)" in record.getMessage()
@@ -280,9 +306,12 @@ def write(path, text):
 def test_file_includes_are_relative_to_the_including_file(tmp_path):
     write(tmp_path / "parts" / "peg.iv", HEADER + 'Translation { translation 0 0 100 }\nFile { name "tip.iv" }\n')
     write(tmp_path / "parts" / "tip.iv", HEADER + "Sphere { radius 10 }\n")
-    main = write(tmp_path / "scene" / "main.iv", HEADER + 'DEF peg mpkObstacle {\n'
-                 '  Translation { translation 1000 0 0 }\n  DEF __triangulate__ File { name "../parts/peg.iv" }\n'
-                 '  Cube { }\n}\n')
+    main = write(
+        tmp_path / "scene" / "main.iv",
+        HEADER + "DEF peg mpkObstacle {\n"
+        '  Translation { translation 1000 0 0 }\n  DEF __triangulate__ File { name "../parts/peg.iv" }\n'
+        "  Cube { }\n}\n",
+    )
     scene = load_scene(main)
     sphere, cube = scene.obstacles[0].parts, scene.obstacles[1].parts
     assert [o.id for o in scene.obstacles] == ["peg", "peg.visual"]
@@ -292,10 +321,14 @@ def test_file_includes_are_relative_to_the_including_file(tmp_path):
 
 
 def test_mpk_include_file_reads_whole_scenes_in_a_separator(tmp_path):
-    write(tmp_path / "more.iv", HEADER + "Translation { translation 0 0 100 }\n"
-          "DEF extra mpkObstacle { DEF __triangulate__ Cube {} }\n")
-    main = write(tmp_path / "main.iv", HEADER + 'mpkIncludeFile { fileName "more.iv" }\n'
-                 "DEF own mpkObstacle { DEF __triangulate__ Cube {} }\n")
+    write(
+        tmp_path / "more.iv",
+        HEADER + "Translation { translation 0 0 100 }\nDEF extra mpkObstacle { DEF __triangulate__ Cube {} }\n",
+    )
+    main = write(
+        tmp_path / "main.iv",
+        HEADER + 'mpkIncludeFile { fileName "more.iv" }\nDEF own mpkObstacle { DEF __triangulate__ Cube {} }\n',
+    )
     scene = load_scene(str(main))
     extra, own = scene.obstacles
     assert np.allclose(extra.parts[0].pose[:3, 3], [0, 0, 0.1]) and np.allclose(own.parts[0].pose, np.eye(4))
@@ -351,7 +384,10 @@ def appendix_b():
 
 def test_appendix_b_obstacles_and_robot(appendix_b):
     assert [(o.id, o.check_collision, len(o.parts)) for o in appendix_b.obstacles] == [
-        ("box", True, 1), ("cyl", True, 1), ("table", True, 1)]
+        ("box", True, 1),
+        ("cyl", True, 1),
+        ("table", True, 1),
+    ]
     assert appendix_b.robot_file == "kuka.rob"
     expected_robot = np.eye(4)
     # the file's translation (-100, 85, 185) mm places MPK's kuka.rob origin, 185 mm above the
@@ -378,8 +414,8 @@ def test_appendix_b_cylinder_stands_almost_upright(appendix_b):
     assert np.allclose(axis, [0.0, math.cos(1.57), -math.sin(1.57)], rtol=0, atol=TOL)
     assert np.allclose(axis, [0.0, 7.963267107332633e-04, -0.9999996829318346], rtol=0, atol=TOL)
     tilt_from_vertical = math.acos(abs(axis[2]))
-    assert tilt_from_vertical == pytest.approx(math.pi / 2 - 1.57, abs=TOL)   # 0.8 mrad
-    expected = axis_angle_matrix((1, 0, 0), -1.57 - math.pi / 2)              # = Rx(-1.57) · Rx(-pi/2)
+    assert tilt_from_vertical == pytest.approx(math.pi / 2 - 1.57, abs=TOL)  # 0.8 mrad
+    expected = axis_angle_matrix((1, 0, 0), -1.57 - math.pi / 2)  # = Rx(-1.57) · Rx(-pi/2)
     assert np.allclose(part.pose[:3, :3], expected[:3, :3], rtol=0, atol=TOL)
 
 

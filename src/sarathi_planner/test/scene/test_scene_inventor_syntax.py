@@ -27,16 +27,34 @@ def raises_at(line, column, call, *args, **kwargs):
 def test_tokens_punctuation_words_numbers_strings():
     tokens = tokenize('DEF a Cube { width 1.5e2 } [1, -2] (SIDES | TOP) "x y.iv"')
     assert [t.kind for t in tokens] == [
-        TokenKind.WORD, TokenKind.WORD, TokenKind.WORD, TokenKind.LBRACE, TokenKind.WORD,
-        TokenKind.NUMBER, TokenKind.RBRACE, TokenKind.LBRACKET, TokenKind.NUMBER, TokenKind.COMMA,
-        TokenKind.NUMBER, TokenKind.RBRACKET, TokenKind.LPAREN, TokenKind.WORD, TokenKind.BAR,
-        TokenKind.WORD, TokenKind.RPAREN, TokenKind.STRING, TokenKind.EOF]
+        TokenKind.WORD,
+        TokenKind.WORD,
+        TokenKind.WORD,
+        TokenKind.LBRACE,
+        TokenKind.WORD,
+        TokenKind.NUMBER,
+        TokenKind.RBRACE,
+        TokenKind.LBRACKET,
+        TokenKind.NUMBER,
+        TokenKind.COMMA,
+        TokenKind.NUMBER,
+        TokenKind.RBRACKET,
+        TokenKind.LPAREN,
+        TokenKind.WORD,
+        TokenKind.BAR,
+        TokenKind.WORD,
+        TokenKind.RPAREN,
+        TokenKind.STRING,
+        TokenKind.EOF,
+    ]
     assert tokens[5].value == 150.0 and tokens[10].value == -2.0
     assert tokens[17].value == "x y.iv"
 
 
-@pytest.mark.parametrize("text, value", [("120", 120.0), ("-1.57", -1.57), ("+.5", 0.5), ("1e-3", 0.001),
-                                         ("2.5E+2", 250.0), ("7.", 7.0), ("0x1F", 31.0)])
+@pytest.mark.parametrize(
+    "text, value",
+    [("120", 120.0), ("-1.57", -1.57), ("+.5", 0.5), ("1e-3", 0.001), ("2.5E+2", 250.0), ("7.", 7.0), ("0x1F", 31.0)],
+)
 def test_numbers(text, value):
     token = tokenize(text)[0]
     assert token.kind is TokenKind.NUMBER and token.value == value
@@ -45,7 +63,12 @@ def test_numbers(text, value):
 def test_comments_run_to_the_end_of_the_line_and_positions_are_counted():
     tokens = tokenize("#Inventor V2.0 ascii\n  Cube { # width 3 }\n\twidth 4 }\n")
     assert [(t.text, t.line, t.column) for t in tokens[:-1]] == [
-        ("Cube", 2, 3), ("{", 2, 8), ("width", 3, 2), ("4", 3, 8), ("}", 3, 10)]
+        ("Cube", 2, 3),
+        ("{", 2, 8),
+        ("width", 3, 2),
+        ("4", 3, 8),
+        ("}", 3, 10),
+    ]
 
 
 def test_strings_with_escapes_and_hashes_and_newlines():
@@ -94,7 +117,9 @@ def test_header_only_is_an_empty_scene():
 
 
 def test_unclosed_brace_names_the_open_brace():
-    error = raises_at(4, 13, parse, HEADER + "Separator {\n  Translation { translation 1 2 3 }\n  Separator {\n  Cube { }\n")
+    error = raises_at(
+        4, 13, parse, HEADER + "Separator {\n  Translation { translation 1 2 3 }\n  Separator {\n  Cube { }\n"
+    )
     assert "unbalanced braces" in error.message and "never closed" in error.message
 
 
@@ -130,7 +155,9 @@ def test_a_node_needs_braces():
 
 
 def test_tree_fields_children_def_use_and_skipped_nodes():
-    nodes = parse(HEADER + """
+    nodes = parse(
+        HEADER
+        + """
 DEF thing Separator {
     renderCaching ON
     Material { diffuseColor [1 0 0, 0 1 0] ambientColor 0 0 0 Inner { x { } } }
@@ -139,7 +166,9 @@ DEF thing Separator {
     USE c
     File { name "sub dir/a.iv" }
 }
-""", "t.iv")
+""",
+        "t.iv",
+    )
     (top,) = nodes
     assert top.type_name == "Separator" and top.def_name == "thing"
     assert top.fields["renderCaching"].values == ("ON",)
@@ -154,7 +183,8 @@ DEF thing Separator {
 
 
 def test_multiple_value_fields():
-    (coords, faces) = parse(HEADER + "Coordinate3 { point [0 0 0, 1 0 0, 0 1 0,] }\n"
-                                     "IndexedFaceSet { coordIndex [0, 1, 2, -1] }")
+    (coords, faces) = parse(
+        HEADER + "Coordinate3 { point [0 0 0, 1 0 0, 0 1 0,] }\nIndexedFaceSet { coordIndex [0, 1, 2, -1] }"
+    )
     assert coords.fields["point"].values == (0, 0, 0, 1, 0, 0, 0, 1, 0)
     assert faces.fields["coordIndex"].values == (0, 1, 2, -1)

@@ -81,6 +81,7 @@ def test_swapped_loaders():
 
         def load(self, text, source, base_dir):
             from sarathi_planner.scene.model import Scene
+
             return Scene(robot_file=text)
 
     assert load_scene("FAKE 1", loaders={"fake": Fake}).robot_file == "FAKE 1"
@@ -88,7 +89,7 @@ def test_swapped_loaders():
         load_scene(IV, loaders={"fake": Fake})
 
 
-PLUGIN = '''
+PLUGIN = """
 from sarathi_planner.scene.loaders import SceneLoader
 from sarathi_planner.scene.model import Scene
 
@@ -107,7 +108,7 @@ class Text(SceneLoader):
 
 class Old(Text):
     interface_version = 0
-'''
+"""
 
 
 def install_plugin(site: pathlib.Path) -> None:
@@ -116,7 +117,8 @@ def install_plugin(site: pathlib.Path) -> None:
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: textscene\nVersion: 1.0\n")
     (info / "entry_points.txt").write_text(
-        "[sarathi.scene_loaders]\ntext = textscene_plugins:Text\nold = textscene_plugins:Old\n")
+        "[sarathi.scene_loaders]\ntext = textscene_plugins:Text\nold = textscene_plugins:Old\n"
+    )
 
 
 def test_an_installed_plugin_is_found_by_extension_and_header(tmp_path, monkeypatch):

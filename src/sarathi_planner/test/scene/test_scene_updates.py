@@ -42,7 +42,7 @@ def test_move_to_a_pose_keeps_the_parts_relative_to_the_first(scene):
     moved = apply_update(scene, SceneUpdate.move("rack", pose=at(0, 2, 0, math.pi / 2)))
     first, second = moved.obstacle("rack").parts
     assert np.allclose(first.pose, at(0, 2, 0, math.pi / 2))
-    assert np.allclose(second.pose[:3, 3], [-0.5, 2, 0])     # was 0.5 m along +y of the first part
+    assert np.allclose(second.pose[:3, 3], [-0.5, 2, 0])  # was 0.5 m along +y of the first part
     assert moved.revision == 5 and moved.obstacle("table") is scene.obstacle("table")
 
 

@@ -39,7 +39,8 @@ def write_box_stl(path, size=(1.0, 2.0, 3.0)):
 
 def test_the_documented_example_loads(tmp_path):
     write_box_stl(tmp_path / "part.stl", (10.0, 20.0, 30.0))
-    scene = load("""
+    scene = load(
+        """
         robot: {pose: {xyz: [-0.1, 0.085, 0.0], rpy: [0, 0, 0]}}
         obstacles:
           - id: table
@@ -51,7 +52,9 @@ def test_the_documented_example_loads(tmp_path):
           - id: part
             mesh: {file: part.stl, scale: 0.001}
             check_collision: true
-        """, tmp_path)
+        """,
+        tmp_path,
+    )
     assert np.allclose(scene.robot_pose[:3, 3], [-0.1, 0.085, 0.0])
     table, cyl, part = scene.obstacles
     assert table.parts[0].shape == Shape.box(1.2, 1.2, 0.01)
@@ -145,8 +148,9 @@ def random_scene(rng):
 def assert_same_scene(a, b):
     assert a.robot_file == b.robot_file
     assert np.allclose(a.robot_pose, b.robot_pose, rtol=0, atol=TOL)
-    assert [(o.id, o.check_collision, len(o.parts)) for o in a.obstacles] == \
-        [(o.id, o.check_collision, len(o.parts)) for o in b.obstacles]
+    assert [(o.id, o.check_collision, len(o.parts)) for o in a.obstacles] == [
+        (o.id, o.check_collision, len(o.parts)) for o in b.obstacles
+    ]
     for x, y in zip(a.obstacles, b.obstacles):
         for p, q in zip(x.parts, y.parts):
             assert p.shape.kind is q.shape.kind
@@ -195,8 +199,12 @@ def test_unknown_keys():
     error = fails("obstacles:\n  - id: a\n    box: [1, 1, 1]\n    colour: red\n", 4, 5, "unknown key 'colour'")
     assert "check_collision" in error.hint
     fails("robots: {}\n", 1, 1, "unknown key 'robots'")
-    fails("obstacles:\n  - {id: a, pose: {xyz: [0, 0, 0], rot: [0, 0, 0]}, sphere: {radius: 1}}\n", 2, 36,
-          "unknown key 'rot'")
+    fails(
+        "obstacles:\n  - {id: a, pose: {xyz: [0, 0, 0], rot: [0, 0, 0]}, sphere: {radius: 1}}\n",
+        2,
+        36,
+        "unknown key 'rot'",
+    )
 
 
 def test_wrong_types():
@@ -215,13 +223,21 @@ def test_nan_infinity_and_non_positive_dimensions():
     fails("obstacles:\n  - id: a\n    sphere: {radius: .inf}\n", 3, 22, "finite")
     fails("obstacles:\n  - id: a\n    box: [1, -2, 1]\n", 3, 14, "greater than 0")
     fails("obstacles:\n  - id: a\n    cylinder: {radius: 0.1, height: 0}\n", 3, 37, "greater than 0")
-    fails("obstacles:\n  - id: a\n    mesh: {vertices: [[0, 0, 0]], triangles: [[0, 0, 0]], scale: -1}\n",
-          3, 66, "greater than 0")
+    fails(
+        "obstacles:\n  - id: a\n    mesh: {vertices: [[0, 0, 0]], triangles: [[0, 0, 0]], scale: -1}\n",
+        3,
+        66,
+        "greater than 0",
+    )
 
 
 def test_duplicates():
-    error = fails("obstacles:\n  - {id: a, box: [1, 1, 1]}\n  - {id: b, box: [1, 1, 1]}\n  - {id: a, sphere: {radius: 1}}\n",
-                  4, 10, "duplicate obstacle id 'a'")
+    error = fails(
+        "obstacles:\n  - {id: a, box: [1, 1, 1]}\n  - {id: b, box: [1, 1, 1]}\n  - {id: a, sphere: {radius: 1}}\n",
+        4,
+        10,
+        "duplicate obstacle id 'a'",
+    )
     assert "s.yaml:2:10" in error.message
     fails("obstacles:\n  - id: a\n    box: [1, 1, 1]\n    id: b\n", 4, 5, "duplicate key 'id'")
 
@@ -233,18 +249,33 @@ def test_shape_rules():
     fails("obstacles:\n  - id: a\n    parts: []\n", 3, 12, "is empty")
     fails("obstacles:\n  - box: [1, 1, 1]\n", 2, 5, "has no 'id'")
     fails("obstacles:\n  - id: a\n    cylinder: {radius: 1}\n", 3, 15, "has no 'height'")
-    fails("obstacles:\n  - id: a\n    mesh: {vertices: [[0, 0, 0]], triangles: [[0, 1, 2]]}\n", 3, 51, "not a vertex index")
+    fails(
+        "obstacles:\n  - id: a\n    mesh: {vertices: [[0, 0, 0]], triangles: [[0, 1, 2]]}\n",
+        3,
+        51,
+        "not a vertex index",
+    )
     fails("obstacles:\n  - id: a\n    mesh: {scale: 1}\n", 3, 11, "either 'file' or 'vertices'")
 
 
 def test_mesh_files(tmp_path):
-    fails("obstacles:\n  - id: a\n    mesh: {file: nothere.stl}\n", 3, 18, "mesh file 'nothere.stl' not found",
-          base_dir=tmp_path)
+    fails(
+        "obstacles:\n  - id: a\n    mesh: {file: nothere.stl}\n",
+        3,
+        18,
+        "mesh file 'nothere.stl' not found",
+        base_dir=tmp_path,
+    )
     (tmp_path / "junk.stl").write_text("this is not an stl")
     fails("obstacles:\n  - id: a\n    mesh: {file: junk.stl}\n", 3, 18, "junk.stl", base_dir=tmp_path)
     write_box_stl(tmp_path / "ok.stl")
-    fails("obstacles:\n  - id: a\n    mesh: {file: ok.stl, triangles: []}\n", 3, 26, "'triangles' next to 'file'",
-          base_dir=tmp_path)
+    fails(
+        "obstacles:\n  - id: a\n    mesh: {file: ok.stl, triangles: []}\n",
+        3,
+        26,
+        "'triangles' next to 'file'",
+        base_dir=tmp_path,
+    )
 
 
 def test_version_units_syntax_and_empty():

@@ -34,13 +34,16 @@ def test_plot_trajectory_refuses_a_velocity_scaling_outside_0_1(scaling, tmp_pat
     assert code == USAGE_ERROR and "outside (0, 1]" in err and "hint:" in err
 
 
-@pytest.mark.parametrize("text, says", [
-    (None, "cannot read"),
-    ("joint_names: [a1, a2\npoints: []\n", "not valid YAML at line 2"),
-    ("points: [[0, 0], [1, 1]]\n", "no joint_names and points"),
-    ("joint_names: [a1, a2]\npoints: [[0, 0], [1, x]]\n", "point 2"),
-    ("joint_names: [a1, warp]\npoints: [[0, 0], [1, 1]]\n", "no joint 'warp'"),
-])
+@pytest.mark.parametrize(
+    "text, says",
+    [
+        (None, "cannot read"),
+        ("joint_names: [a1, a2\npoints: []\n", "not valid YAML at line 2"),
+        ("points: [[0, 0], [1, 1]]\n", "no joint_names and points"),
+        ("joint_names: [a1, a2]\npoints: [[0, 0], [1, x]]\n", "point 2"),
+        ("joint_names: [a1, warp]\npoints: [[0, 0], [1, 1]]\n", "no joint 'warp'"),
+    ],
+)
 def test_plot_trajectory_refuses_a_bad_path_file_with_a_hint(text, says, tmp_path, capsys):
     path = tmp_path / "path.yaml"
     if text is not None:
@@ -54,8 +57,20 @@ def test_plot_trajectory_writes_the_pngs_into_the_directory_given(tmp_path, caps
     path = tmp_path / "path.yaml"
     path.write_text(PATH_FILE)
     out = tmp_path / "plots"
-    code = main(["plot", "trajectory", "--generators", "toppra,ruckig", "--velocity-scaling", "0.5",
-                 "--path", str(path), "--out", str(out)])
+    code = main(
+        [
+            "plot",
+            "trajectory",
+            "--generators",
+            "toppra,ruckig",
+            "--velocity-scaling",
+            "0.5",
+            "--path",
+            str(path),
+            "--out",
+            str(out),
+        ]
+    )
     printed = capsys.readouterr().out.split()
     assert code == 0
     assert printed == [str(out / f"trajectory_{n}.png") for n in ("toppra", "ruckig", "comparison")]

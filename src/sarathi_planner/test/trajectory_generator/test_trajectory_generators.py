@@ -17,7 +17,7 @@ from sarathi_planner.trajectory_generator.timing import prepare
 from trajectory_testing import arm_limits, make, scaled, smooth_path
 
 GENERATORS = {"toppra": Toppra, "spline_scaling": SplineScaling, "ruckig": Ruckig}
-SLACK = 1e-6                                   # relative numerical slack on every limit
+SLACK = 1e-6  # relative numerical slack on every limit
 LIMITS = arm_limits()
 JERK_RATIO = Ruckig.jerk_ratio
 
@@ -53,7 +53,7 @@ def test_starts_and_ends_exactly_at_the_end_points_at_rest(results, generator, p
     assert np.array_equal(trajectory.positions[0], waypoints[0])
     assert np.array_equal(trajectory.positions[-1], waypoints[-1])
     assert not trajectory.velocities[0].any() and not trajectory.velocities[-1].any()
-    if generator != "toppra":       # a time-optimal motion starts at full acceleration; the others at zero
+    if generator != "toppra":  # a time-optimal motion starts at full acceleration; the others at zero
         assert np.allclose(trajectory.accelerations[[0, -1]], 0.0, atol=1e-9)
     # sampled at rest: the neighbours of the ends move by at most a / 2 dt^2
     dt = trajectory.times[1]
@@ -106,7 +106,7 @@ def test_passes_through_every_waypoint(results, generator, path):
 
 def test_ruckig_keeps_the_jerk_limit_and_the_segment_boxes(results):
     plugin, trajectory = results("ruckig", "50 points")
-    jerk = np.diff(trajectory.accelerations, axis=0) / 0.001    # |da| <= j dt whatever happens between samples
+    jerk = np.diff(trajectory.accelerations, axis=0) / 0.001  # |da| <= j dt whatever happens between samples
     assert np.max(np.abs(jerk) / (LIMITS.acceleration * JERK_RATIO)) <= 1.0 + SLACK
     waypoints, times = PATHS["50 points"], trajectory.waypoint_times
     tolerance = plugin.overshoot_tolerance_rad
@@ -124,9 +124,9 @@ def test_half_the_velocity_and_a_quarter_of_the_acceleration_take_twice_as_long(
     _, slow = results(generator, "50 points", slow_limits)
     assert np.max(np.abs(slow.velocities) / slow_limits.velocity) <= 1.0 + SLACK
     assert np.max(np.abs(slow.accelerations) / slow_limits.acceleration) <= 1.0 + SLACK
-    if generator == "ruckig":       # the jerk limit follows the acceleration (x 1/4, not the 1/8 of a time scaling)
+    if generator == "ruckig":  # the jerk limit follows the acceleration (x 1/4, not the 1/8 of a time scaling)
         assert full.duration < slow.duration <= 2.0 * full.duration * 1.001
-    else:                           # the same motion, slowed by exactly 2 (up to the sampling's rounding)
+    else:  # the same motion, slowed by exactly 2 (up to the sampling's rounding)
         assert slow.duration == pytest.approx(2.0 * full.duration, rel=2e-3)
 
 
@@ -147,7 +147,7 @@ def test_duplicate_points_are_dropped(generator):
     assert np.allclose(twice.positions, once.positions, atol=1e-12)
     assert len(twice.waypoint_times) == 7
     assert twice.waypoint_times[0] == twice.waypoint_times[1] and twice.waypoint_times[2] == twice.waypoint_times[4]
-    still = plugin.generate(waypoints[[1, 1, 1]], LIMITS, 0.004)        # nothing to do: one sample at rest
+    still = plugin.generate(waypoints[[1, 1, 1]], LIMITS, 0.004)  # nothing to do: one sample at rest
     assert len(still.times) == 1 and still.duration == 0.0 and np.array_equal(still.positions[0], waypoints[1])
 
 
@@ -171,7 +171,7 @@ def test_toppra_is_within_1_percent_of_the_time_optimal_bound(results):
 def test_spline_scaling_and_ruckig_are_not_faster_than_toppra(results):
     toppra = results("toppra", "50 points")[1].duration
     assert results("spline_scaling", "50 points")[1].duration >= toppra
-    assert results("ruckig", "50 points")[1].duration >= toppra * 0.99     # another path between waypoints
+    assert results("ruckig", "50 points")[1].duration >= toppra * 0.99  # another path between waypoints
 
 
 def test_a_straight_segment_takes_the_trapezoid_time():
@@ -192,7 +192,7 @@ def test_positions_stay_within_the_limits_where_the_spline_would_overshoot(gener
     waypoints[:, 1] = [-1.0, 0.2, limits.position_upper[1], 0.2, -1.0]
     waypoints[:, 0] = [0.0, 0.3, 0.5, 0.9, 1.0]
     free = SplinePath(waypoints)
-    assert free.position_range()[1][1] > limits.position_upper[1] + 1e-3     # it would overshoot
+    assert free.position_range()[1][1] > limits.position_upper[1] + 1e-3  # it would overshoot
     path = SplinePath(waypoints, limits.position_lower, limits.position_upper)
     assert path.shape_preserving == (1,)
     assert path.position_range()[1][1] <= limits.position_upper[1] + 1e-12
@@ -210,15 +210,18 @@ def test_a_rough_path_keeps_the_limits_too():
         assert np.max(np.abs(trajectory.accelerations) / LIMITS.acceleration) <= 1.0 + SLACK
 
 
-@pytest.mark.parametrize("waypoints, code", [
-    (np.zeros((0, 6)), ErrorCode.INVALID_REQUEST),
-    (np.zeros((1, 6)), ErrorCode.INVALID_REQUEST),
-    (np.array([[0.0] * 6, [np.nan] + [0.0] * 5]), ErrorCode.INVALID_JOINT_VALUES),
-    (np.array([[0.0] * 6, [np.inf] + [0.0] * 5]), ErrorCode.INVALID_JOINT_VALUES),
-    (np.array([[0.0] * 6, [4.0] + [0.0] * 5]), ErrorCode.JOINT_LIMITS_VIOLATED),
-    (np.zeros((3, 5)), ErrorCode.INVALID_REQUEST),                   # 5 joints for 6 limits
-    ([[0.0] * 6, [0.0] * 5], ErrorCode.INVALID_REQUEST),             # ragged
-])
+@pytest.mark.parametrize(
+    "waypoints, code",
+    [
+        (np.zeros((0, 6)), ErrorCode.INVALID_REQUEST),
+        (np.zeros((1, 6)), ErrorCode.INVALID_REQUEST),
+        (np.array([[0.0] * 6, [np.nan] + [0.0] * 5]), ErrorCode.INVALID_JOINT_VALUES),
+        (np.array([[0.0] * 6, [np.inf] + [0.0] * 5]), ErrorCode.INVALID_JOINT_VALUES),
+        (np.array([[0.0] * 6, [4.0] + [0.0] * 5]), ErrorCode.JOINT_LIMITS_VIOLATED),
+        (np.zeros((3, 5)), ErrorCode.INVALID_REQUEST),  # 5 joints for 6 limits
+        ([[0.0] * 6, [0.0] * 5], ErrorCode.INVALID_REQUEST),  # ragged
+    ],
+)
 @pytest.mark.parametrize("generator", GENERATORS)
 def test_bad_paths_are_refused_with_a_specific_code(generator, waypoints, code):
     with pytest.raises(SarathiError) as error:
@@ -237,7 +240,7 @@ def test_bad_limits_are_refused(generator):
 def test_spline_scaling_can_limit_the_jerk_too():
     waypoints = PATHS["50 points"]
     free = make(SplineScaling).generate(waypoints, LIMITS, 0.001)
-    jerk_limit = LIMITS.acceleration * 2.0                   # tight enough to bind
+    jerk_limit = LIMITS.acceleration * 2.0  # tight enough to bind
     limited = make(SplineScaling, jerk_ratio=2.0).generate(waypoints, LIMITS, 0.001)
     jerk = np.abs(np.diff(limited.accelerations, axis=0)) / 0.001
     assert np.max(jerk / jerk_limit) <= 1.0 + SLACK

@@ -24,14 +24,15 @@ def node(context):
     node = TrajectoryGenerator(context=context)
     node.trigger_configure()
     node.trigger_activate()
-    node._on_description(String(data=URDF))          # what /robot_description would deliver
+    node._on_description(String(data=URDF))  # what /robot_description would deliver
     yield node
     node.destroy_node()
 
 
 def path_msg(points, names=ACTIVE_JOINTS) -> JointTrajectory:
-    return JointTrajectory(joint_names=list(names),
-                           points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in points])
+    return JointTrajectory(
+        joint_names=list(names), points=[JointTrajectoryPoint(positions=[float(v) for v in q]) for q in points]
+    )
 
 
 def call(node, **fields) -> GenerateTrajectory.Response:
@@ -51,14 +52,20 @@ def test_a_path_is_timed_with_the_default_generator(node):
     last = trajectory.points[-1].time_from_start
     assert last.sec + last.nanosec * 1e-9 == pytest.approx(response.duration, abs=1e-9)
     step = trajectory.points[1].time_from_start
-    assert step.sec == 0 and step.nanosec == 4_000_000                 # the 4 ms control cycle
+    assert step.sec == 0 and step.nanosec == 4_000_000  # the 4 ms control cycle
 
 
 def test_a_request_chooses_its_generator_scaling_and_period(node):
     waypoints = smooth_path(5, 10)
     fast = call(node, path=path_msg(waypoints), generator="spline_scaling")
-    slow = call(node, path=path_msg(waypoints), generator="spline_scaling", velocity_scaling=0.5,
-                acceleration_scaling=0.25, sample_period=0.001)
+    slow = call(
+        node,
+        path=path_msg(waypoints),
+        generator="spline_scaling",
+        velocity_scaling=0.5,
+        acceleration_scaling=0.25,
+        sample_period=0.001,
+    )
     assert fast.error_code.val == slow.error_code.val == ErrorCode.SUCCESS
     assert slow.generator == "spline_scaling" and "spline_scaling" in node._request_plugins
     assert slow.duration == pytest.approx(2.0 * fast.duration, rel=2e-3)
@@ -80,20 +87,26 @@ def test_duplicate_points_are_dropped_not_refused(node):
     assert response.error_code.val == ErrorCode.SUCCESS, response.error_code.message
 
 
-@pytest.mark.parametrize("fields, code, words", [
-    ({"path": path_msg([])}, ErrorCode.INVALID_REQUEST, "no points"),
-    ({"path": path_msg([[0.0] * 6])}, ErrorCode.INVALID_REQUEST, "one point"),
-    ({"path": path_msg([[0.0] * 6, [math.nan] + [0.0] * 5])}, ErrorCode.INVALID_JOINT_VALUES, "not finite"),
-    ({"path": path_msg([[0.0] * 6, [0.0] * 5])}, ErrorCode.INVALID_JOINT_VALUES, "5 positions for 6"),
-    ({"path": path_msg([[0.0] * 2, [0.1] * 2], names=["a1", "elbow"])}, ErrorCode.INVALID_JOINT_NAMES, "elbow"),
-    ({"path": path_msg([[0.0] * 2, [0.1] * 2], names=["a1", "a1"])}, ErrorCode.INVALID_JOINT_NAMES, "more than once"),
-    ({"path": path_msg([[0.0] * 6, [4.0] + [0.0] * 5])}, ErrorCode.JOINT_LIMITS_VIOLATED, "outside"),
-    ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "velocity_scaling": 1.5}, ErrorCode.INVALID_REQUEST, "(0, 1]"),
-    ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "acceleration_scaling": -0.5}, ErrorCode.INVALID_REQUEST,
-     "(0, 1]"),
-    ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "sample_period": -1.0}, ErrorCode.INVALID_REQUEST, "period"),
-    ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "generator": "nosuch"}, ErrorCode.UNKNOWN_PLUGIN, "nosuch"),
-])
+@pytest.mark.parametrize(
+    "fields, code, words",
+    [
+        ({"path": path_msg([])}, ErrorCode.INVALID_REQUEST, "no points"),
+        ({"path": path_msg([[0.0] * 6])}, ErrorCode.INVALID_REQUEST, "one point"),
+        ({"path": path_msg([[0.0] * 6, [math.nan] + [0.0] * 5])}, ErrorCode.INVALID_JOINT_VALUES, "not finite"),
+        ({"path": path_msg([[0.0] * 6, [0.0] * 5])}, ErrorCode.INVALID_JOINT_VALUES, "5 positions for 6"),
+        ({"path": path_msg([[0.0] * 2, [0.1] * 2], names=["a1", "elbow"])}, ErrorCode.INVALID_JOINT_NAMES, "elbow"),
+        (
+            {"path": path_msg([[0.0] * 2, [0.1] * 2], names=["a1", "a1"])},
+            ErrorCode.INVALID_JOINT_NAMES,
+            "more than once",
+        ),
+        ({"path": path_msg([[0.0] * 6, [4.0] + [0.0] * 5])}, ErrorCode.JOINT_LIMITS_VIOLATED, "outside"),
+        ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "velocity_scaling": 1.5}, ErrorCode.INVALID_REQUEST, "(0, 1]"),
+        ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "acceleration_scaling": -0.5}, ErrorCode.INVALID_REQUEST, "(0, 1]"),
+        ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "sample_period": -1.0}, ErrorCode.INVALID_REQUEST, "period"),
+        ({"path": path_msg([[0.0] * 6, [0.1] * 6]), "generator": "nosuch"}, ErrorCode.UNKNOWN_PLUGIN, "nosuch"),
+    ],
+)
 def test_bad_requests_get_specific_codes_and_hints(node, fields, code, words):
     response = call(node, **fields)
     assert response.error_code.val == code, response.error_code.message
@@ -122,6 +135,6 @@ def test_acceleration_limits_given_per_joint_are_used(context):
         response = call(node, path=path_msg([[0.0] * 6, [0.5, 0.0, 0.5, 0.0, 0.0, 0.0]]), sample_period=0.001)
         assert response.error_code.val == ErrorCode.SUCCESS, response.error_code.message
         peak = max(abs(p.accelerations[0]) for p in response.trajectory.points)
-        assert 0.99 <= peak <= 1.0 + 1e-6                               # a1 at 1 rad/s^2, not 2 x 4.36
+        assert 0.99 <= peak <= 1.0 + 1e-6  # a1 at 1 rad/s^2, not 2 x 4.36
     finally:
         node.destroy_node()

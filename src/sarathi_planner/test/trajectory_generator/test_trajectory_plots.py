@@ -28,8 +28,11 @@ def test_write_plots_writes_a_png_per_generator_and_a_comparison_at_1200_by_1000
 
     written = plots.write_plots(trajectories, limits, ACTIVE_JOINTS, tmp_path / "out", jerk, note="5 points")
 
-    assert [p.name for p in written] == ["trajectory_toppra.png", "trajectory_spline_scaling.png",
-                                         "trajectory_comparison.png"]
+    assert [p.name for p in written] == [
+        "trajectory_toppra.png",
+        "trajectory_spline_scaling.png",
+        "trajectory_comparison.png",
+    ]
     for path in written:
         assert path.read_bytes()[:8] == PNG_SIGNATURE
         with Image.open(path) as image:
@@ -68,12 +71,14 @@ def test_write_execution_plot_draws_the_executed_motion_over_the_plan(tmp_path):
     limits = arm_limits()
     planned = make(Toppra).generate(smooth_path(5, points=4, limits=limits), limits, 0.004)
     rng = np.random.default_rng(5)
-    times = np.arange(-0.2, planned.duration + 0.5, 0.004)            # recorded a little before and after
-    executed = np.stack([np.interp(times - 0.03, planned.times, planned.positions[:, j])
-                         for j in range(6)], axis=1) + rng.normal(0.0, 1e-4, (times.size, 6))
+    times = np.arange(-0.2, planned.duration + 0.5, 0.004)  # recorded a little before and after
+    executed = np.stack(
+        [np.interp(times - 0.03, planned.times, planned.positions[:, j]) for j in range(6)], axis=1
+    ) + rng.normal(0.0, 1e-4, (times.size, 6))
 
-    path = plots.write_execution_plot(planned, times, executed, ACTIVE_JOINTS, tmp_path / "run" / "execution.png",
-                                      note="executed by a test")
+    path = plots.write_execution_plot(
+        planned, times, executed, ACTIVE_JOINTS, tmp_path / "run" / "execution.png", note="executed by a test"
+    )
 
     assert path == tmp_path / "run" / "execution.png"
     assert_png(path)

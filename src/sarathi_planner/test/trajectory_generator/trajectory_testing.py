@@ -21,8 +21,9 @@ def arm_limits(acceleration_ratio: float = 2.0) -> TimingLimits:
     return robot.for_joints(ACTIVE_JOINTS, robot.acceleration(acceleration_ratio), 1.0, 1.0)
 
 
-def smooth_path(seed: int, points: int = 50, limits: TimingLimits | None = None, noise_rad: float = 0.0,
-                reach: float = 0.8) -> np.ndarray:
+def smooth_path(
+    seed: int, points: int = 50, limits: TimingLimits | None = None, noise_rad: float = 0.0, reach: float = 0.8
+) -> np.ndarray:
     """A smooth random path of `points` waypoints within `reach` x the position limits, shape (points, 6):
     a cubic through six random configurations, sampled evenly; `noise_rad` of Gaussian noise
     per waypoint and joint makes it rough, like a planner's."""
@@ -46,5 +47,6 @@ def make(cls, **parameters):
 
 
 def scaled(limits: TimingLimits, velocity: float, acceleration: float) -> TimingLimits:
-    return TimingLimits(limits.velocity * velocity, limits.acceleration * acceleration, limits.position_lower,
-                        limits.position_upper)
+    return TimingLimits(
+        limits.velocity * velocity, limits.acceleration * acceleration, limits.position_lower, limits.position_upper
+    )

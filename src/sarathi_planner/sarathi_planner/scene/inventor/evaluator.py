@@ -44,9 +44,19 @@ logger = logging.getLogger(__name__)
 TRIANGULATE = "__triangulate__"
 
 #: Skipped node types that would be collision geometry: an error under __triangulate__.
-UNSUPPORTED_SHAPES = frozenset({
-    "Cone", "FaceSet", "TriangleStripSet", "IndexedTriangleStripSet", "QuadMesh",
-    "NurbsSurface", "IndexedNurbsSurface", "Text3", "VertexProperty"})
+UNSUPPORTED_SHAPES = frozenset(
+    {
+        "Cone",
+        "FaceSet",
+        "TriangleStripSet",
+        "IndexedTriangleStripSet",
+        "QuadMesh",
+        "NurbsSurface",
+        "IndexedNurbsSurface",
+        "Text3",
+        "VertexProperty",
+    }
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -96,13 +106,24 @@ class _Evaluator:
         self.skipped: collections.Counter[str] = collections.Counter()
         self.first_skipped: dict[str, Location] = {}
         self.handlers: dict[str, Callable[[Node, _State, bool], None]] = {
-            "Separator": self.separator, "TransformSeparator": self.transform_separator,
-            "Group": self.group, "Switch": self.switch,
-            "Translation": self.translation, "Rotation": self.rotation, "RotationXYZ": self.rotation_xyz,
-            "Scale": self.scale, "Transform": self.transform, "MatrixTransform": self.matrix_transform,
-            "Cube": self.cube, "Cylinder": self.cylinder, "Sphere": self.sphere,
-            "Coordinate3": self.coordinate3, "IndexedFaceSet": self.indexed_face_set,
-            "File": self.file, "mpkRobot": self.mpk_robot, "mpkObstacle": self.mpk_obstacle,
+            "Separator": self.separator,
+            "TransformSeparator": self.transform_separator,
+            "Group": self.group,
+            "Switch": self.switch,
+            "Translation": self.translation,
+            "Rotation": self.rotation,
+            "RotationXYZ": self.rotation_xyz,
+            "Scale": self.scale,
+            "Transform": self.transform,
+            "MatrixTransform": self.matrix_transform,
+            "Cube": self.cube,
+            "Cylinder": self.cylinder,
+            "Sphere": self.sphere,
+            "Coordinate3": self.coordinate3,
+            "IndexedFaceSet": self.indexed_face_set,
+            "File": self.file,
+            "mpkRobot": self.mpk_robot,
+            "mpkObstacle": self.mpk_obstacle,
             "mpkIncludeFile": self.mpk_include_file,
         }
 
@@ -124,7 +145,8 @@ class _Evaluator:
             raise node.location.error(
                 f"{node.type_name} is marked {TRIANGULATE} but Sarathi cannot check it for collision",
                 "collision shapes in Inventor scenes are Cube, Cylinder, Sphere and IndexedFaceSet; "
-                "replace it by one of those (or a bounding Cube / Cylinder)")
+                "replace it by one of those (or a bounding Cube / Cylinder)",
+            )
         if state.obstacle is not None:
             self.skipped[node.type_name] += 1
             self.first_skipped.setdefault(node.type_name, node.location)
@@ -151,7 +173,8 @@ class _Evaluator:
         elif which >= len(node.children):
             raise node.fields["whichChild"].location.error(
                 f"Switch.whichChild {which} names no child (it has {len(node.children)})",
-                "children count from 0; -1 selects none, -3 all")
+                "children count from 0; -1 selects none, -3 all",
+            )
 
     # --- transforms
 
@@ -169,8 +192,9 @@ class _Evaluator:
         axis = node.value("axis", ("X",))[0]
         axes = {"X": (1, 0, 0), "Y": (0, 1, 0), "Z": (0, 0, 1)}
         if axis not in axes:
-            raise node.fields["axis"].location.error(f"RotationXYZ.axis '{axis}' is not X, Y or Z",
-                                                     "write 'axis X', 'axis Y' or 'axis Z'")
+            raise node.fields["axis"].location.error(
+                f"RotationXYZ.axis '{axis}' is not X, Y or Z", "write 'axis X', 'axis Y' or 'axis Z'"
+            )
         state.matrix = state.matrix @ axis_angle_matrix(axes[axis], node.value("angle", (0.0,))[0])
 
     def scale(self, node: Node, state: _State, checked: bool) -> None:
@@ -181,18 +205,24 @@ class _Evaluator:
         *axis, angle = node.value("rotation", (0, 0, 1, 0))
         *scale_axis, scale_angle = node.value("scaleOrientation", (0, 0, 1, 0))
         orientation = axis_angle_matrix(scale_axis, scale_angle)
-        state.matrix = (state.matrix
-                        @ translation_matrix(self.length(node.value("translation", (0, 0, 0))))
-                        @ translation_matrix(centre) @ axis_angle_matrix(axis, angle)
-                        @ orientation @ scale_matrix(node.value("scaleFactor", (1, 1, 1)))
-                        @ orientation.T @ translation_matrix(-centre))
+        state.matrix = (
+            state.matrix
+            @ translation_matrix(self.length(node.value("translation", (0, 0, 0))))
+            @ translation_matrix(centre)
+            @ axis_angle_matrix(axis, angle)
+            @ orientation
+            @ scale_matrix(node.value("scaleFactor", (1, 1, 1)))
+            @ orientation.T
+            @ translation_matrix(-centre)
+        )
 
     def matrix_transform(self, node: Node, state: _State, checked: bool) -> None:
         rows = np.asarray(node.value("matrix", tuple(np.eye(4).ravel())), dtype=float).reshape(4, 4)
         if np.any(rows[:3, 3] != 0.0) or rows[3, 3] != 1.0:
-            raise node.location.error("MatrixTransform with a projective part cannot place a shape",
-                                      "its fourth column must be 0 0 0 1 (Inventor writes the "
-                                      "translation in the fourth row)")
+            raise node.location.error(
+                "MatrixTransform with a projective part cannot place a shape",
+                "its fourth column must be 0 0 0 1 (Inventor writes the translation in the fourth row)",
+            )
         matrix = rows.T.copy()
         matrix[:3, 3] *= self.unit
         state.matrix = state.matrix @ matrix
@@ -203,27 +233,36 @@ class _Evaluator:
         value = node.value(name, (default,))[0]
         if value <= 0:
             where = node.fields[name].location if name in node.fields else node.location
-            raise where.error(f"{node.type_name}.{name} must be greater than 0, not {value:g}",
-                              "dimensions are full lengths (radii for radius) in millimetres")
+            raise where.error(
+                f"{node.type_name}.{name} must be greater than 0, not {value:g}",
+                "dimensions are full lengths (radii for radius) in millimetres",
+            )
         return float(value) * self.unit
 
     def check_not_flat(self, node: Node, linear: np.ndarray) -> None:
         norms = np.linalg.norm(linear, axis=0)
         if np.min(norms) == 0.0 or abs(np.linalg.det(linear)) <= 1e-12 * float(np.prod(norms)):
-            raise node.location.error(f"the transforms before this {node.type_name} flatten it "
-                                      "(a scale factor of 0?)",
-                                      "every scaleFactor must be non-zero")
+            raise node.location.error(
+                f"the transforms before this {node.type_name} flatten it (a scale factor of 0?)",
+                "every scaleFactor must be non-zero",
+            )
 
     def add(self, part: Part, node: Node, state: _State, checked: bool) -> None:
         if state.obstacle is None:
-            logger.info("%s: %s outside every mpkObstacle is not part of the planning scene",
-                        node.location, node.type_name)
+            logger.info(
+                "%s: %s outside every mpkObstacle is not part of the planning scene", node.location, node.type_name
+            )
             return
         (state.obstacle.checked if checked else state.obstacle.visual).append(part)
 
     def cube(self, node: Node, state: _State, checked: bool) -> None:
-        size = np.array([self.dimension(node, "width", 2.0), self.dimension(node, "height", 2.0),
-                         self.dimension(node, "depth", 2.0)])
+        size = np.array(
+            [
+                self.dimension(node, "width", 2.0),
+                self.dimension(node, "height", 2.0),
+                self.dimension(node, "depth", 2.0),
+            ]
+        )
         linear = state.matrix[:3, :3]
         self.check_not_flat(node, linear)
         if orthogonal_columns(linear, ((0, 1), (0, 2), (1, 2))):
@@ -239,11 +278,11 @@ class _Evaluator:
         linear = state.matrix[:3, :3]
         self.check_not_flat(node, linear)
         norms = np.linalg.norm(linear, axis=0)
-        if not (orthogonal_columns(linear, ((0, 1), (0, 2), (1, 2)))
-                and np.ptp(norms) <= 1e-9 * float(np.max(norms))):
+        if not (orthogonal_columns(linear, ((0, 1), (0, 2), (1, 2))) and np.ptp(norms) <= 1e-9 * float(np.max(norms))):
             raise node.location.error(
                 "a non-uniform Scale makes this Sphere an ellipsoid, which Sarathi cannot represent",
-                "scale spheres by the same factor along x, y and z (or make it a mesh in a YAML scene)")
+                "scale spheres by the same factor along x, y and z (or make it a mesh in a YAML scene)",
+            )
         part = Part(Shape.sphere(radius * norms[0]), pose_matrix(rotation_of(linear, 0), state.matrix[:3, 3]))
         self.add(part, node, state, checked)
 
@@ -255,24 +294,29 @@ class _Evaluator:
         if unknown:
             raise node.fields["parts"].location.error(
                 f"Cylinder.parts '{' | '.join(sorted(unknown))}' is not SIDES, TOP, BOTTOM or ALL",
-                "write e.g. 'parts ALL' or 'parts (SIDES | TOP)'")
+                "write e.g. 'parts ALL' or 'parts (SIDES | TOP)'",
+            )
         if "ALL" not in parts and parts != {"SIDES", "TOP", "BOTTOM"}:
-            logger.warning("%s: Cylinder.parts %s ignored: collision checking uses the solid cylinder",
-                           node.location, " | ".join(sorted(parts)))
+            logger.warning(
+                "%s: Cylinder.parts %s ignored: collision checking uses the solid cylinder",
+                node.location,
+                " | ".join(sorted(parts)),
+            )
         linear = state.matrix[:3, :3]
         self.check_not_flat(node, linear)
         norms = np.linalg.norm(linear, axis=0)
-        if not (orthogonal_columns(linear, ((0, 1), (0, 2), (1, 2)))
-                and abs(norms[0] - norms[2]) <= 1e-9 * max(norms[0], norms[2])):
+        if not (
+            orthogonal_columns(linear, ((0, 1), (0, 2), (1, 2)))
+            and abs(norms[0] - norms[2]) <= 1e-9 * max(norms[0], norms[2])
+        ):
             raise node.location.error(
-                "a non-uniform Scale makes this Cylinder elliptic or sheared, which Sarathi cannot "
-                "represent",
+                "a non-uniform Scale makes this Cylinder elliptic or sheared, which Sarathi cannot represent",
                 "scale a cylinder by the same factor across its axis (Inventor's x and z); "
-                "scaling along its axis (y) alone is fine")
+                "scaling along its axis (y) alone is fine",
+            )
         # Inventor's y-axis cylinder in the (rotation-only) frame; our z axis onto that y axis
         rotation = rotation_of(linear, 0) @ CYLINDER_Z_TO_Y
-        part = Part(Shape.cylinder(radius * norms[0], height * norms[1]),
-                    pose_matrix(rotation, state.matrix[:3, 3]))
+        part = Part(Shape.cylinder(radius * norms[0], height * norms[1]), pose_matrix(rotation, state.matrix[:3, 3]))
         self.add(part, node, state, checked)
 
     def coordinate3(self, node: Node, state: _State, checked: bool) -> None:
@@ -280,8 +324,10 @@ class _Evaluator:
 
     def indexed_face_set(self, node: Node, state: _State, checked: bool) -> None:
         if state.coordinates is None:
-            raise node.location.error("IndexedFaceSet without coordinates",
-                                      "put a Coordinate3 { point [...] } before it, in the same separator")
+            raise node.location.error(
+                "IndexedFaceSet without coordinates",
+                "put a Coordinate3 { point [...] } before it, in the same separator",
+            )
         points = state.coordinates
         triangles: list[tuple[int, int, int]] = []
         polygon: list[int] = []
@@ -293,7 +339,8 @@ class _Evaluator:
             elif index >= len(points):
                 raise node.fields["coordIndex"].location.error(
                     f"IndexedFaceSet.coordIndex {index} is past the {len(points)} points of Coordinate3",
-                    "indices count from 0; -1 ends a face")
+                    "indices count from 0; -1 ends a face",
+                )
             else:
                 polygon.append(index)
         if not triangles:
@@ -312,20 +359,24 @@ class _Evaluator:
         if not path.is_file():
             raise field.location.error(
                 f"missing include file '{name}' (looked for {path})",
-                f"names are relative to the directory of the including file ({field.location.base_dir})")
+                f"names are relative to the directory of the including file ({field.location.base_dir})",
+            )
         resolved = path.resolve()
         if resolved in self.include_stack:
             chain = " -> ".join(p.name for p in [*self.include_stack, resolved])
-            raise field.location.error(f"recursive include: {chain}",
-                                       "a file must not include itself, directly or through others")
+            raise field.location.error(
+                f"recursive include: {chain}", "a file must not include itself, directly or through others"
+            )
         if len(self.include_stack) >= self.options.max_include_depth:
-            raise field.location.error(f"includes nested deeper than {self.options.max_include_depth}",
-                                       "flatten the chain of included files")
+            raise field.location.error(
+                f"includes nested deeper than {self.options.max_include_depth}", "flatten the chain of included files"
+            )
         try:
             text = path.read_text(encoding="utf-8-sig")
         except (OSError, UnicodeDecodeError) as exc:
-            raise field.location.error(f"cannot read include file '{name}': {exc}",
-                                       "included files are UTF-8 text") from None
+            raise field.location.error(
+                f"cannot read include file '{name}': {exc}", "included files are UTF-8 text"
+            ) from None
         self.include_stack.append(resolved)
         try:
             nodes = parse(text, str(path), resolved.parent)
@@ -333,15 +384,21 @@ class _Evaluator:
         except SceneError as exc:
             if exc.source == field.location.source:
                 raise
-            raise SceneError(f"{exc.reason} (in the file included at {field.location})", exc.hint,
-                             source=exc.source, line=exc.line, column=exc.column) from None
+            raise SceneError(
+                f"{exc.reason} (in the file included at {field.location})",
+                exc.hint,
+                source=exc.source,
+                line=exc.line,
+                column=exc.column,
+            ) from None
         finally:
             self.include_stack.pop()
 
     def required(self, node: Node, name: str) -> Field:
         if name not in node.fields:
-            raise node.location.error(f"{node.type_name} without {name}",
-                                      f"write {node.type_name} {{ {name} \"file.iv\" }}")
+            raise node.location.error(
+                f"{node.type_name} without {name}", f'write {node.type_name} {{ {name} "file.iv" }}'
+            )
         return node.fields[name]
 
     def file(self, node: Node, state: _State, checked: bool) -> None:
@@ -354,17 +411,23 @@ class _Evaluator:
 
     def mpk_robot(self, node: Node, state: _State, checked: bool) -> None:
         if state.obstacle is not None:
-            raise node.location.error(f"mpkRobot inside the mpkObstacle '{state.obstacle.id}'",
-                                      "place mpkRobot outside every mpkObstacle")
+            raise node.location.error(
+                f"mpkRobot inside the mpkObstacle '{state.obstacle.id}'", "place mpkRobot outside every mpkObstacle"
+            )
         if self.robot_location is not None:
-            raise node.location.error(f"a second mpkRobot (the first is at {self.robot_location})",
-                                      "a Sarathi scene places one robot; remove one of them")
+            raise node.location.error(
+                f"a second mpkRobot (the first is at {self.robot_location})",
+                "a Sarathi scene places one robot; remove one of them",
+            )
         *axis, angle = node.value("rotation", (0, 0, 1, 0))
-        self.robot_pose = (state.matrix @ translation_matrix(self.length(node.value("translation", (0, 0, 0))))
-                           @ axis_angle_matrix(axis, angle))
+        self.robot_pose = (
+            state.matrix
+            @ translation_matrix(self.length(node.value("translation", (0, 0, 0))))
+            @ axis_angle_matrix(axis, angle)
+        )
         self.robot_file = str(node.value("fileName", ("",))[0])
         origin = ROBOT_FILE_ORIGINS.get(pathlib.PurePath(self.robot_file).name)
-        if origin is not None:        # the MPK model's origin, expressed in our URDF's base frame
+        if origin is not None:  # the MPK model's origin, expressed in our URDF's base frame
             self.robot_pose = self.robot_pose @ np.linalg.inv(origin)
         self.robot_location = node.location
         if node.children:
@@ -372,8 +435,10 @@ class _Evaluator:
 
     def mpk_obstacle(self, node: Node, state: _State, checked: bool) -> None:
         if state.obstacle is not None:
-            raise node.location.error(f"mpkObstacle inside the mpkObstacle '{state.obstacle.id}'",
-                                      "close the first obstacle before opening the next")
+            raise node.location.error(
+                f"mpkObstacle inside the mpkObstacle '{state.obstacle.id}'",
+                "close the first obstacle before opening the next",
+            )
         if node.def_name and node.def_name != TRIANGULATE:
             obstacle_id = node.def_name
         else:
@@ -389,22 +454,27 @@ class _Evaluator:
         if builder.checked:
             made.append(Obstacle(obstacle_id, tuple(builder.checked), True, source))
         if builder.visual:
-            made.append(Obstacle(obstacle_id + ".visual" if builder.checked else obstacle_id,
-                                 tuple(builder.visual), False, source))
+            made.append(
+                Obstacle(
+                    obstacle_id + ".visual" if builder.checked else obstacle_id, tuple(builder.visual), False, source
+                )
+            )
         if not made:
             logger.warning("%s: mpkObstacle '%s' has no shapes and is left out", node.location, obstacle_id)
         for obstacle in made:
             if obstacle.id in self.obstacle_places:
                 raise node.location.error(
                     f"duplicate obstacle id '{obstacle.id}' (also at {self.obstacle_places[obstacle.id]})",
-                    "give every mpkObstacle its own DEF name")
+                    "give every mpkObstacle its own DEF name",
+                )
             self.obstacle_places[obstacle.id] = node.location
             self.obstacles.append(obstacle)
 
     def report_skipped(self) -> None:
         if self.skipped:
-            listed = ", ".join(f"{name} ({count}, first at {self.first_skipped[name]})"
-                               for name, count in sorted(self.skipped.items()))
+            listed = ", ".join(
+                f"{name} ({count}, first at {self.first_skipped[name]})" for name, count in sorted(self.skipped.items())
+            )
             logger.warning("skipped node types Sarathi does not read, inside obstacles: %s", listed)
 
 
@@ -424,5 +494,4 @@ def evaluate(nodes: list[Node], options: InventorOptions, own_path: pathlib.Path
         evaluator.include_stack.append(own_path)
     evaluator.run(nodes, _State(np.eye(4)), False)
     evaluator.report_skipped()
-    return Scene(obstacles=tuple(evaluator.obstacles), robot_pose=evaluator.robot_pose,
-                 robot_file=evaluator.robot_file)
+    return Scene(obstacles=tuple(evaluator.obstacles), robot_pose=evaluator.robot_pose, robot_file=evaluator.robot_file)

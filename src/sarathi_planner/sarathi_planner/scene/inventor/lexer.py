@@ -41,13 +41,20 @@ class Token:
     value: float | str | None = None
 
 
-_PUNCTUATION = {"{": TokenKind.LBRACE, "}": TokenKind.RBRACE, "[": TokenKind.LBRACKET,
-                "]": TokenKind.RBRACKET, "(": TokenKind.LPAREN, ")": TokenKind.RPAREN,
-                "|": TokenKind.BAR, ",": TokenKind.COMMA}
+_PUNCTUATION = {
+    "{": TokenKind.LBRACE,
+    "}": TokenKind.RBRACE,
+    "[": TokenKind.LBRACKET,
+    "]": TokenKind.RBRACKET,
+    "(": TokenKind.LPAREN,
+    ")": TokenKind.RPAREN,
+    "|": TokenKind.BAR,
+    ",": TokenKind.COMMA,
+}
 _DELIMITERS = frozenset('{}[](),|"#')
 _NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _HEX_RE = re.compile(r"[+-]?0[xX][0-9a-fA-F]+")
-_NUMBER_START_RE = re.compile(r"[+-]?\.?\d")   # what must be a number ("../x.png" is a word)
+_NUMBER_START_RE = re.compile(r"[+-]?\.?\d")  # what must be a number ("../x.png" is a word)
 
 
 def tokenize(text: str, source: str = "<string>") -> list[Token]:
@@ -91,11 +98,15 @@ def tokenize(text: str, source: str = "<string>") -> list[Token]:
                 j += 1
                 column += 1
             if j >= n:
-                raise SceneError("unterminated string: the '\"' is never closed", source=source,
-                                 line=start_line, column=start_column,
-                                 hint='close the string with " on the same or a later line')
+                raise SceneError(
+                    "unterminated string: the '\"' is never closed",
+                    source=source,
+                    line=start_line,
+                    column=start_column,
+                    hint='close the string with " on the same or a later line',
+                )
             value = "".join(chars)
-            tokens.append(Token(TokenKind.STRING, text[i:j + 1], start_line, start_column, value))
+            tokens.append(Token(TokenKind.STRING, text[i : j + 1], start_line, start_column, value))
             i, column = j + 1, column + 1
         else:
             j = i
@@ -108,8 +119,7 @@ def tokenize(text: str, source: str = "<string>") -> list[Token]:
                 elif _HEX_RE.fullmatch(word):
                     tokens.append(Token(TokenKind.NUMBER, word, line, column, float(int(word, 16))))
                 else:
-                    raise SceneError(f"bad number '{word}'", hint=NUMBER_HINT, source=source,
-                                     line=line, column=column)
+                    raise SceneError(f"bad number '{word}'", hint=NUMBER_HINT, source=source, line=line, column=column)
             else:
                 tokens.append(Token(TokenKind.WORD, word, line, column))
             column += j - i
@@ -125,21 +135,38 @@ HEADER_HINT = "the first line of an Inventor scene must be '#Inventor V2.0 ascii
 def check_header(text: str, source: str = "<string>") -> None:
     """Raise a SceneError unless `text` starts with an ``#Inventor V2.x ascii`` header."""
     if not text.strip():
-        raise SceneError("empty file: an Inventor scene needs at least its header line",
-                         hint=HEADER_HINT, source=source, line=1, column=1)
+        raise SceneError(
+            "empty file: an Inventor scene needs at least its header line",
+            hint=HEADER_HINT,
+            source=source,
+            line=1,
+            column=1,
+        )
     first = text.split("\n", 1)[0].rstrip("\r")
     match = _HEADER_RE.match(first)
     if match is None:
         seen = first.strip()[:40]
         what = "a VRML header" if first.startswith("#VRML") else f"'{seen}'" if seen else "an empty line"
-        raise SceneError(f"missing header: the file starts with {what}, not '#Inventor V2.x ascii'",
-                         hint=HEADER_HINT, source=source, line=1, column=1)
+        raise SceneError(
+            f"missing header: the file starts with {what}, not '#Inventor V2.x ascii'",
+            hint=HEADER_HINT,
+            source=source,
+            line=1,
+            column=1,
+        )
     if match.group(1) != "2":
-        raise SceneError(f"unsupported Inventor version V{match.group(1)}.{match.group(2)}",
-                         hint="Sarathi reads Open Inventor V2.x ASCII files; re-save it as V2.0 ascii",
-                         source=source, line=1, column=1)
+        raise SceneError(
+            f"unsupported Inventor version V{match.group(1)}.{match.group(2)}",
+            hint="Sarathi reads Open Inventor V2.x ASCII files; re-save it as V2.0 ascii",
+            source=source,
+            line=1,
+            column=1,
+        )
     if match.group(3) != "ascii":
-        raise SceneError(f"unsupported Inventor encoding '{match.group(3)}'",
-                         hint="Sarathi reads ASCII Inventor files only; convert it, e.g. with "
-                              "ivcat, to '#Inventor V2.0 ascii'",
-                         source=source, line=1, column=match.start(3) + 1)
+        raise SceneError(
+            f"unsupported Inventor encoding '{match.group(3)}'",
+            hint="Sarathi reads ASCII Inventor files only; convert it, e.g. with ivcat, to '#Inventor V2.0 ascii'",
+            source=source,
+            line=1,
+            column=match.start(3) + 1,
+        )

@@ -71,8 +71,7 @@ class NodeSpec:
     fields: dict[str, str]
 
 
-_SEPARATOR_FIELDS = {"renderCaching": ENUM, "boundingBoxCaching": ENUM, "renderCulling": ENUM,
-                     "pickCulling": ENUM}
+_SEPARATOR_FIELDS = {"renderCaching": ENUM, "boundingBoxCaching": ENUM, "renderCulling": ENUM, "pickCulling": ENUM}
 NODE_TYPES: dict[str, NodeSpec] = {
     "Separator": NodeSpec(True, _SEPARATOR_FIELDS),
     "TransformSeparator": NodeSpec(True, {}),
@@ -82,18 +81,20 @@ NODE_TYPES: dict[str, NodeSpec] = {
     "Rotation": NodeSpec(False, {"rotation": ROTATION}),
     "RotationXYZ": NodeSpec(False, {"axis": ENUM, "angle": FLOAT}),
     "Scale": NodeSpec(False, {"scaleFactor": VEC3}),
-    "Transform": NodeSpec(False, {"translation": VEC3, "rotation": ROTATION, "scaleFactor": VEC3,
-                                  "scaleOrientation": ROTATION, "center": VEC3}),
+    "Transform": NodeSpec(
+        False,
+        {"translation": VEC3, "rotation": ROTATION, "scaleFactor": VEC3, "scaleOrientation": ROTATION, "center": VEC3},
+    ),
     "MatrixTransform": NodeSpec(False, {"matrix": MATRIX}),
     "Cube": NodeSpec(False, {"width": FLOAT, "height": FLOAT, "depth": FLOAT}),
     "Cylinder": NodeSpec(False, {"parts": BITMASK, "radius": FLOAT, "height": FLOAT}),
     "Sphere": NodeSpec(False, {"radius": FLOAT}),
     "Coordinate3": NodeSpec(False, {"point": MF_VEC3}),
-    "IndexedFaceSet": NodeSpec(False, {"coordIndex": MF_INT, "materialIndex": MF_INT,
-                                       "normalIndex": MF_INT, "textureCoordIndex": MF_INT}),
+    "IndexedFaceSet": NodeSpec(
+        False, {"coordIndex": MF_INT, "materialIndex": MF_INT, "normalIndex": MF_INT, "textureCoordIndex": MF_INT}
+    ),
     "File": NodeSpec(False, {"name": STRING}),
-    "mpkRobot": NodeSpec(True, {"fileName": STRING, "translation": VEC3, "rotation": ROTATION,
-                                **_SEPARATOR_FIELDS}),
+    "mpkRobot": NodeSpec(True, {"fileName": STRING, "translation": VEC3, "rotation": ROTATION, **_SEPARATOR_FIELDS}),
     "mpkObstacle": NodeSpec(True, dict(_SEPARATOR_FIELDS)),
     "mpkIncludeFile": NodeSpec(True, {"fileName": STRING, **_SEPARATOR_FIELDS}),
 }
@@ -132,35 +133,50 @@ class _Parser:
         nodes: list[Node] = []
         while self.peek().kind is not TokenKind.EOF:
             if self.peek().kind is TokenKind.RBRACE:
-                raise self.fail(self.peek(), "unbalanced braces: '}' without a matching '{'",
-                                "remove this '}' or add the '{' it closes")
+                raise self.fail(
+                    self.peek(),
+                    "unbalanced braces: '}' without a matching '{'",
+                    "remove this '}' or add the '{' it closes",
+                )
             nodes.append(self.parse_node())
         return nodes
 
     def parse_node(self) -> Node:
         token = self.take()
         if token.kind is not TokenKind.WORD:
-            raise self.fail(token, f"expected a node, found {_describe(token)}",
-                            "a node is written 'Type { fields and children }', e.g. 'Cube { width 10 }', "
-                            "optionally after 'DEF name'; or 'USE name'")
+            raise self.fail(
+                token,
+                f"expected a node, found {_describe(token)}",
+                "a node is written 'Type { fields and children }', e.g. 'Cube { width 10 }', "
+                "optionally after 'DEF name'; or 'USE name'",
+            )
         if token.text == "USE":
             name = self.take()
             if name.kind is not TokenKind.WORD:
                 raise self.fail(name, f"USE needs a name, found {_describe(name)}", "write 'USE name'")
             if name.text not in self.names:
                 known = ", ".join(sorted(self.names)) or "none"
-                raise self.fail(name, f"USE of '{name.text}', which no DEF before it defines",
-                                f"DEF a node with that name earlier in the same file; defined: {known}")
+                raise self.fail(
+                    name,
+                    f"USE of '{name.text}', which no DEF before it defines",
+                    f"DEF a node with that name earlier in the same file; defined: {known}",
+                )
             return self.names[name.text]
         if token.text == "DEF":
             name = self.take()
             if name.kind is not TokenKind.WORD or name.text in ("DEF", "USE"):
-                raise self.fail(name, f"DEF needs a name, found {_describe(name)}",
-                                "write 'DEF name Type { ... }'; names do not start with a digit")
+                raise self.fail(
+                    name,
+                    f"DEF needs a name, found {_describe(name)}",
+                    "write 'DEF name Type { ... }'; names do not start with a digit",
+                )
             type_token = self.take()
             if type_token.kind is not TokenKind.WORD or type_token.text in ("DEF", "USE"):
-                raise self.fail(type_token, f"expected a node type after 'DEF {name.text}', "
-                                f"found {_describe(type_token)}", "write 'DEF name Type { ... }'")
+                raise self.fail(
+                    type_token,
+                    f"expected a node type after 'DEF {name.text}', found {_describe(type_token)}",
+                    "write 'DEF name Type { ... }'",
+                )
             node = self.parse_typed(type_token)
             node.def_name = name.text
             self.names[name.text] = node
@@ -171,8 +187,11 @@ class _Parser:
         type_name = type_token.text
         brace = self.take()
         if brace.kind is not TokenKind.LBRACE:
-            raise self.fail(brace, f"expected '{{' after {type_name}, found {_describe(brace)}",
-                            f"a node is written '{type_name} {{ ... }}'")
+            raise self.fail(
+                brace,
+                f"expected '{{' after {type_name}, found {_describe(brace)}",
+                f"a node is written '{type_name} {{ ... }}'",
+            )
         spec = NODE_TYPES.get(type_name)
         node = Node(type_name, self.at(type_token), known=spec is not None)
         if spec is None:
@@ -186,28 +205,40 @@ class _Parser:
             if token.kind is TokenKind.EOF:
                 raise self.unclosed(brace, type_name, token)
             if token.kind is not TokenKind.WORD:
-                raise self.fail(token, f"unexpected {_describe(token)} in {type_name}",
-                                f"expected a field of {type_name} ({self.field_list(spec)}) or '}}'")
+                raise self.fail(
+                    token,
+                    f"unexpected {_describe(token)} in {type_name}",
+                    f"expected a field of {type_name} ({self.field_list(spec)}) or '}}'",
+                )
             if token.text in spec.fields:
                 self.take()
                 self.parse_field(node, token, spec.fields[token.text])
             elif token.text in ("DEF", "USE") or self.peek(1).kind is TokenKind.LBRACE:
                 if not spec.group:
-                    raise self.fail(token, f"{type_name} cannot have child nodes ('{token.text}')",
-                                    f"close {type_name} with '}}' first, or put both in a Separator")
+                    raise self.fail(
+                        token,
+                        f"{type_name} cannot have child nodes ('{token.text}')",
+                        f"close {type_name} with '}}' first, or put both in a Separator",
+                    )
                 node.children.append(self.parse_node())
             else:
                 extra = " or child nodes" if spec.group else ""
-                raise self.fail(token, f"unknown field '{token.text}' in {type_name}",
-                                f"{type_name} takes the fields {self.field_list(spec)}{extra}")
+                raise self.fail(
+                    token,
+                    f"unknown field '{token.text}' in {type_name}",
+                    f"{type_name} takes the fields {self.field_list(spec)}{extra}",
+                )
 
     @staticmethod
     def field_list(spec: NodeSpec) -> str:
         return ", ".join(spec.fields) or "none"
 
     def unclosed(self, brace: Token, what: str, end: Token) -> SceneError:
-        return self.fail(brace, f"unbalanced braces: the '{{' of {what} is never closed "
-                         f"(the file ends at line {end.line})", f"add the '}}' that closes {what}")
+        return self.fail(
+            brace,
+            f"unbalanced braces: the '{{' of {what} is never closed (the file ends at line {end.line})",
+            f"add the '}}' that closes {what}",
+        )
 
     def skip_body(self, brace: Token, type_name: str) -> None:
         depth = 1
@@ -220,21 +251,23 @@ class _Parser:
     def number(self, node_type: str, field: str, count: int) -> float:
         token = self.take()
         if token.kind is not TokenKind.NUMBER:
-            raise self.fail(token, f"bad number for {node_type}.{field}: expected a number, found "
-                            f"{_describe(token)}", f"{node_type}.{field} takes {count} number"
-                            f"{'s' if count > 1 else ''}; {NUMBER_HINT}")
+            raise self.fail(
+                token,
+                f"bad number for {node_type}.{field}: expected a number, found {_describe(token)}",
+                f"{node_type}.{field} takes {count} number{'s' if count > 1 else ''}; {NUMBER_HINT}",
+            )
         value = float(token.value)  # type: ignore[arg-type]
         if not math.isfinite(value):
-            raise self.fail(token, f"bad number for {node_type}.{field}: {token.text} is not finite",
-                            NUMBER_HINT)
+            raise self.fail(token, f"bad number for {node_type}.{field}: {token.text} is not finite", NUMBER_HINT)
         return value
 
     def word(self, node_type: str, field: str, kinds: tuple[TokenKind, ...], what: str) -> str:
         token = self.take()
         if token.kind not in kinds:
             example = '"name.iv"' if what == "a string" else "ALL"
-            raise self.fail(token, f"{node_type}.{field} needs {what}, found {_describe(token)}",
-                            f"write e.g. '{field} {example}'")
+            raise self.fail(
+                token, f"{node_type}.{field} needs {what}, found {_describe(token)}", f"write e.g. '{field} {example}'"
+            )
         return str(token.value) if token.kind is TokenKind.STRING else token.text
 
     def parse_field(self, node: Node, name: Token, kind: str) -> None:
@@ -244,8 +277,9 @@ class _Parser:
             count = _NUMBER_COUNT[kind]
             values = tuple(self.number(type_name, field, count) for _ in range(count))
             if kind == INT and values[0] != int(values[0]):
-                raise self.fail(name, f"{type_name}.{field} must be a whole number, not {values[0]}",
-                                "write an integer, e.g. -1")
+                raise self.fail(
+                    name, f"{type_name}.{field} must be a whole number, not {values[0]}", "write an integer, e.g. -1"
+                )
         elif kind == STRING:
             values = (self.word(type_name, field, (TokenKind.STRING, TokenKind.WORD), "a string"),)
         elif kind == ENUM:
@@ -261,8 +295,11 @@ class _Parser:
                     words.append(self.word(type_name, field, (TokenKind.WORD,), "a keyword"))
                 close = self.take()
                 if close.kind is not TokenKind.RPAREN:
-                    raise self.fail(close, f"expected ')' or '|' in {type_name}.{field}, found "
-                                    f"{_describe(close)}", "write e.g. '(SIDES | TOP)'")
+                    raise self.fail(
+                        close,
+                        f"expected ')' or '|' in {type_name}.{field}, found {_describe(close)}",
+                        "write e.g. '(SIDES | TOP)'",
+                    )
                 values = tuple(words)
             else:
                 values = (self.word(type_name, field, (TokenKind.WORD,), "a keyword"),)
@@ -273,8 +310,11 @@ class _Parser:
                 bracket = self.take()
                 while self.peek().kind is not TokenKind.RBRACKET:
                     if self.peek().kind in (TokenKind.EOF, TokenKind.RBRACE):
-                        raise self.fail(bracket, f"unbalanced brackets: the '[' of {type_name}.{field} "
-                                        "is never closed", "add the ']' that ends the list")
+                        raise self.fail(
+                            bracket,
+                            f"unbalanced brackets: the '[' of {type_name}.{field} is never closed",
+                            "add the ']' that ends the list",
+                        )
                     numbers.extend(self.number(type_name, field, per_value) for _ in range(per_value))
                     if self.peek().kind is TokenKind.COMMA:
                         self.take()
