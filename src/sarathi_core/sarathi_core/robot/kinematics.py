@@ -167,7 +167,7 @@ class Kinematics:
         full_turn = self._hi_a - self._lo_a >= _TWO_PI
         self._turn = np.where(full_turn, _TWO_PI, 0.0)
         self._full_turn = [int(i) for i in np.flatnonzero(full_turn)]
-        self._eye_a = np.eye(len(active))
+        self._eye_task = np.eye(6)  # J J^T is 6 x 6 (position, rotation) for any number of joints
 
         # frame names: a link wins over a joint frame of the same name
         self._frames: dict[str, int] = {}
@@ -489,7 +489,7 @@ class Kinematics:
         (about 15 us a step): np.dot rather than @, LAPACK directly, few temporaries.
         """
         model, data, act = self._model, self._data, self._active
-        lo, hi, turn, eye = self._lo_a, self._hi_a, self._turn, self._eye_a
+        lo, hi, turn, eye = self._lo_a, self._hi_a, self._turn, self._eye_task
         local = pin.LOCAL
         dot, minimum, maximum, where, hypot, sqrt = np.dot, np.minimum, np.maximum, np.where, math.hypot, math.sqrt
         log3, update_placement, joint_jacobians, frame_jacobian = (
