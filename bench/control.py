@@ -269,7 +269,8 @@ def main() -> None:
         f"\ntcp off the planned path: max {figures['tcp_error_max_mm']:.2f} mm (target <= 5 mm); final joint "
         f"error max {figures['final_joint_error_max_mrad']:.2f} mrad; {figures['speedup_vs_baseline']:.2f}x "
         f"faster than stop-and-go; trajectory tracking: tcp max {figures['tracking_tcp_error_max_mm']:.2f} mm, "
-        f"final {figures['tracking_final_joint_error_max_mrad']:.2f} mrad, {figures['tracking_execution_s_total']:.2f} s "
+        f"final {figures['tracking_final_joint_error_max_mrad']:.2f} mrad, "
+        f"{figures['tracking_execution_s_total']:.2f} s "
         f"in all; control period error p99 {figures['period_error_p99_ms']:.3f} ms, max "
         f"{figures['period_error_max_ms']:.3f} ms ({figures['scheduling']})"
     )

@@ -384,7 +384,8 @@ def main() -> None:
         (
             "goal -> first command median / max",
             f"{figures['first_command_median_ms']:.0f} / {figures['first_command_max_ms']:.0f} ms",
-            f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms (hand-wired)",
+            f"{figures['wired_first_command_median_ms']:.0f} / {figures['wired_first_command_max_ms']:.0f} ms"
+            " (hand-wired)",
             "<= 150 ms",
         ),
         ("  of which planning (median)", f"{figures['planning_median_ms']:.0f} ms", "", ""),

@@ -326,7 +326,8 @@ class CollisionChecker:
             ) from exc
         if arr.shape != (self.dof,) or not np.isfinite(arr).all():
             raise InvalidRequestError(
-                f"joint values of shape {arr.shape} (finite: {bool(np.isfinite(arr).all())}), expected ({self.dof},) finite",
+                f"joint values of shape {arr.shape} (finite: {bool(np.isfinite(arr).all())}), "
+                f"expected ({self.dof},) finite",
                 hint=f"one value per active joint: {', '.join(self.active_joints)}",
                 code=ErrorCode.INVALID_JOINT_VALUES,
             )
