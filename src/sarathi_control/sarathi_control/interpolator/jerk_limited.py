@@ -40,6 +40,7 @@ the limits give one); velocities and accelerations continuous.
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 
@@ -97,7 +98,7 @@ class Segment:
     start: float
     origin: int
     knot: int
-    trajectory: object
+    trajectory: Any  # a ruckig.Trajectory (ruckig ships no types)
     deviation: float = 0.0
 
     @property

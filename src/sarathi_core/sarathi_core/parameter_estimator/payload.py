@@ -239,7 +239,7 @@ def estimate_payload(
     model: PayloadModel,
     q: np.ndarray,
     tau: np.ndarray,
-    samples: Sequence[int] | None = None,
+    samples: Sequence[int] | np.ndarray | None = None,
     options: PayloadOptions | None = None,
 ) -> PayloadEstimate:
     """Least-squares payload from poses at rest (see the module docstring).

@@ -261,7 +261,8 @@ class CollisionChecker:
         if self.options.keep_heap:
             keep_heap()
         self._q = np.array(robot.q_held)
-        self._index = slice(robot.active_q_indices[0], robot.active_q_indices[-1] + 1)
+        # the active joints' place in q: a slice where they are contiguous (a view, faster), else their indices
+        self._index: slice | np.ndarray = slice(robot.active_q_indices[0], robot.active_q_indices[-1] + 1)
         if list(robot.active_q_indices) != list(range(self._index.start, self._index.stop)):
             self._index = robot.active_q_indices
         self._names = [(robot.solids[i].owner, robot.solids[j].owner) for i, j in self._pairs]

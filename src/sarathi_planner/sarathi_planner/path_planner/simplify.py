@@ -97,7 +97,8 @@ class Remembered:
     """`motion_valid` answers kept by the exact end points asked."""
 
     def __init__(self, validity: Validity) -> None:
-        self._validity, self._answers = validity, {}
+        self._validity = validity
+        self._answers: dict[tuple[bytes, bytes], bool] = {}
 
     def is_valid(self, q: np.ndarray) -> bool:
         return self._validity.is_valid(q)

@@ -203,13 +203,13 @@ def jerk_limited(
         return sum(segment.duration for segment in attempt(factor)[0])
 
     tried = {f: duration(f) for f in SLOWDOWN_CANDIDATES}
-    best = min(tried, key=tried.get)
+    best = min(tried, key=tried.__getitem__)
     step = 0.075
     for _ in range(4):  # a few refinements around the best
         for f in (best - step, best + step):
             if 0.05 <= f <= 1.0 and f not in tried:
                 tried[f] = duration(f)
-        best = min(tried, key=tried.get)
+        best = min(tried, key=tried.__getitem__)
         step /= 2.0
     segments, stopped = attempt(best)
     logger.debug("ruckig: waypoint states %.3f x the time-optimal ones; %d waypoints passed at rest", best, stopped)

@@ -187,7 +187,7 @@ def scaled_timing(
         return required_duration(path, MotionLaw(blend), velocity, acceleration, jerk, 1000, stationary)
 
     costs = {blend: cost(blend) for blend in BLEND_CANDIDATES}
-    best = min(costs, key=costs.get)
+    best = min(costs, key=costs.__getitem__)
     # golden-section refinement between the best candidate's neighbours
     index = BLEND_CANDIDATES.index(best)
     low = BLEND_CANDIDATES[index - 1] if index else 0.001
@@ -205,7 +205,7 @@ def scaled_timing(
             b = low + ratio * (high - low)
             fb = cost(b)
     costs.update({a: fa, b: fb})
-    best = min(costs, key=costs.get)
+    best = min(costs, key=costs.__getitem__)
     law = MotionLaw(best)
     duration = required_duration(path, law, velocity, acceleration, jerk, 20_000, stationary)
     if not (math.isfinite(duration) and duration > 0.0):
