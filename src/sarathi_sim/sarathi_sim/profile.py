@@ -247,12 +247,12 @@ class PtpProfile:
         self._stream_target = None
         v0 = self._plan_velocity.copy()
         duration = float(np.max(np.abs(v0) / self._amax)) if np.any(v0) else 0.0
+        zeros = np.zeros(self.dof)
         if duration <= 0.0:
-            self._begin(self._setpoint.copy(), self._setpoint.copy(), v0, *([np.zeros(self.dof)] * 4), 0.0)
+            self._begin(self._setpoint.copy(), self._setpoint.copy(), v0, zeros, zeros, zeros, zeros, 0.0)
             return 0.0
         a1 = -v0 / duration
         goal = np.clip(self._setpoint + 0.5 * v0 * duration, self.lower, self.upper)
-        zeros = np.zeros(self.dof)
         self._begin(self._setpoint.copy(), goal, v0, a1, np.full(self.dof, duration), zeros, zeros, duration)
         return duration
 
@@ -301,7 +301,7 @@ class PtpProfile:
         if dt <= 0.0:
             raise ValueError("dt must be > 0")
         if self._stream_target is not None:
-            return self._stream_step(dt)
+            return self._stream_step(dt, self._stream_target)
         previous = self._setpoint
         self._time += dt
         plan_position, plan_velocity = self._evaluate(self._time)
@@ -319,20 +319,22 @@ class PtpProfile:
         return setpoint.copy(), self._velocity.copy()
 
     # -------------------------------------------------------------- internals
-    def _stream_step(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    def _stream_step(self, dt: float, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """`step` in stream mode; `target` is `self._stream_target`, which stream mode has set."""
         if self._correction.any():  # RSI on top of a stream shifts its target
-            self._stream_target = np.clip(self._stream_target + self._correction, self.lower, self.upper)
+            target = np.clip(target + self._correction, self.lower, self.upper)
+            self._stream_target = target
             self._correction = np.zeros(self.dof)
         previous, v0 = self._setpoint, self._velocity
         if self._stream_steps == 0:  # just changed: the target moves at this rate
-            target_velocity = (self._stream_target - self._stream_previous) / (self._stream_gap * dt)
+            target_velocity = (target - self._stream_previous) / (self._stream_gap * dt)
         else:  # held: come to rest on it
             target_velocity = np.zeros(self.dof)
         self._stream_steps += 1
         reach = self.joint_amax * dt
         low = np.clip(v0 - reach, -self.joint_vmax, self.joint_vmax)
         high = np.clip(v0 + reach, -self.joint_vmax, self.joint_vmax)
-        error = self._stream_target - previous
+        error = target - previous
         exact = error / dt
         feasible = (exact >= low - _EPS) & (exact <= high + _EPS) & (np.abs(exact - target_velocity) <= reach + _EPS)
         # fastest approach that can still brake to the target's velocity (discrete: v^2/2a + v dt/2)
@@ -341,7 +343,7 @@ class PtpProfile:
         velocity = np.clip(wanted, low, high)
         if not np.all(feasible):
             self.clamped_steps += 1
-        setpoint = np.where(feasible, self._stream_target, np.clip(previous + velocity * dt, self.lower, self.upper))
+        setpoint = np.where(feasible, target, np.clip(previous + velocity * dt, self.lower, self.upper))
         self._velocity = (setpoint - previous) / dt
         self._plan_velocity = self._velocity.copy()
         self._setpoint = setpoint
