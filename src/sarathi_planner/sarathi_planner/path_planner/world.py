@@ -10,13 +10,20 @@ from __future__ import annotations
 import pathlib
 import threading
 import xml.etree.ElementTree as ElementTree
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_planner.scene.loaders import load_scene
 from sarathi_planner.scene.model import Scene
 from sarathi_planner.scene.updates import apply_update
+
+if TYPE_CHECKING:  # imported where used: both load pinocchio
+    from sarathi_core.robot.kinematics import Kinematics
+    from sarathi_planner.collision.checker import CollisionChecker
 
 #: a held (passive) joint must move more than this for the checker to be rebuilt: encoder
 #: noise must not cost a rebuild (~0.5 s) per request; 2 mrad is 0.2 mm at an SDH fingertip
@@ -37,15 +44,15 @@ class PlanningWorld:
         self.urdf = ""
         self.robot_name = ""
         self.base_frame = "base_link"
-        self.kinematics = None
+        self.kinematics: Kinematics | None = None
         self.active_joints: tuple[str, ...] = ()
         self.scene = Scene()
         self._scene_set = False
         self._names: tuple[str, ...] = ()
         self._positions = np.zeros(0)
         self._held_mean = np.zeros(0)  # running mean of every joint's samples; used for held joints
-        self._checker = None
-        self._checker_key: tuple | None = None
+        # (checker, (scene revision, urdf), held joint values) it was built for
+        self._checker: tuple[CollisionChecker, tuple[int, str], np.ndarray] | None = None
 
     # ------------------------------------------------------------------ robot
     def set_robot(self, urdf: str, held_joints: tuple[str, ...] = ()) -> None:
@@ -61,32 +68,33 @@ class PlanningWorld:
             self.urdf, self.robot_name = urdf, name
             self.kinematics = Kinematics(urdf, active_joints=active)
             self.active_joints = active
-            children = {j.find("child").get("link") for j in root.findall("joint") if j.find("child") is not None}
-            self.base_frame = next(
-                (link.get("name") for link in root.findall("link") if link.get("name") not in children), "base_link"
-            )
+            children = {
+                child.get("link") for child in (j.find("child") for j in root.findall("joint")) if child is not None
+            }
+            links = [link.get("name") for link in root.findall("link")]
+            self.base_frame = next((link for link in links if link is not None and link not in children), "base_link")
             self._checker = None
 
-    def require_robot(self) -> None:
+    def require_robot(self) -> Kinematics:
+        """The robot's kinematics; NotReadyError before `set_robot`."""
         if self.kinematics is None:
             raise NotReadyError(
                 "the path planner has no robot yet (nothing on /robot_description)",
                 hint="start the robot component; it publishes /robot_description",
             )
+        return self.kinematics
 
-    def set_joint_state(self, names: list[str], positions: np.ndarray) -> None:
+    def set_joint_state(self, names: Sequence[str], positions: npt.ArrayLike) -> None:
         """The latest joint state; shape (len(names),), rad. Also updates the held joints' running mean."""
-        positions = np.asarray(positions, dtype=float)
+        values = np.asarray(positions, dtype=float)
         with self._lock:
-            names = tuple(names)
+            key = tuple(names)
             mean = self._held_mean
-            if names != self._names or mean.shape != positions.shape or not np.isfinite(mean).all():
-                mean = positions.copy()
+            if key != self._names or mean.shape != values.shape or not np.isfinite(mean).all():
+                mean = values.copy()
             else:
-                mean = np.where(
-                    np.abs(positions - mean) > HELD_JUMP_RAD, positions, mean + HELD_SMOOTHING * (positions - mean)
-                )
-            self._names, self._positions, self._held_mean = names, positions, mean
+                mean = np.where(np.abs(values - mean) > HELD_JUMP_RAD, values, mean + HELD_SMOOTHING * (values - mean))
+            self._names, self._positions, self._held_mean = key, values, mean
 
     def joint_state(self) -> tuple[tuple[str, ...], np.ndarray]:
         with self._lock:
@@ -95,7 +103,7 @@ class PlanningWorld:
     def current(self) -> np.ndarray:
         """Every joint of the model (its order): active joints from the latest /joint_states, held
         joints from their running mean (see HELD_SMOOTHING)."""
-        self.require_robot()
+        kinematics = self.require_robot()
         with self._lock:
             names = self._names
             positions = np.where(self._held_mask(names), self._held_mean, self._positions)
@@ -105,17 +113,18 @@ class PlanningWorld:
                 hint="is the robot component active? './sarathi status robot'",
             )
         index = {n: i for i, n in enumerate(names)}
-        missing = [j for j in self.kinematics.joint_names if j not in index]
+        missing = [j for j in kinematics.joint_names if j not in index]
         if missing:
             raise NotReadyError(
                 f"/joint_states lacks {', '.join(missing)}",
                 hint="the robot on /robot_description and on /joint_states differ",
             )
-        return np.array([positions[index[j]] for j in self.kinematics.joint_names])
+        return np.array([positions[index[j]] for j in kinematics.joint_names])
 
     def active_limits(self) -> tuple[np.ndarray, np.ndarray]:
-        idx = self.kinematics.active_indices
-        return self.kinematics.lower_limits_rad[idx].copy(), self.kinematics.upper_limits_rad[idx].copy()
+        kinematics = self.require_robot()
+        idx = kinematics.active_indices
+        return kinematics.lower_limits_rad[idx].copy(), kinematics.upper_limits_rad[idx].copy()
 
     # ------------------------------------------------------------------ scene
     def set_scene(self, scene: Scene) -> None:
@@ -133,7 +142,7 @@ class PlanningWorld:
             self._scene_set = True
 
     # ---------------------------------------------------------------- checker
-    def checker(self, start_state=None):
+    def checker(self, start_state=None) -> tuple[CollisionChecker, np.ndarray]:
         """(collision checker for the current scene and held hand, start of the active joints)."""
         from sarathi_planner.collision.checker import CollisionChecker
 
@@ -145,26 +154,24 @@ class PlanningWorld:
                 "a scene without obstacles is a YAML file holding 'obstacles: []'",
             )
         q = self.current()
+        kinematics = self.require_robot()
         if start_state is not None and start_state.name:
-            q = _merge(q, self.kinematics.joint_names, list(start_state.name), list(start_state.position))
+            q = _merge(q, kinematics.joint_names, list(start_state.name), list(start_state.position))
         held = q[self._passive_indices()]
         key = (self.scene.revision, self.urdf)
         with self._lock:
-            if (
-                self._checker is None
-                or self._checker_key[:2] != key
-                or np.any(np.abs(self._checker_key[2] - held) > HELD_TOLERANCE_RAD)
-            ):
-                self._checker = CollisionChecker(self.urdf, self.scene.robot_pose, self.scene, q, self.active_joints)
-                self._checker_key = key + (held,)
-        return self._checker, q[self.kinematics.active_indices].copy()
+            built = self._checker
+            if built is None or built[1] != key or np.any(np.abs(built[2] - held) > HELD_TOLERANCE_RAD):
+                checker = CollisionChecker(self.urdf, self.scene.robot_pose, self.scene, q, self.active_joints)
+                built = self._checker = (checker, key, held)
+        return built[0], q[kinematics.active_indices].copy()
 
     def _held_mask(self, names: tuple[str, ...]) -> np.ndarray:
         """True for the held (not active) joints among `names`."""
         return np.array([n not in self.active_joints for n in names], dtype=bool)
 
     def _passive_indices(self) -> list[int]:
-        return [i for i, n in enumerate(self.kinematics.joint_names) if n not in self.active_joints]
+        return [i for i, n in enumerate(self.require_robot().joint_names) if n not in self.active_joints]
 
     # -------------------------------------------------------------- key points
     def resolve_key_point(self, key_point, start: np.ndarray, checker, solutions: int) -> np.ndarray:
@@ -173,7 +180,8 @@ class PlanningWorld:
         from sarathi_msgs.msg import KeyPoint
 
         full = self.current()
-        full[self.kinematics.active_indices] = start
+        kinematics = self.require_robot()
+        full[kinematics.active_indices] = start
         if key_point.type == KeyPoint.JOINT:
             if not key_point.joint_names and len(key_point.positions) != len(self.active_joints):
                 raise SarathiError(
@@ -184,11 +192,11 @@ class PlanningWorld:
                 )
             q = _merge(
                 full,
-                self.kinematics.joint_names,
+                kinematics.joint_names,
                 list(key_point.joint_names) or list(self.active_joints[: len(key_point.positions)]),
                 list(key_point.positions),
             )
-            return q[self.kinematics.active_indices]
+            return q[kinematics.active_indices]
         if key_point.type != KeyPoint.CARTESIAN:
             raise SarathiError(
                 f"unknown key point type {key_point.type}",
@@ -215,9 +223,9 @@ class PlanningWorld:
         if frame == "world":
             target = np.linalg.inv(self.scene.robot_pose) @ target
         link = key_point.link_name or None
-        found = self.kinematics.solutions(target, link, seed=full, max_solutions=solutions)
+        found = kinematics.solutions(target, link, seed=full, max_solutions=solutions)
         for solution in found:
-            q = solution.q[self.kinematics.active_indices]
+            q = solution.q[kinematics.active_indices]
             if checker.is_valid(q):
                 return q
         raise SarathiError(
@@ -235,7 +243,7 @@ def _merge(q: np.ndarray, joints: tuple[str, ...], names: list[str], values: lis
             code=ErrorCode.INVALID_JOINT_VALUES,
             hint="give one value per joint",
         )
-    for name, value in zip(names, values):
+    for name, value in zip(names, values, strict=True):  # lengths checked above
         if name not in joints:
             raise SarathiError(
                 f"the robot has no joint '{name}'",
