@@ -24,6 +24,7 @@ setup(
             'event_processor = sarathi_core.event_processor.node:main',
             'reporter = sarathi_core.reporter.node:main',
             'robot = sarathi_core.robot.node:main',
+            'gateway = sarathi_core.gateway.node:main',
             'component_runner = sarathi_core.bringup.runner:main',
         ],
         'sarathi.components': [
@@ -33,6 +34,7 @@ setup(
             'event_processor = sarathi_core.event_processor.node:EventProcessor',
             'reporter = sarathi_core.reporter.node:Reporter',
             'robot = sarathi_core.robot.node:Robot',
+            'gateway = sarathi_core.gateway.node:Gateway',
         ],
         'sarathi.robots': [
             'mock = sarathi_core.robot.mock:MockRobot',
