@@ -25,7 +25,7 @@ from sarathi_robot_kuka.protocol import ArmState
 
 _LINK_HINT = (
     "start the simulator (config/sim.yaml starts it with the system) or the real arm server, "
-    "check the robot's host_name and host_port, then call /sarathi/robot/reset"
+    "check the robot's host_name and host_port, then './sarathi reset --robot' (service /sarathi/robot/reset)"
 )
 
 

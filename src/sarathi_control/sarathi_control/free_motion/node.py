@@ -32,8 +32,8 @@ class FreeMotion(Component):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         group = ReentrantCallbackGroup()
-        self._plan = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=group)
-        self._goto = ActionClient(self, GotoPosition, "/sarathi/goto_position", callback_group=group)
+        self._plan = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=group, framework=True)
+        self._goto = ActionClient(self, GotoPosition, "/sarathi/goto_position", callback_group=group, framework=True)
         self.action_server(FreeMotionAction, "/sarathi/free_motion", self._free_motion)
 
     def _call(self, client: ActionClient, goal, timeout_s: float, what: str, feedback=None):

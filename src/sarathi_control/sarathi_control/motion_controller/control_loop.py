@@ -33,6 +33,7 @@ from sarathi_control.motion_controller.interface import (
 )
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.realtime import Pacer, normal_priority, set_realtime_priority, spin_time_s
+from sarathi_core.framework.recovery import reset_hint
 
 
 @dataclasses.dataclass(frozen=True)
@@ -168,7 +169,7 @@ def run(job: Job, io: LoopIO, plugin: ControllerPlugin | None = None) -> Outcome
                 raise SarathiError(
                     f"robot link lost while moving: {why}",
                     code=ErrorCode.COMMUNICATION_LOST,
-                    hint="the robot was stopped; fix the link, call /sarathi/robot/reset",
+                    hint=reset_hint("robot", "the robot was stopped; fix the link"),
                 )
             for message in io.control():
                 if message[0] == "stop":

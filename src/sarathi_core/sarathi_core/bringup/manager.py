@@ -23,6 +23,7 @@ import yaml
 
 from sarathi_core.bringup.config import SystemConfig
 from sarathi_core.framework.errors import ErrorCode, SarathiError
+from sarathi_core.framework.recovery import reset_hint
 from sarathi_core.framework.settings import state_dir
 from sarathi_core.ros.graph import NAMESPACE, GraphClient, GraphError
 
@@ -255,7 +256,11 @@ class Bringup:
                 error=error_msg(
                     ErrorCode.COMPONENT_CRASHED,
                     f"{name}'s process exited with code {child.process.returncode}",
-                    f"see {child.log_path}; the lifecycle manager restarts it",
+                    reset_hint(
+                        name,
+                        f"see {child.log_path}; the lifecycle manager "
+                        "restarts it; once it is active again ('./sarathi status')",
+                    ),
                 ),
                 data=[KeyValue(key="component", value=name), KeyValue(key="node", value=f"{NAMESPACE}/{name}")],
             )

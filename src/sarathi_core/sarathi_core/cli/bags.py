@@ -6,7 +6,10 @@ its own; it needs no reporter. ``replay BAG`` publishes the recorded topics agai
 their timing (``--rate``, ``--loop``, ``--topics``); ``replay BAG --requests`` re-issues the
 recorded requests — action goals, cancels, service calls — against a live system, in
 order and with their spacing (`reporter.request_log`), waits for each goal's result and
-prints what each request returned next to what it returned when it was recorded.
+prints what each request returned next to what it returned when it was recorded. It
+re-issues only the requests made from outside the framework: the framework's own (the
+command processor's plan_path and execute_path goals of a move_to, ...) it makes again while
+serving them; ``--all-requests`` re-issues those too.
 """
 
 from __future__ import annotations
@@ -237,7 +240,19 @@ def replay_requests(bag: Bag, args: argparse.Namespace, out: Callable[[str], Non
     def events():
         return ((t, topics[t].type_name, decoded(t, stamp, data)) for t, stamp, data in bag.messages(request_topics))
 
-    requests = request_log.collect(events(), since_ns=bag.started_ns)
+    recorded = request_log.collect(events(), since_ns=bag.started_ns, framework_clients=bag.framework_clients)
+    requests = recorded if getattr(args, "all_requests", False) else [r for r in recorded if not r.internal]
+    if len(requests) < len(recorded):
+        out(
+            f"leaving out the framework's own {len(recorded) - len(requests)} requests (--all-requests "
+            "re-issues them too)"
+        )
+    if recorded and not requests:
+        raise RecordingError(
+            f"{bag.path} holds only the framework's own requests ({len(recorded)})",
+            code=ErrorCode.INVALID_REQUEST,
+            hint="--all-requests re-issues them; the framework makes them itself while serving a request from outside",
+        )
     if not requests:
         which = f" of {', '.join(args.topics)}" if args.topics else ""
         earlier = len(request_log.collect(events()))

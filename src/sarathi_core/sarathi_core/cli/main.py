@@ -124,21 +124,21 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def cmd_reset(args: argparse.Namespace) -> int:
-    """Clear the latched fault (/sarathi/reset); the robot's own link is reset with /sarathi/robot/reset."""
+    """Clear the latched fault (/sarathi/reset); with --robot, first reset the robot's link (/sarathi/robot/reset)."""
     from std_srvs.srv import Trigger
 
     from sarathi_core.ros.graph import NAMESPACE, GraphClient, GraphError
 
     with GraphClient() as graph:
         try:
-            graph.settle(f"{NAMESPACE}/event_processor", Trigger, "/sarathi/reset")
-            answer = graph.call(Trigger, "/sarathi/reset", Trigger.Request(), timeout_s=5.0)
-            if args.robot:
+            if args.robot:  # the link first: a fault latched meanwhile is then cleared too
                 graph.settle(f"{NAMESPACE}/robot", Trigger, "/sarathi/robot/reset")
                 robot = graph.call(Trigger, "/sarathi/robot/reset", Trigger.Request(), timeout_s=10.0)
                 print(f"robot: {robot.message}")
                 if not robot.success:
                     return fail(f"the robot did not reset: {robot.message}", "check the robot servers")
+            graph.settle(f"{NAMESPACE}/event_processor", Trigger, "/sarathi/reset")
+            answer = graph.call(Trigger, "/sarathi/reset", Trigger.Request(), timeout_s=5.0)
         except GraphError as exc:
             return fail(exc)
     print(answer.message)
@@ -359,6 +359,12 @@ def cmd_move(args: argparse.Namespace) -> int:
     return motion.move(args)
 
 
+def cmd_free(args: argparse.Namespace) -> int:
+    from sarathi_core.cli import motion
+
+    return motion.free(args)
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from sarathi_core.cli import motion
 
@@ -550,7 +556,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--requests",
         action="store_true",
         help="re-issue the recorded goals and service calls, in order and with their spacing, "
-        "waiting for each goal's result, and print what each returned",
+        "waiting for each goal's result, and print what each returned; only the requests "
+        "made from outside the framework (its own, e.g. the command processor's plan_path "
+        "and execute_path goals, it makes again while serving them)",
+    )
+    replay.add_argument(
+        "--all-requests", action="store_true", help="with --requests: also re-issue the framework's own requests"
     )
     replay.add_argument(
         "--delay",
@@ -579,6 +590,20 @@ def build_parser() -> argparse.ArgumentParser:
     move.add_argument("--plan-only", action="store_true", help="plan and time, do not move")
     move.add_argument("--out", help="also write the planned path to this YAML file")
     move.set_defaults(func=cmd_move)
+
+    free = sub.add_parser("free", help="move straight in joint space, no planning (/sarathi/free_motion)")
+    free.add_argument(
+        "--joint", required=True, metavar="Q1,Q2,...", help="the target, rad (one value per active joint)"
+    )
+    free.add_argument(
+        "--scaling", type=float, default=0.0, help="fraction of the joint velocity limits, [0, 1] (0: the default)"
+    )
+    free.add_argument(
+        "--no-collision-check",
+        action="store_true",
+        help="do not check the straight line for collisions (to leave a collision the robot stands in)",
+    )
+    free.set_defaults(func=cmd_free)
 
     plan = sub.add_parser("plan", help="a collision-free path through key points, nothing moved (/sarathi/plan_path)")
     _key_point_options(plan)

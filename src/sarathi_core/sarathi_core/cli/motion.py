@@ -234,6 +234,31 @@ def move(args: argparse.Namespace) -> int:
     return 0
 
 
+def free(args: argparse.Namespace) -> int:
+    """A free motion: straight in joint space to ``--joint``, no planning (``/sarathi/free_motion``); the
+    straight line is checked for collisions unless ``--no-collision-check`` (a way out of a collision)."""
+    try:
+        target = joint_point(args.joint)
+        scaling = t.check_scaling(args.scaling, "--scaling")
+    except SarathiError as exc:
+        return _usage(exc)
+    try:
+        result = _goal(
+            lambda sarathi, shown: sarathi.free_motion(
+                target,
+                velocity_scaling=scaling,
+                skip_collision_check=args.no_collision_check,
+                on_feedback=shown,
+                wait=False,
+            )
+        )
+    except SarathiError as exc:
+        return fail(exc)
+    checked = "not checked for collisions (--no-collision-check)" if args.no_collision_check else "checked free"
+    print(f"moved straight ({checked}): final error {result.final_error * 1000:.2f} mrad")
+    return 0
+
+
 def plan(args: argparse.Namespace) -> int:
     try:
         points = key_points_of(args)

@@ -501,14 +501,14 @@ class Sarathi:
 
     def reset(self, robot: bool = False) -> str:
         """Clear the latched fault (``/sarathi/reset``), once its cause is gone; `robot`: also reset the
-        robot's link (``/sarathi/robot/reset``). The event processor's answer."""
-        answer = self._call(Trigger, f"{NAMESPACE}/reset", Trigger.Request(), "event_processor", repeatable=True)
+        robot's link first (``/sarathi/robot/reset``). The event processor's answer."""
         if robot:
             link = self._call(Trigger, f"{NAMESPACE}/robot/reset", Trigger.Request(), "robot", repeatable=True)
             if not link.success:
                 raise CommunicationError(
                     f"the robot did not reset: {link.message}", hint="check that the robot servers run and answer"
                 )
+        answer = self._call(Trigger, f"{NAMESPACE}/reset", Trigger.Request(), "event_processor", repeatable=True)
         return answer.message
 
     # ---------------------------------------------------------------- scene

@@ -40,6 +40,7 @@ from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_TOPIC, Compo
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.parameters import ParameterSpec
 from sarathi_core.framework.plugins import registered_class
+from sarathi_core.framework.recovery import reset_hint
 from sarathi_core.ros.actions import ActionClient, answer_of
 from sarathi_core.ros.messages import error_msg
 from sarathi_msgs.action import ExecutePath, MoveTo, PlanPath
@@ -100,14 +101,17 @@ class CommandProcessor(Component):
         super().__init__(**kwargs)
         self._queue = GoalQueue(self.param("queue_size"))
         calls = ReentrantCallbackGroup()
-        self._plan_client = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=calls)
-        self._execute_client = ActionClient(self, ExecutePath, "/sarathi/execute_path", callback_group=calls)
+        self._plan_client = ActionClient(self, PlanPath, "/sarathi/plan_path", callback_group=calls, framework=True)
+        self._execute_client = ActionClient(
+            self, ExecutePath, "/sarathi/execute_path", callback_group=calls, framework=True
+        )
         self._generate_client = self.create_client(
             GenerateTrajectory, "/sarathi/generate_trajectory", callback_group=calls
         )
         self._position_client = self.create_client(GetPosition, "/sarathi/get_position", callback_group=calls)
         self.action_server(MoveTo, "/sarathi/move_to", self._move_to)
         self._fault = ""  # the event processor's latched fault, "" if none
+        self._fault_hint = ""  # and how to clear it (the fault's own hint)
         self._crashed: dict[str, tuple[str, int]] = {}  # component -> (why, when, ns), until it answers again
         self._controller = ""  # the motion controller's plugin, from its status
         self._controller_inputs: dict[str, str] = {}  # controller plugin -> its INPUT ("path", "trajectory")
@@ -119,7 +123,8 @@ class CommandProcessor(Component):
         if msg.name == "motion_controller":
             self._controller = msg.plugin
         if msg.name == "event_processor":
-            self._fault = next((kv.value for kv in msg.values if kv.key == "fault"), "")
+            values = {kv.key: kv.value for kv in msg.values}
+            self._fault, self._fault_hint = values.get("fault", ""), values.get("fault_hint", "")
         crashed = self._crashed.get(msg.name)
         if crashed is not None and _ns(msg.stamp) > crashed[1]:
             del self._crashed[msg.name]  # it answers again (restarted)
@@ -141,7 +146,7 @@ class CommandProcessor(Component):
             raise SarathiError(
                 f"a fault is latched: {self._fault}",
                 code=ErrorCode.FAULT_ACTIVE,
-                hint="remove its cause, then './sarathi reset' (service /sarathi/reset)",
+                hint=self._fault_hint or reset_hint(self._fault.split(":", 1)[0]),
             )
         goal_id = goal_handle.goal_id.uuid.tobytes().hex()
         feedback = MoveTo.Feedback()
@@ -360,7 +365,8 @@ class CommandProcessor(Component):
                 raise SarathiError(
                     f"{who} stopped answering while serving this goal: {crashed[0]}",
                     code=ErrorCode.COMPONENT_CRASHED,
-                    hint="the lifecycle manager restarts it; './sarathi reset', then send the goal again",
+                    hint=reset_hint(component, "the lifecycle manager restarts it; once it is active again")
+                    + ", and send the goal again",
                 )
         return holder["result"]
 

@@ -6,6 +6,8 @@ import collections
 import dataclasses
 from typing import Any, Generic, TypeVar
 
+from sarathi_core.framework.recovery import reset_hint
+
 T = TypeVar("T")
 
 
@@ -46,13 +48,7 @@ def stale(age_s: float, period_s: float, missed: int = 3) -> bool:
 
 
 def fault_from(source: str, code: int, message: str, hint: str) -> Fault:
-    return Fault(
-        True,
-        source,
-        code,
-        message,
-        hint or "remove the cause, then reset with './sarathi reset' (service /sarathi/reset)",
-    )
+    return Fault(True, source, code, message, hint or reset_hint(source))
 
 
 def describe(values: dict[str, Any]) -> str:

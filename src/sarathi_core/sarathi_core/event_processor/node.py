@@ -22,6 +22,7 @@ from sarathi_core.component import EVENTS_QOS, EVENTS_TOPIC, STATUS_QOS, STATUS_
 from sarathi_core.event_processor.log import EventLog, Fault, fault_from, stale
 from sarathi_core.framework.errors import ErrorCode
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.recovery import reset_hint
 from sarathi_core.framework.status import Activity
 from sarathi_core.ros.messages import error_msg
 from sarathi_msgs.msg import ComponentStatus, Event
@@ -85,6 +86,7 @@ class EventProcessor(Component):
         self.fault = fault
         self.get_logger().error(f"fault latched from {fault.source}: {fault.message}")
         self.state.values["fault"] = f"{fault.source}: {fault.message}"
+        self.state.values["fault_hint"] = fault.hint  # the command processor refuses goals with it
         # the running motion ends with the fault's own code (COMMUNICATION_LOST, COMPONENT_CRASHED, ...)
         code = fault.code if fault.code != ErrorCode.SUCCESS else ErrorCode.FAULT_ACTIVE
         request = Abort.Request(error=error_msg(code, f"{fault.message} (fault from {fault.source})", fault.hint))
@@ -122,7 +124,11 @@ class EventProcessor(Component):
                     "component_crashed",
                     ErrorCode.COMPONENT_CRASHED,
                     f"{status.name} has not answered for {silent_s:.1f} s: it hangs or has died",
-                    "see its log; the lifecycle manager restarts a process that exits; then './sarathi reset'",
+                    reset_hint(
+                        status.name,
+                        "see its log; the lifecycle manager restarts a process "
+                        "that exits; once it is active again ('./sarathi status')",
+                    ),
                     data=data,
                 )
             elif level and not stale(silent_s, period):
@@ -162,7 +168,7 @@ class EventProcessor(Component):
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         was = self.fault
         self.fault = Fault()
-        self.state.values["fault"] = ""
+        self.state.values["fault"] = self.state.values["fault_hint"] = ""
         self.publish_status()
         response.success = True
         response.message = f"cleared fault from {was.source}: {was.message}" if was.active else "no fault was active"

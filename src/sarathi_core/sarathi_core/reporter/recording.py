@@ -39,6 +39,9 @@ logger = logging.getLogger(__name__)
 
 #: Key of the bag metadata's custom_data that holds when the recording began (ns since the epoch).
 STARTED_KEY = "sarathi.started_ns"
+#: Key of the custom_data that holds the GIDs (hex, comma-separated) of the framework's own service
+#: clients seen while recording: whose calls are the framework's, not requests from outside.
+FRAMEWORK_CLIENTS_KEY = "sarathi.framework_clients"
 #: How often a sqlite3 bag commits what it has, s (an MCAP bag writes each 1 MiB chunk as it fills).
 COMMIT_PERIOD_S = 1.0
 #: What to do about a bag whose files are damaged (cut short, overwritten).
@@ -359,6 +362,12 @@ class Recording:
             self._first_ns = stamp_ns if self._first_ns is None else min(self._first_ns, stamp_ns)
             self._last_ns = max(self._last_ns, stamp_ns)
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Store `value` under `key` in the metadata's custom_data (written when the bag is closed)."""
+        with self._lock:
+            self._require_open()
+            self._call(self._writer.set_custom_data, str(key), str(value))
+
     def close(self) -> RecordingSummary:
         """Finish the bag (index, summary, ``metadata.yaml``); idempotent. The summary of what it holds.
 
@@ -441,6 +450,12 @@ class Bag:
     @property
     def format(self) -> BagFormat:
         return self._format
+
+    @property
+    def framework_clients(self) -> frozenset[bytes]:
+        """The GIDs of the framework's own service clients the recording saw (`FRAMEWORK_CLIENTS_KEY`)."""
+        text = self.custom_data.get(FRAMEWORK_CLIENTS_KEY, "")
+        return frozenset(bytes.fromhex(gid) for gid in text.split(",") if gid)
 
     @property
     def started_ns(self) -> int:

@@ -13,13 +13,20 @@ causality: a request made after an earlier goal had ended waits for that goal's 
 (then keeps its original gap after it); one made while the goal was still running (a
 cancel, a second goal to a busy component) goes at its original offset. `schedule`
 works this out; `send_time` applies it as the replay runs.
+
+Who made a request: a component's own goals (the command processor's ``plan_path`` and
+``execute_path``, free motion's) carry ids of the framework's (`framework_goal_id`); a service
+call carries its client's GID, and the recording holds the GIDs of the components' clients
+(`recording.FRAMEWORK_CLIENTS_KEY`). `collect` marks those requests `internal`: a replay re-issues
+only the others by default, since the framework makes its own again while it serves them.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
-from collections.abc import Iterable, Mapping, Sequence
+import os
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from typing import Any
 
 from sarathi_core.framework.errors import ErrorCode
@@ -35,6 +42,24 @@ _ACTION_TOPICS = {
     "get_result": "/_action/get_result/_service_event",
 }
 _SERVICE_TOPIC = "/_service_event"
+
+#: The first bytes of the id of a goal the framework sends itself. The id is an RFC 9562 version-8
+#: UUID (the version for ids of an application's own layout): this mark, then random bits. A client's
+#: goal ids (rclpy's) are random version-4 UUIDs, which never carry it.
+FRAMEWORK_GOAL_MARK = b"SRTH"
+
+
+def framework_goal_id() -> bytes:
+    """A new goal id (16 bytes) that marks its goal as one the framework sent itself."""
+    raw = bytearray(FRAMEWORK_GOAL_MARK + os.urandom(16 - len(FRAMEWORK_GOAL_MARK)))
+    raw[6] = (raw[6] & 0x0F) | 0x80  # version 8
+    raw[8] = (raw[8] & 0x3F) | 0x80  # the RFC 9562 variant
+    return bytes(raw)
+
+
+def is_framework_goal_id(goal_id: bytes) -> bool:
+    """Whether `goal_id` (16 bytes) is one of `framework_goal_id`'s."""
+    return len(goal_id) == 16 and goal_id.startswith(FRAMEWORK_GOAL_MARK) and goal_id[6] >> 4 == 8
 
 
 class RequestKind(enum.Enum):
@@ -57,6 +82,9 @@ class RecordedRequest:
         answered_ns: when the goal ended / the response was sent, if recorded.
         answer: the result (``Name_Result``) or the response, if recorded.
         status: a goal's final status (action_msgs/GoalStatus), if recorded.
+        client_gid: a call's client (16 bytes), else empty.
+        internal: the framework made it itself while serving another request (a component's goal
+            or call), not a client from outside.
     """
 
     kind: RequestKind
@@ -68,6 +96,8 @@ class RecordedRequest:
     answered_ns: int | None = None
     answer: Any = None
     status: int | None = None
+    client_gid: bytes = b""
+    internal: bool = False
 
 
 def request_topic(topic: str, type_name: str) -> tuple[str, str, str] | None:
@@ -94,7 +124,9 @@ def _uuid(goal_id: Any) -> bytes:
     return bytes(bytearray(int(v) for v in goal_id.uuid))
 
 
-def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[RecordedRequest]:
+def collect(
+    events: Iterable[tuple[str, str, Any]], since_ns: int = 0, framework_clients: Collection[bytes] = ()
+) -> list[RecordedRequest]:
     """The requests in `events`, ordered by the time their servers received them.
 
     Args:
@@ -102,7 +134,10 @@ def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[R
             other topics are ignored.
         since_ns: requests received before this (ns since the epoch) are left out: the latched
             history a recording starts with holds requests made before it began.
+        framework_clients: GIDs of the components' service clients: their calls are `internal`
+            (goals are told by their ids).
     """
+    framework_clients = frozenset(framework_clients)
     requests: list[RecordedRequest] = []
     goals: dict[tuple[str, bytes], RecordedRequest] = {}
     calls: dict[tuple[str, bytes, int], RecordedRequest] = {}
@@ -136,14 +171,32 @@ def collect(events: Iterable[tuple[str, str, Any]], since_ns: int = 0) -> list[R
             continue
         request = event.request[0]
         if role == "send_goal":
+            goal_id = _uuid(request.goal_id)
             recorded = RecordedRequest(
-                RequestKind.GOAL, interface, interface_type, stamp, request.goal, _uuid(request.goal_id)
+                RequestKind.GOAL,
+                interface,
+                interface_type,
+                stamp,
+                request.goal,
+                goal_id,
+                internal=is_framework_goal_id(goal_id),
             )
             goals[(interface, recorded.goal_id)] = recorded
         elif role == "cancel_goal":
-            recorded = RecordedRequest(RequestKind.CANCEL, interface, "", stamp, None, _uuid(request.goal_info.goal_id))
+            goal_id = _uuid(request.goal_info.goal_id)
+            recorded = RecordedRequest(
+                RequestKind.CANCEL, interface, "", stamp, None, goal_id, internal=is_framework_goal_id(goal_id)
+            )
         else:
-            recorded = RecordedRequest(RequestKind.CALL, interface, interface_type, stamp, request)
+            recorded = RecordedRequest(
+                RequestKind.CALL,
+                interface,
+                interface_type,
+                stamp,
+                request,
+                client_gid=key[3],
+                internal=key[3] in framework_clients,
+            )
             calls[(interface, key[3], int(info.sequence_number))] = recorded
         requests.append(recorded)
     for role, interface, event in results:

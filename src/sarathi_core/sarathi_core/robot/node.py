@@ -24,6 +24,7 @@ from sarathi_core.component import SLOW_JOINT_STATES_TOPIC, Component, Thinned, 
 from sarathi_core.framework.errors import ErrorCode, NotReadyError, SarathiError
 from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO, requested_scaling, velocity_scaling
 from sarathi_core.framework.parameters import ParameterSpec
+from sarathi_core.framework.recovery import reset_hint
 from sarathi_core.framework.status import Activity
 from sarathi_core.robot import targets
 from sarathi_core.robot.interface import RobotPlugin, RobotReading
@@ -220,7 +221,7 @@ class Robot(Component):
             exc = SarathiError(
                 f"robot link lost: {error}",
                 code=ErrorCode.COMMUNICATION_LOST,
-                hint="check the robot servers; once they answer, call /sarathi/robot/reset",
+                hint=reset_hint("robot", "check the robot servers; once they answer"),
             )
             self.state.fail(exc)
             self.emit(Event.CRITICAL, "link_lost", exc.code, exc.message, exc.hint)
@@ -247,7 +248,7 @@ class Robot(Component):
             raise SarathiError(
                 f"no current robot state: {error or 'nothing received yet'}",
                 code=ErrorCode.COMMUNICATION_LOST,
-                hint="check the robot servers; then call /sarathi/robot/reset",
+                hint=reset_hint("robot", "check the robot servers"),
             )
         return reading
 
@@ -319,7 +320,7 @@ class Robot(Component):
                 raise SarathiError(
                     f"robot link lost: {error}",
                     code=ErrorCode.COMMUNICATION_LOST,
-                    hint="check the robot servers; then call /sarathi/robot/reset",
+                    hint=reset_hint("robot", "check the robot servers"),
                 )
             if msg.mode not in (JointCommand.PTP, JointCommand.STREAM):
                 raise SarathiError(

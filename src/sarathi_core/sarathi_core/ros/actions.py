@@ -1,5 +1,9 @@
 """Action clients safe to use from any thread, and waiting for one action goal's result, or one
-service answer, from a thread other than the executor's."""
+service answer, from a thread other than the executor's.
+
+The goals a component sends to another (the command processor's ``plan_path`` and ``execute_path``,
+free motion's) carry ids of the framework's own (`request_log.framework_goal_id`), so that a recording tells
+them from the requests made from outside (`reporter.request_log`)."""
 
 from __future__ import annotations
 
@@ -7,6 +11,8 @@ import threading
 from typing import Any
 
 import rclpy.action
+
+from sarathi_core.reporter.request_log import framework_goal_id
 
 
 class ActionClient(rclpy.action.ActionClient):
@@ -18,15 +24,24 @@ class ActionClient(rclpy.action.ActionClient):
     within those milliseconds — the response is dropped ("Ignoring unexpected goal response")
     and the caller waits for its timeout. Here sending and filing happen under one lock, and
     handling a response first waits for a send in progress to finish filing.
+
+    Args:
+        framework: the client is a component's: its goals get `framework_goal_id`s (a client of
+            the framework from outside leaves this False).
     """
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, framework: bool = False, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._sending = threading.RLock()
+        self._framework = framework
 
-    def send_goal_async(self, *args: Any, **kwargs: Any) -> Any:
+    def send_goal_async(self, goal: Any, feedback_callback: Any = None, goal_uuid: Any = None) -> Any:
+        if goal_uuid is None and self._framework:
+            from unique_identifier_msgs.msg import UUID
+
+            goal_uuid = UUID(uuid=list(framework_goal_id()))
         with self._sending:
-            return super().send_goal_async(*args, **kwargs)
+            return super().send_goal_async(goal, feedback_callback=feedback_callback, goal_uuid=goal_uuid)
 
     def _cancel_goal_async(self, goal_handle: Any) -> Any:
         with self._sending:

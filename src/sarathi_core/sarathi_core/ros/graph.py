@@ -28,6 +28,14 @@ from sarathi_msgs.srv import GetStatus
 NAMESPACE = "/sarathi"
 #: Nodes of Sarathi's own tools (CLI, lifecycle manager, client library), not components.
 _TOOL_NODES = ("sarathi_cli_", "sarathi_lifecycle_manager_", "sarathi_client_")
+
+
+def is_component_node(name: str, namespace: str) -> bool:
+    """Whether the node `namespace`/`name` is one of the framework's components (or a side node of
+    one), not a tool of Sarathi's (CLI, lifecycle manager, client library) nor anyone else's."""
+    return namespace == NAMESPACE and not name.startswith(_TOOL_NODES)
+
+
 TRANSITIONS = {
     "configure": Transition.TRANSITION_CONFIGURE,
     "activate": Transition.TRANSITION_ACTIVATE,

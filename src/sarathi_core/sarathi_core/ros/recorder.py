@@ -4,6 +4,11 @@
 subscribes to each with the QoS its publishers offer (as ``ros2 bag record`` does:
 best effort if any publisher is, latched if every one is) and writes every message,
 still serialized, into a `Recording`. The reporter and ``sarathi record`` both use it.
+
+A service event names its caller only by the GID of the caller's client; the recorder also
+notes the GIDs of the components' own clients of the recorded services (from the graph, at each
+poll) and stores them in the bag (`recording.FRAMEWORK_CLIENTS_KEY`), so that a replay tells the
+framework's own calls from the requests made from outside.
 """
 
 from __future__ import annotations
@@ -17,7 +22,14 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from sarathi_core.framework.errors import SarathiError
-from sarathi_core.reporter.recording import QosSettings, Recording, RecordingError, RecordingSummary
+from sarathi_core.reporter.recording import (
+    FRAMEWORK_CLIENTS_KEY,
+    QosSettings,
+    Recording,
+    RecordingError,
+    RecordingSummary,
+)
+from sarathi_core.ros.graph import is_component_node
 
 #: What the reporter records by default (topics that are not published are skipped).
 DEFAULT_TOPICS = (
@@ -44,6 +56,24 @@ def is_request_topic(topic: str, namespace: str = "/sarathi/") -> bool:
     return topic.startswith(namespace) and (
         topic.endswith("/_service_event") or topic.endswith(("/_action/feedback", "/_action/status"))
     )
+
+
+def client_endpoints(node: Any, service: str) -> list[tuple[str, str, bytes]]:
+    """(node name, namespace, GID) of each endpoint of each client of `service` in the graph: its
+    request writer and its reply reader (a service event's ``client_gid`` is one of them, which
+    one depends on the RMW)."""
+    found = []
+    for lookup, topic in (
+        (node.get_publishers_info_by_topic, f"rq{service}Request"),
+        (node.get_subscriptions_info_by_topic, f"rr{service}Reply"),
+    ):
+        try:
+            infos = lookup(topic, no_mangle=True)
+        except Exception as exc:  # an RMW that names service topics otherwise: nothing found
+            node.get_logger().debug(f"the clients of {service}: {exc}", throttle_duration_sec=60.0)
+            continue
+        found.extend((info.node_name, info.node_namespace, bytes(bytearray(info.endpoint_gid))[:16]) for info in infos)
+    return found
 
 
 def message_class(type_name: str) -> type:
@@ -127,6 +157,7 @@ class TopicRecorder:
         self._subscriptions: dict[str, Any] = {}
         self._refused: set[str] = set()
         self._group = MutuallyExclusiveCallbackGroup()
+        self.framework_clients: set[bytes] = set()  # GIDs of the components' clients of recorded services
 
     def wanted(self, topic: str) -> bool:
         return topic in self._topics or (self._requests and is_request_topic(topic))
@@ -156,7 +187,18 @@ class TopicRecorder:
             )
             self._node.get_logger().debug(f"recording {topic} ({types[0]})")  # the caller tells of `added`
             added.append(topic)
+        self._note_framework_clients()
         return added
+
+    def _note_framework_clients(self) -> None:
+        """Add the GIDs of the components' clients of every recorded service to `framework_clients`."""
+        for topic in self._subscriptions:
+            if topic.endswith("/_service_event") and "/_action/" not in topic:
+                self.framework_clients.update(
+                    gid
+                    for name, namespace, gid in client_endpoints(self._node, topic[: -len("/_service_event")])
+                    if is_component_node(name, namespace)
+                )
 
     def _refuse(self, topic: str, text: str) -> None:
         self._refused.add(topic)
@@ -201,6 +243,14 @@ class TopicRecorder:
         for topic, subscription in list(self._subscriptions.items()):
             self._drain(topic, subscription)
         try:
+            if not self.recording.closed:
+                try:
+                    self._note_framework_clients()
+                except Exception as exc:  # a context shutting down: the clients noted so far
+                    self._node.get_logger().debug(f"the framework's clients: {exc}")
+                self.recording.set_custom_data(
+                    FRAMEWORK_CLIENTS_KEY, ",".join(sorted(gid.hex() for gid in self.framework_clients))
+                )
             return self.recording.close()  # before destroying: the process may be stopping under us
         finally:
             subscriptions, self._subscriptions = self._subscriptions, {}

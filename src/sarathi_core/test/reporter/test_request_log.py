@@ -12,6 +12,8 @@ from sarathi_core.reporter.request_log import (
     Step,
     collect,
     describe,
+    framework_goal_id,
+    is_framework_goal_id,
     outcome,
     request_topic,
     schedule,
@@ -175,7 +177,7 @@ class _Bag:
 
         from sarathi_core.reporter.recording import BagTopic
 
-        self.path, self.started_ns = "/tmp/a-bag", started_ns
+        self.path, self.started_ns, self.framework_clients = "/tmp/a-bag", started_ns, frozenset()
         self.topics = {t: BagTopic(t, type_name, 1) for t, type_name, _ in events}
         self._messages = [(t, 0, serialize_message(m)) for t, _, m in events]
 
@@ -203,3 +205,43 @@ def test_replaying_a_bag_whose_requests_all_predate_it_says_so():
     with pytest.raises(RecordingError) as caught:  # none at all of what was asked for
         replay_requests(_Bag(events, started_ns=T0 - S), argparse.Namespace(topics=["/sarathi/move_to"], rate=1.0))
     assert caught.value.message.endswith("holds no requests of /sarathi/move_to") and "--topics" in caught.value.hint
+
+
+def test_the_frameworks_own_goals_and_calls_are_marked_internal():
+    """A move_to of a client; the command processor's plan_path under an id of the framework's, and a
+    cancel of it; an event processor's call (its client's GID among the framework's); a client's call."""
+    MOVE = "/sarathi/move_to"
+    internal_id = framework_goal_id()
+    planned = goal_event(PlanPath, 5, T0 + 1 * S)
+    planned.request[0].goal_id.uuid = np.frombuffer(internal_id, dtype=np.uint8)
+    cancelled = cancel_event(5, T0 + 2 * S)
+    cancelled.request[0].goal_info.goal_id.uuid = np.frombuffer(internal_id, dtype=np.uint8)
+    theirs, _ = call_events(T0 + 3 * S, T0 + 4 * S, 1)
+    ours, _ = call_events(T0 + 5 * S, T0 + 6 * S, 2)
+    ours.info.client_gid = np.full(16, 9, dtype=np.uint8)
+    events = [
+        (topic(MOVE, "send_goal"), "sarathi_msgs/action/MoveTo_SendGoal_Event", goal_event(GotoPosition, 1, T0)),
+        (topic(PLAN, "send_goal"), "sarathi_msgs/action/PlanPath_SendGoal_Event", planned),
+        (topic(PLAN, "cancel_goal"), "action_msgs/srv/CancelGoal_Event", cancelled),
+        ("/sarathi/set_scene/_service_event", "sarathi_msgs/srv/SetScene_Event", theirs),
+        ("/sarathi/set_scene/_service_event", "sarathi_msgs/srv/SetScene_Event", ours),
+    ]
+    requests = collect(events, framework_clients={bytes([9] * 16)})
+    assert [(r.interface, r.kind, r.internal) for r in requests] == [
+        (MOVE, RequestKind.GOAL, False),
+        (PLAN, RequestKind.GOAL, True),
+        (PLAN, RequestKind.CANCEL, True),
+        ("/sarathi/set_scene", RequestKind.CALL, False),
+        ("/sarathi/set_scene", RequestKind.CALL, True),
+    ]
+    assert requests[4].client_gid == bytes([9] * 16)
+    assert [r.internal for r in collect(events)] == [False, True, True, False, False]  # no GIDs: calls external
+
+
+def test_framework_goal_ids_are_version_8_uuids_that_client_ids_never_match():
+    import uuid
+
+    ids = [framework_goal_id() for _ in range(100)]
+    assert len(set(ids)) == 100 and all(is_framework_goal_id(i) for i in ids)
+    assert all(uuid.UUID(bytes=i).version == 8 and uuid.UUID(bytes=i).variant == uuid.RFC_4122 for i in ids)
+    assert not any(is_framework_goal_id(uuid.uuid4().bytes) for _ in range(1000))

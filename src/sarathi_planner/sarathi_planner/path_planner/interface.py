@@ -74,6 +74,18 @@ class PlannerPlugin(Plugin):
         """Solve `problem`; raise a SarathiError (PLANNING_FAILED, TIMEOUT, ...) if it cannot."""
 
 
+#: The way out of a start in collision (the robot stands inside an obstacle, e.g. after a scene was loaded).
+START_IN_COLLISION_HINT = (
+    "the robot stands in collision: move it out straight, unchecked, with './sarathi free --joint Q1,Q2,... "
+    "--no-collision-check' (a nearby free position, rad), or remove the obstacle ('./sarathi scene show' lists "
+    "them, './sarathi scene remove NAME')"
+)
+GOAL_IN_COLLISION_HINT = (
+    "move it away from the obstacles ('./sarathi scene show', service /sarathi/get_scene, lists them) or from "
+    "the robot's own links"
+)
+
+
 def check_cancelled(problem: PlanningProblem) -> None:
     """Raise CANCELLED if `problem`'s request has been cancelled."""
     if problem.cancelled is not None and problem.cancelled():
@@ -108,13 +120,9 @@ def check_endpoints(points: list[np.ndarray], problem: PlanningProblem) -> None:
         if not problem.validity.is_valid(q):
             contacts = getattr(problem.validity, "collisions", None)
             touching = ", ".join(f"{a} touches {b}" for a, b in contacts(q)) if contacts else ""
+            hint = START_IN_COLLISION_HINT if index == 0 else GOAL_IN_COLLISION_HINT
             code = ErrorCode.START_STATE_IN_COLLISION if index == 0 else ErrorCode.GOAL_IN_COLLISION
-            raise SarathiError(
-                f"{which} is in collision" + (f": {touching}" if touching else ""),
-                code=code,
-                hint="move it away from the obstacles ('./sarathi scene show', service "
-                "/sarathi/get_scene, lists them) or from the robot's own links",
-            )
+            raise SarathiError(f"{which} is in collision" + (f": {touching}" if touching else ""), code=code, hint=hint)
 
 
 class PathBlocked(SarathiError):
