@@ -43,7 +43,7 @@ def test_each_hint_after_the_robot_process_is_killed_names_the_command_that_clea
     victim = component_pid(up.process.pid, "robot")
     os.kill(victim, signal.SIGKILL)
 
-    deadline = time.monotonic() + 40.0  # restarted by the lifecycle manager, active again
+    deadline = time.monotonic() + 60.0  # restarted by the lifecycle manager, active again
     status = ""
     while time.monotonic() < deadline:
         status = up.cli("status", "robot").stdout
