@@ -90,7 +90,7 @@ def exact_requests(data: pin.GeometryData, margin: float | np.ndarray = 0.0) -> 
     margins = np.broadcast_to(np.asarray(margin, dtype=float), (len(data.collisionRequests),))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        for request, value in zip(data.collisionRequests, margins):
+        for request, value in zip(data.collisionRequests, margins, strict=True):
             request.enable_cached_gjk_guess = False
             request.enable_contact = True
             request.security_margin = float(value)
@@ -139,15 +139,15 @@ def select_pairs(
     if disabled_links is not None:
         links = {s.owner for s in solids[:robot_n]} | {f.name for f in model.frames if f.type == pin.FrameType.BODY}
         user = set()
-        for a, b in disabled_links:
-            unknown = [x for x in (a, b) if x not in links]
+        for first, second in disabled_links:
+            unknown = [x for x in (first, second) if x not in links]
             if unknown:
                 raise InvalidRequestError(
-                    f"disabled collision pair ({a}, {b}) names unknown links {unknown}",
+                    f"disabled collision pair ({first}, {second}) names unknown links {unknown}",
                     hint=f"links: {', '.join(sorted(links))}",
                     code=ErrorCode.INVALID_LINK_NAME,
                 )
-            user.add(frozenset((a, b)))
+            user.add(frozenset((first, second)))
 
     disabled: list[DisabledPair] = []
     same_body: list[tuple[int, int]] = []
@@ -192,7 +192,7 @@ def select_pairs(
     if user is None and candidates and samples > 0:
         hits = _sample_hits(robot, candidates, samples, random_seed)
         kept = []
-        for (i, j), count in zip(candidates, hits):
+        for (i, j), count in zip(candidates, hits, strict=True):
             a, b = solids[i], solids[j]
             if count == samples + 1:
                 disabled.append(DisabledPair(a.name, b.name, ALWAYS))
