@@ -146,7 +146,7 @@ def _axis_frame(axis: np.ndarray) -> np.ndarray:
     return np.stack([x, y, axis], axis=1)
 
 
-def _shape_solid(geometry: object) -> tuple[np.ndarray, np.ndarray, float, float, bool]:
+def _shape_solid(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray, float, float, bool]:
     """Centre offset and half extents in the shape's frame, disc and round radii, solid flag."""
     if isinstance(geometry, coal.Box):
         return np.zeros(3), np.array(geometry.halfSide, dtype=float), 0.0, 0.0, True
@@ -169,7 +169,7 @@ def _shape_solid(geometry: object) -> tuple[np.ndarray, np.ndarray, float, float
     return (low + high) / 2.0, (high - low) / 2.0, 0.0, 0.0, False
 
 
-def coal_shape(shape: Shape) -> object:
+def coal_shape(shape: Shape) -> coal.CollisionGeometry:
     """The coal geometry of a scene shape (full box sides, cylinder radius and full height)."""
     dims = shape.dimensions
     if shape.kind is ShapeKind.BOX:
@@ -196,8 +196,11 @@ def _check_shape(obstacle_id: str, shape: Shape) -> None:
     bad = dims.shape != (wanted,) or not np.isfinite(dims).all() or (dims <= 0.0).any()
     if shape.kind is ShapeKind.MESH:
         v, t = shape.vertices, shape.triangles
-        bad = bad or v is None or t is None or v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3
-        bad = bad or len(t) == 0 or not np.isfinite(v).all() or t.min() < 0 or t.max() >= len(v)
+        if v is None or t is None:
+            bad = True
+        else:
+            bad = bad or v.ndim != 2 or v.shape[1] != 3 or t.ndim != 2 or t.shape[1] != 3
+            bad = bad or len(t) == 0 or not np.isfinite(v).all() or t.min() < 0 or t.max() >= len(v)
     if bad:
         raise InvalidRequestError(
             f"obstacle '{obstacle_id}' has a malformed {shape.kind.value}: dimensions {tuple(dims.tolist())}",
@@ -544,7 +547,7 @@ class RobotModel:
         entry is 1 (a shift moves every point beyond it by exactly the shift).
         """
         arms = np.zeros((len(self.solids), self.dof))
-        ancestors = [[] for _ in range(self.groups)]  # joints (chain indices) above each group
+        ancestors: list[list[int]] = [[] for _ in range(self.groups)]  # joints (chain indices) above each group
         for k, joint in enumerate(self.chain):
             ancestors[k + 1] = ancestors[joint.parent_group] + [k]
         for s, solid in enumerate(self.solids):
