@@ -104,13 +104,13 @@ class BatchBounds:
         # per group: its sphere's centre in the base frame (3 rows), then in every static solid's frame
         self.sphere_rows = {}
         for g in groups:
-            rows = [_centre_rows(self.group_centre[g])]
+            blocks = [_centre_rows(self.group_centre[g])]
             for k in static_slots:
                 solid = ordered[k]
                 frame = np.eye(4)
                 frame[:3, :3], frame[:3, 3] = solid.axes, solid.centre
-                rows.append(_centre_rows(self.group_centre[g], frame))
-            self.sphere_rows[g] = np.concatenate(rows)
+                blocks.append(_centre_rows(self.group_centre[g], frame))
+            self.sphere_rows[g] = np.concatenate(blocks)
         identity = np.zeros(FRAME_ROWS)
         identity[[0, 4, 8, 12]] = 1.0
         self.static_features = (
@@ -217,6 +217,12 @@ class BatchBounds:
         pair = self.cp_pairs[np.repeat(self.cp_start[cp], counts) + offsets]
         return pair, np.repeat(config, counts)
 
+    def _static(self) -> np.ndarray:
+        """`static_features`, for a stage that reached a static slot (which there is then)."""
+        if self.static_features is None:
+            raise RuntimeError("a static slot in a scene without static solids (a bug in the pair tables)")
+        return self.static_features
+
     @staticmethod
     def _gather(feats: np.ndarray, slots: np.ndarray, config: np.ndarray) -> np.ndarray:
         """Rows of (slot, configuration) entries of a (N, slots, k) array, shape (k, M)."""
@@ -236,7 +242,7 @@ class BatchBounds:
             # exact distance from A's centre to B's core, in B's (constant) frame
             index = np.flatnonzero(static)
             bs = b[index]
-            fb = self.static_features[bs - self.moving_count]  # (M, 12)
+            fb = self._static()[bs - self.moving_count]  # (M, 12)
             d = ca[:, index] - fb[:, 0:3].T
             axes = fb[:, 3:12].reshape(-1, 3, 3).transpose(1, 2, 0)
             local = bp._local(axes, d)
@@ -263,7 +269,7 @@ class BatchBounds:
         for chunk in np.split(order, cuts):
             slot = int(slots[chunk[0]])
             if slot >= self.moving_count:
-                f[:, chunk] = self.static_features[slot - self.moving_count][:, None]
+                f[:, chunk] = self._static()[slot - self.moving_count][:, None]
             else:
                 f[:, chunk] = np.dot(self.slot_rows[slot], frames[self.slot_group[slot]][:, config[chunk]])
         return bp.Side(f[0:3], f[3:12].reshape(3, 3, -1), self.shapes.take(slots))
