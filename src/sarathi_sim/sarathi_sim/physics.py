@@ -34,11 +34,11 @@ import dataclasses
 import logging
 import math
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
 from pathlib import Path
 
 import mujoco
 import numpy as np
+import numpy.typing as npt
 
 logger = logging.getLogger(__name__)
 
@@ -74,8 +74,11 @@ def read_urdf_joints(urdf_text: str) -> list[JointInfo]:
     joints = []
     for element in root.iter("joint"):
         kind = element.get("type", "")
-        if kind not in _MOVABLE or element.find("parent") is None:  # skip fixed and transmission joints
+        parent, child = element.find("parent"), element.find("child")
+        if kind not in _MOVABLE or parent is None:  # skip fixed and transmission joints
             continue
+        if child is None:
+            raise ValueError(f"URDF joint '{element.get('name', '')}' has a <parent> but no <child>")
         limit = element.find("limit")
         lower, upper = (
             (-math.inf, math.inf)
@@ -88,8 +91,8 @@ def read_urdf_joints(urdf_text: str) -> list[JointInfo]:
             JointInfo(
                 name=element.get("name", ""),
                 type=kind,
-                parent=element.find("parent").get("link", ""),
-                child=element.find("child").get("link", ""),
+                parent=parent.get("link", ""),
+                child=child.get("link", ""),
                 lower=lower,
                 upper=upper,
                 velocity=velocity,
@@ -187,26 +190,25 @@ class Physics:
         self._dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in self.joint_names])
         self._actuator = np.array([m.actuator(n).id for n in self.joint_names])
         index = {n: i for i, n in enumerate(self.joint_names)}
+        # mimic joints whose source is actuated: (mimic joint id, source index, multiplier, offset)
+        driven = [
+            (m.joint(j.name).id, index[j.mimic[0]], j.mimic[1], j.mimic[2])
+            for j in self.mimic_joints
+            if j.mimic is not None and j.mimic[0] in index
+        ]
         inertia = m.dof_M0[self._dof].copy()
-        for joint in self.mimic_joints:  # a joint drives its mimic joints too
-            if joint.mimic[0] in index:
-                inertia[index[joint.mimic[0]]] += joint.mimic[1] ** 2 * m.dof_M0[m.jnt_dofadr[m.joint(joint.name).id]]
+        for joint_id, source, multiplier, _ in driven:  # a joint drives its mimic joints too
+            inertia[source] += multiplier**2 * m.dof_M0[m.jnt_dofadr[joint_id]]
         self.kp = self.options.kp * inertia
         self.kv = self.options.kv * inertia
         m.actuator_gainprm[self._actuator, 0] = self.kp
         m.actuator_biasprm[self._actuator, 0] = 0.0
         m.actuator_biasprm[self._actuator, 1] = -self.kp
         m.actuator_biasprm[self._actuator, 2] = -self.kv
-        # mimic joints whose source is actuated: (mimic dof, source index, multiplier)
-        self._mimic = [
-            (m.jnt_dofadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1])
-            for j in self.mimic_joints
-            if j.mimic[0] in index
-        ]
+        # (mimic dof, source index, multiplier) and (mimic qpos address, source index, multiplier, offset)
+        self._mimic = [(m.jnt_dofadr[joint_id], source, multiplier) for joint_id, source, multiplier, _ in driven]
         self._mimic_qpos = [
-            (m.jnt_qposadr[m.joint(j.name).id], index[j.mimic[0]], j.mimic[1], j.mimic[2])
-            for j in self.mimic_joints
-            if j.mimic[0] in index
+            (m.jnt_qposadr[joint_id], source, multiplier, offset) for joint_id, source, multiplier, offset in driven
         ]
 
         self.lower = np.array([j.lower for j in self.joints])
@@ -259,7 +261,7 @@ class Physics:
             raise ValueError(f"no actuated joint '{name}'; joints: {', '.join(self.joint_names)}") from None
 
     # --------------------------------------------------------------- commands
-    def reset(self, position: Sequence[float]) -> None:
+    def reset(self, position: npt.ArrayLike) -> None:
         """Put the robot at rest at `position` (rad), commanded to stay there; faults stay."""
         q = np.asarray(position, dtype=float)
         mujoco.mj_resetData(self.model, self.data)
@@ -273,9 +275,9 @@ class Physics:
 
     def set_command(
         self,
-        position: Sequence[float],
-        velocity: Sequence[float] | None = None,
-        acceleration: Sequence[float] | None = None,
+        position: npt.ArrayLike,
+        velocity: npt.ArrayLike | None = None,
+        acceleration: npt.ArrayLike | None = None,
     ) -> None:
         """Set-point (rad), its velocity (rad/s) and acceleration (rad/s^2) per actuated joint, held until changed."""
         self._target[:] = position
@@ -309,7 +311,7 @@ class Physics:
             self._apply_pushes()
             mujoco.mj_step2(m, d)
 
-    def push(self, link: str, force_world_n: Sequence[float], duration_s: float) -> None:
+    def push(self, link: str, force_world_n: npt.ArrayLike, duration_s: float) -> None:
         """Apply `force_world_n` (N, world frame, at the link's centre of mass) for `duration_s`."""
         force = np.asarray(force_world_n, dtype=float)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
@@ -326,7 +328,7 @@ class Physics:
         else:
             self._frozen.pop(index, None)
 
-    def attach_payload(self, mass_kg: float, offset_m: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+    def attach_payload(self, mass_kg: float, offset_m: npt.ArrayLike = (0.0, 0.0, 0.0)) -> None:
         """Load the payload link with `mass_kg` at `offset_m` (its frame); 0 kg removes the payload."""
         offset = np.asarray(offset_m, dtype=float)
         if offset.shape != (3,) or not np.all(np.isfinite(offset)):
