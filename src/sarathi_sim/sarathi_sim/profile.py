@@ -38,16 +38,16 @@ Units: rad, rad/s, rad/s^2, s. Arrays have shape (dof,).
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 logger = logging.getLogger(__name__)
 
 _EPS = 1e-12
 
 
-def _vector(values: Sequence[float] | np.ndarray | float, dof: int, name: str) -> np.ndarray:
+def _vector(values: npt.ArrayLike, dof: int, name: str) -> np.ndarray:
     array = np.array(values, dtype=float)
     if array.ndim == 0:
         array = np.full(dof, float(array))
@@ -118,12 +118,12 @@ class PtpProfile:
 
     def __init__(
         self,
-        start: Sequence[float],
-        lower: Sequence[float] | None = None,
-        upper: Sequence[float] | None = None,
-        vmax: Sequence[float] | float = 1.0,
-        amax: Sequence[float] | float = 5.0,
-        joint_amax: Sequence[float] | float | None = None,
+        start: npt.ArrayLike,
+        lower: npt.ArrayLike | None = None,
+        upper: npt.ArrayLike | None = None,
+        vmax: npt.ArrayLike = 1.0,
+        amax: npt.ArrayLike = 5.0,
+        joint_amax: npt.ArrayLike | None = None,
     ) -> None:
         start_array = np.array(start, dtype=float)
         self.dof = start_array.size
@@ -192,9 +192,7 @@ class PtpProfile:
         return self._time < self._duration or bool(self._velocity.any())
 
     # --------------------------------------------------------------- commands
-    def set_target(
-        self, target: Sequence[float], vmax: Sequence[float] | float, amax: Sequence[float] | float | None = None
-    ) -> float:
+    def set_target(self, target: npt.ArrayLike, vmax: npt.ArrayLike, amax: npt.ArrayLike | None = None) -> float:
         """Plan a motion from the current set-point and velocity to `target`.
 
         The target is clamped to the position limits and `vmax` to the joint
@@ -256,7 +254,7 @@ class PtpProfile:
         self._begin(self._setpoint.copy(), goal, v0, a1, np.full(self.dof, duration), zeros, zeros, duration)
         return duration
 
-    def hold(self, position: Sequence[float]) -> None:
+    def hold(self, position: npt.ArrayLike) -> None:
         """Forget any motion and rest at `position` (e.g. the measured position after a reset)."""
         goal = np.clip(_vector(position, self.dof, "position"), self.lower, self.upper)
         zeros = np.zeros(self.dof)
@@ -267,7 +265,7 @@ class PtpProfile:
         self._correction = zeros.copy()
         self._begin(goal, goal.copy(), zeros, zeros, zeros, zeros, zeros, 0.0)
 
-    def add_correction(self, delta: Sequence[float]) -> None:
+    def add_correction(self, delta: npt.ArrayLike) -> None:
         """Add an RSI correction (rad) to the set-point at the next step.
 
         At that step the correction is clamped so that the set-point, running plan
@@ -276,7 +274,7 @@ class PtpProfile:
         """
         self._correction = self._correction + _vector(delta, self.dof, "correction")
 
-    def stream(self, target: Sequence[float]) -> None:
+    def stream(self, target: npt.ArrayLike) -> None:
         """The set-point of the next step (rad; clamped to the position limits).
 
         The first call enters stream mode (a running plan is dropped, the set-point's

@@ -52,6 +52,7 @@ import socket
 from collections.abc import Callable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from sarathi_sim.profile import PtpProfile
 from sarathi_sim.wire import (
@@ -132,7 +133,7 @@ class Link:
 
     def read(self) -> list[tuple[bytes, Address]]:
         """Every datagram waiting in the socket that the link does not drop."""
-        received = []
+        received: list[tuple[bytes, Address]] = []
         while True:
             try:
                 data, address = self.socket.recvfrom(65536)
@@ -226,10 +227,10 @@ class ArmServer:
     def __init__(
         self,
         joint_names: Sequence[str],
-        start: Sequence[float],
-        lower: Sequence[float],
-        upper: Sequence[float],
-        velocity_limit: Sequence[float],
+        start: npt.ArrayLike,
+        lower: npt.ArrayLike,
+        upper: npt.ArrayLike,
+        velocity_limit: npt.ArrayLike,
         options: ArmServerOptions | None,
         rng: np.random.Generator,
         clock: Clock,
@@ -280,15 +281,15 @@ class ArmServer:
         link: LinkOptions | None = None,
     ) -> None:
         """Change tunables while running."""
-        changes = {}
+        options = self.options
         if max_late_cycles is not None:
-            changes["max_late_cycles"] = int(max_late_cycles)
+            options = dataclasses.replace(options, max_late_cycles=int(max_late_cycles))
         if encoder_noise_rad is not None:
-            changes["encoder_noise_rad"] = float(encoder_noise_rad)
+            options = dataclasses.replace(options, encoder_noise_rad=float(encoder_noise_rad))
         if link is not None:
-            changes["link"] = link
+            options = dataclasses.replace(options, link=link)
             self.link.options = link
-        self.options = dataclasses.replace(self.options, **changes)
+        self.options = options
 
     # ------------------------------------------------------------------ cycle
     def poll(self) -> None:
@@ -469,10 +470,10 @@ class HandServer:
 
     def __init__(
         self,
-        start: Sequence[float],
-        lower: Sequence[float],
-        upper: Sequence[float],
-        velocity_limit: Sequence[float],
+        start: npt.ArrayLike,
+        lower: npt.ArrayLike,
+        upper: npt.ArrayLike,
+        velocity_limit: npt.ArrayLike,
         options: HandServerOptions | None,
         rng: np.random.Generator,
         clock: Clock,

@@ -26,7 +26,7 @@ import dataclasses
 import json
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Iterable
 from typing import Any
 
 #: The ``cmd`` values a client may send to the arm server.
@@ -235,7 +235,7 @@ def decode_hand_request(line: bytes, dof: int) -> HandRequest:
     return HandRequest(name, tuple(math.radians(v) for v in degrees))
 
 
-def hand_reply_values(name: str, values: Sequence[float]) -> bytes:
+def hand_reply_values(name: str, values: Iterable[float]) -> bytes:
     """``NAME=v0,...`` with `values` (rad, rad/s or rad/s^2) in degrees, fixed point."""
     return _reply(name, ",".join(f"{math.degrees(v):.{HAND_DECIMALS}f}" for v in values))
 
