@@ -22,6 +22,7 @@ import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -168,7 +169,8 @@ class Simulator:
         self.clock = clock or (lambda: self.physics.time_s)
         arm_rng, hand_rng = np.random.default_rng(o.seed).spawn(2)
         self._arm_index = np.array([p.joint_index(n) for n in self.arm_joints], dtype=int)
-        self._hand_index = np.array([p.joint_index(n) for n in HAND_JOINTS], dtype=int) if self.has_hand else None
+        # empty without a hand, as the arm's is without arm joints
+        self._hand_index = np.array([p.joint_index(n) for n in HAND_JOINTS] if self.has_hand else [], dtype=int)
         self.arm: ArmServer | None = None
         self.hand: HandServer | None = None
         try:
@@ -283,7 +285,7 @@ class Simulator:
     ) -> None:
         """Change the imperfections while running (None: leave as is)."""
         with self._lock:
-            changes = {
+            changes: dict[str, Any] = {
                 k: v
                 for k, v in dict(
                     encoder_noise_rad=encoder_noise_rad,
@@ -348,9 +350,9 @@ class Simulator:
             )
         if fault == "clear":
             self.physics.clear_faults()
-            for server in (self.arm, self.hand):
-                if server is not None:
-                    server.link.clear_faults()
+            for each in (self.arm, self.hand):
+                if each is not None:
+                    each.link.clear_faults()
             if self.arm is not None:
                 self.arm.frozen = frozenset()
             return "every fault cleared (an arm error stays until the client sends reset)"
@@ -358,9 +360,10 @@ class Simulator:
 
     def _server(self, target: str) -> ArmServer | HandServer:
         name = target or "arm"
-        server = {"arm": self.arm, "hand": self.hand}.get(name, False)
-        if server is False:
+        servers: dict[str, ArmServer | HandServer | None] = {"arm": self.arm, "hand": self.hand}
+        if name not in servers:
             raise FaultError(f"unknown link '{target}'; links: arm, hand")
+        server = servers[name]
         if server is None:
             raise FaultError(f"this robot has no {name} server")
         return server
