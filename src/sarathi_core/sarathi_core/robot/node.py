@@ -195,7 +195,8 @@ class Robot(Component):
     def _publish_reading(self, reading: RobotReading) -> None:
         """Called from the plugin's receive thread: publish the reading on /joint_states."""
         plugin, publisher, slow = self.plugin, self._joint_pub, self._slow_pub
-        if plugin is None or publisher is None or slow is None or not self.is_active:
+        # a plugin's thread may outlive the context at shutdown (a composed process stops them in turn)
+        if plugin is None or publisher is None or slow is None or not self.is_active or not self.context.ok():
             return
         msg = JointState(name=list(plugin.description().joint_names), position=reading.positions.tolist())
         if reading.torques is not None and len(reading.torques) == len(reading.setpoint):
