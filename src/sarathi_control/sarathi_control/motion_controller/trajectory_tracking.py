@@ -153,7 +153,10 @@ class TrajectoryTracking(ControllerPlugin):
 
     def set_trajectory(self, set_points: Trajectory, limits: ControlLimits, position_tolerance: float) -> int:
         times = np.asarray(set_points.times, float)
-        arrays = [np.asarray(a, float) for a in (set_points.positions, set_points.velocities, set_points.accelerations)]
+        positions, velocities, accelerations = (
+            np.asarray(a, float) for a in (set_points.positions, set_points.velocities, set_points.accelerations)
+        )
+        arrays = [positions, velocities, accelerations]
         if times.ndim != 1 or len(times) < 2 or any(a.shape != (len(times), len(limits.velocity)) for a in arrays):
             raise SarathiError(
                 f"set-points of shapes {times.shape}, {[a.shape for a in arrays]} do not fit "
@@ -167,7 +170,7 @@ class TrajectoryTracking(ControllerPlugin):
                 code=ErrorCode.INVALID_JOINT_VALUES,
                 hint="check the interpolator's output",
             )
-        self._set_points = Trajectory(times - times[0], *arrays)
+        self._set_points = Trajectory(times - times[0], positions, velocities, accelerations)
         self._limits, self._tolerance = limits, position_tolerance
         self._t = 0.0
         self._speed, self._target_speed = 1.0, 1.0
@@ -184,29 +187,33 @@ class TrajectoryTracking(ControllerPlugin):
         self._target_speed = min(1.0, max(0.0, float(factor)))
 
     # ------------------------------------------------------------------ step
-    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Desired (position rad, velocity rad/s, acceleration rad/s^2) at trajectory time `t`, each (dof,):
-        linear between the dense set-points, held at the ends."""
-        sp = self._set_points
-        k, w = self._segments(np.array([t]))
-        blend = lambda a: a[k[0]] + w[0] * (a[k[0] + 1] - a[k[0]])  # noqa: E731
-        return blend(sp.positions), blend(sp.velocities), blend(sp.accelerations)
-
-    def _segments(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For times `ts` (n,), s: the set-point segment each falls in (n,) and the weight in it (n,)."""
-        sp = self._set_points
-        ts = np.clip(ts, 0.0, sp.duration)
-        k = np.clip(np.searchsorted(sp.times, ts, side="right") - 1, 0, len(sp.times) - 2)
-        return k, (ts - sp.times[k]) / (sp.times[k + 1] - sp.times[k])
-
-    def update(self, sample: RobotSample) -> ControlStep:
+    def _trajectory(self) -> Trajectory:
+        """The set-points of `set_trajectory`; SarathiError before it."""
         if self._set_points is None:
             raise SarathiError(
                 "no trajectory to follow",
                 code=ErrorCode.INVALID_REQUEST,
                 hint="execute a path or trajectory with this controller first",
             )
-        settings, sp = self.settings, self._set_points
+        return self._set_points
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Desired (position rad, velocity rad/s, acceleration rad/s^2) at trajectory time `t`, each (dof,):
+        linear between the dense set-points, held at the ends."""
+        sp = self._trajectory()
+        k, w = self._segments(np.array([t]))
+        blend = lambda a: a[k[0]] + w[0] * (a[k[0] + 1] - a[k[0]])  # noqa: E731
+        return blend(sp.positions), blend(sp.velocities), blend(sp.accelerations)
+
+    def _segments(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For times `ts` (n,), s: the set-point segment each falls in (n,) and the weight in it (n,)."""
+        sp = self._trajectory()
+        ts = np.clip(ts, 0.0, sp.duration)
+        k = np.clip(np.searchsorted(sp.times, ts, side="right") - 1, 0, len(sp.times) - 2)
+        return k, (ts - sp.times[k]) / (sp.times[k + 1] - sp.times[k])
+
+    def update(self, sample: RobotSample) -> ControlStep:
+        settings, sp = self.settings, self._trajectory()
         if self._passive_reference is None:
             self._passive_reference = sample.passive.copy()
         check_gripper(self._passive_reference, sample.passive, settings["gripper_tolerance_rad"])
@@ -303,7 +310,7 @@ class TrajectoryTracking(ControllerPlugin):
         ts = np.linspace(self._t - window, self._t, max(2, int(round(window / 0.004)) + 1))
         ts = ts[ts >= 0.0] if self._t >= window else np.concatenate([[0.0], ts[ts > 0.0]])
         k, w = self._segments(ts)
-        q = self._set_points.positions
+        q = self._trajectory().positions
         states = q[k] + w[:, None] * (q[k + 1] - q[k])
         errors = np.max(np.abs(states - position), axis=1)
         best = int(np.argmin(errors))
@@ -317,7 +324,7 @@ class TrajectoryTracking(ControllerPlugin):
         slow, stop = settings["lag_slow_s"], max(settings["lag_stop_s"], settings["lag_slow_s"] + 1e-3)
         wanted = float(np.clip((stop - lag) / (stop - slow), 0.0, 1.0))
         self._rate = min(wanted, self._rate + dt / settings["speed_ramp_s"])
-        if self._rate > 0.05 or self._target_speed == 0.0 or self._t >= self._set_points.duration:
+        if self._rate > 0.05 or self._target_speed == 0.0 or self._t >= self._trajectory().duration:
             self._held_since = None
             return
         if self._held_since is None:
