@@ -219,7 +219,7 @@ class TimeInvariant(ControllerPlugin):
         self._velocity = np.zeros(points.shape[1])
         self._motion = RecentMotion()
         self._last_motion_s: float | None = None
-        self._moved_from = None
+        self._moved_from: np.ndarray | None = None  # with _last_motion_s, set by the first update
         self._speed = 1.0
         return len(self._points)
 
@@ -229,28 +229,34 @@ class TimeInvariant(ControllerPlugin):
         self._speed = min(1.0, max(0.0, float(factor)))
 
     # ------------------------------------------------------------------ step
-    def update(self, sample: RobotSample) -> ControlStep:
+    def _path(self) -> np.ndarray:
+        """The sampled path of `set_path`, shape (m, dof), rad; SarathiError before it."""
         if self._points is None:
             raise SarathiError(
                 "no path to follow",
                 code=ErrorCode.INVALID_REQUEST,
                 hint="give the path with execute_path or set_path first",
             )
+        return self._points
+
+    def update(self, sample: RobotSample) -> ControlStep:
+        points = self._path()
         q = sample.position
         self._estimate_velocity(sample)
-        last = len(self._points) - 1
+        last = len(points) - 1
         command = None
-        if self._passive_reference is None:  # lines 2-5: moving for the first time
-            self._passive_reference = sample.passive.copy()
+        reference = self._passive_reference
+        if reference is None:  # lines 2-5: moving for the first time
+            reference = self._passive_reference = sample.passive.copy()
             self._last_motion_s, self._moved_from = sample.stamp_s, self._motion.position()
             if last > 0:
                 self._index = 1
-                command = self._set_point(self._points[0], self._points[1], q, from_rest=True)
-        self._check_gripper(sample)
+                command = self._set_point(points[0], points[1], q, from_rest=True)
+        self._check_gripper(sample, reference)
         if self._speed == 0.0:  # paused: not stuck, nothing fed
             self._last_motion_s = sample.stamp_s
         self._check_stuck(sample)  # line 6
-        target = self._points[self._index]
+        target = points[self._index]
         error = float(np.max(np.abs(q - target)))
         if self._index == last:  # lines 7-9
             if error <= self._tolerance and self._at_rest():
@@ -258,7 +264,7 @@ class TimeInvariant(ControllerPlugin):
         elif command is None and self._speed > 0.0 and error <= self._threshold() and self._may_leave():  # 10-13
             from_rest = bool(self._corner[self._index])
             self._index += 1
-            command = self._set_point(target, self._points[self._index], q, from_rest)
+            command = self._set_point(target, points[self._index], q, from_rest)
         return self._step(ControlStatus.WORKING, command, q)
 
     def _may_leave(self) -> bool:
@@ -312,29 +318,30 @@ class TimeInvariant(ControllerPlugin):
         self._motion.add(sample.stamp_s, sample.position)
         self._velocity = sample.velocity if sample.velocity is not None else self._motion.speed_now()
 
-    def _check_gripper(self, sample: RobotSample) -> None:
-        check_gripper(self._passive_reference, sample.passive, self.settings["gripper_tolerance_rad"])
+    def _check_gripper(self, sample: RobotSample, reference: np.ndarray) -> None:
+        check_gripper(reference, sample.passive, self.settings["gripper_tolerance_rad"])
 
     def _check_stuck(self, sample: RobotSample) -> None:
         here = self._motion.position()  # noise-free enough to tell 1 mrad
-        if float(np.max(np.abs(here - self._moved_from))) > 1e-3:
+        moved_from, last_motion_s = self._moved_from, self._last_motion_s
+        if moved_from is None or last_motion_s is None:
+            raise RuntimeError("_check_stuck before update() set where the robot last moved")
+        if float(np.max(np.abs(here - moved_from))) > 1e-3:
             self._last_motion_s, self._moved_from = sample.stamp_s, here
-        elif sample.stamp_s - self._last_motion_s > self.settings["stuck_time_s"]:
+        elif sample.stamp_s - last_motion_s > self.settings["stuck_time_s"]:
             raise SarathiError(
-                f"the robot has not moved for {sample.stamp_s - self._last_motion_s:.1f} s, "
-                f"{float(np.max(np.abs(sample.position - self._points[-1]))):.3f} rad from the end",
+                f"the robot has not moved for {sample.stamp_s - last_motion_s:.1f} s, "
+                f"{float(np.max(np.abs(sample.position - self._path()[-1]))):.3f} rad from the end",
                 code=ErrorCode.ROBOT_STUCK,
                 hint="is a joint blocked or the robot stopped? see './sarathi status robot'",
             )
 
     def _step(self, status: ControlStatus, command: SetPoint | None, q: np.ndarray) -> ControlStep:
-        i = self._index
+        i, points = self._index, self._path()
         # the robot may be several set-points behind the one it is sent to (they are fed ahead),
         # but not before the last corner it left
         corners = np.flatnonzero(self._corner[:i])
         first = max(int(corners[-1]) if len(corners) else 0, i - _TRACKING_WINDOW)
-        tracking = min(segment_distance(q, self._points[j], self._points[min(j + 1, i)]) for j in range(first, i + 1))
-        progress = 1.0 if status is ControlStatus.FINISHED else (i - 1) / max(1, len(self._points) - 1)
-        return ControlStep(
-            status, command, i, len(self._points), max(0.0, progress), tracking, speed_factor=self._speed
-        )
+        tracking = min(segment_distance(q, points[j], points[min(j + 1, i)]) for j in range(first, i + 1))
+        progress = 1.0 if status is ControlStatus.FINISHED else (i - 1) / max(1, len(points) - 1)
+        return ControlStep(status, command, i, len(points), max(0.0, progress), tracking, speed_factor=self._speed)
