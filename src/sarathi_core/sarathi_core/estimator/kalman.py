@@ -219,20 +219,28 @@ class JointKalmanFilter:
             self._update(z, options.measurement_noise_rad**2)
         return FilterStep(outcome, self._estimate(stamp), reason)
 
+    def _state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x (n, 3), P (n, 3, 3)) of the running filter; RuntimeError before `_start`."""
+        if self._x is None or self._P is None:
+            raise RuntimeError("the filter's state is read before its first sample started it")
+        return self._x, self._P
+
     def _predict(self, F: np.ndarray, Q: np.ndarray) -> None:
         """Every joint over one interval: F, Q (3, 3) shared by all joints."""
-        self._x = self._x @ F.T
-        self._P = F @ self._P @ F.T + Q
+        x, P = self._state()
+        self._x = x @ F.T
+        self._P = F @ P @ F.T + Q
 
     def _update(self, z: np.ndarray, r: float) -> None:
         """Fold in measured positions z (n,) of variance r. With H = [1 0 0] filterpy's Joseph form
         (I - K H) P (I - K H)' + K R K' equals P - h h' / S, h = P H' (P's first column), S = h_0 + r:
         symmetric by construction."""
-        h = self._P[:, :, 0]  # (n, 3)
+        x, P = self._state()
+        h = P[:, :, 0]  # (n, 3)
         S = h[:, 0] + r  # innovation variance, (n,)
         K = h / S[:, None]  # gain, (n, 3)
-        self._x = self._x + K * (z - self._x[:, 0])[:, None]
-        self._P = self._P - K[:, :, None] * h[:, None, :]
+        self._x = x + K * (z - x[:, 0])[:, None]
+        self._P = P - K[:, :, None] * h[:, None, :]
 
     # -------------------------------------------------------------- helpers
     @staticmethod
@@ -242,7 +250,7 @@ class JointKalmanFilter:
         if z.shape != (len(names),):
             return f"{z.size} positions for {len(names)} joint names"
         if not np.all(np.isfinite(z)):
-            bad = [n for n, v in zip(names, z) if not math.isfinite(v)]
+            bad = [n for n, v in zip(names, z, strict=True) if not math.isfinite(v)]
             return f"positions that are not finite ({', '.join(bad)})"
         if not math.isfinite(stamp_s):
             return f"a stamp that is not finite ({stamp_s})"
@@ -266,7 +274,8 @@ class JointKalmanFilter:
         ).copy()
 
     def _estimate(self, stamp: float) -> JointStateEstimate:
-        x, variance = self._x, np.diagonal(self._P, axis1=1, axis2=2)  # (n, 3) each
+        x, P = self._state()
+        variance = np.diagonal(P, axis1=1, axis2=2)  # (n, 3) each
         dropped, self._dropped = self._dropped, 0
         return JointStateEstimate(
             stamp_s=stamp,
