@@ -17,6 +17,7 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -47,8 +48,10 @@ class GoalQueue:
                 self._running = goal_id
                 return
             if len(self._waiting) >= self.capacity:
+                # no goal runs between one leaving and the first waiting one taking its place
+                holder = self._running if self._running is not None else self._waiting[0]
                 raise SarathiError(
-                    f"busy with goal {self._running[:8]}; "
+                    f"busy with goal {holder[:8]}; "
                     + (
                         "no goal may wait (queue_size 0)"
                         if self.capacity == 0
@@ -116,12 +119,15 @@ class Timing:
     """The trajectory generator's answer for a path, asked on this thread (`run`) or on one of its own
     (`start`, then `join`); `seconds` it took, `error` what it raised."""
 
-    def __init__(self, ask) -> None:
-        self._ask, self._thread = ask, None
+    def __init__(self, ask: Callable[[], Any]) -> None:
+        self._ask = ask
+        self._thread: threading.Thread | None = None
         self._lock = threading.Lock()
-        self.answer, self.error, self.seconds = None, None, 0.0
+        self.answer: Any = None
+        self.error: Exception | None = None
+        self.seconds = 0.0
 
-    def run(self):
+    def run(self) -> Any:
         began = time.monotonic()
         try:
             self.answer = self._ask()
@@ -131,6 +137,10 @@ class Timing:
 
     def start(self) -> None:
         """Ask on a thread of its own (once: later calls do nothing)."""
+        self._started()
+
+    def _started(self) -> threading.Thread:
+        """The thread that asks, started by the first call."""
 
         def ask() -> None:
             try:
@@ -142,9 +152,9 @@ class Timing:
             if self._thread is None:
                 self._thread = threading.Thread(target=ask, name="command_processor-timing", daemon=True)
                 self._thread.start()
+            return self._thread
 
-    def join(self, timeout_s: float):
+    def join(self, timeout_s: float) -> Any:
         """The answer, asked now if `start` was never called (the motion ended before it moved)."""
-        self.start()
-        self._thread.join(timeout_s)
+        self._started().join(timeout_s)
         return self.answer
