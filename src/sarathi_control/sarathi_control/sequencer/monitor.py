@@ -94,7 +94,7 @@ class TrackingMonitor:
         if error_rad > s.path_tolerance:
             self._since_s = None
             if self.mode is not Action.NONE:
-                if self.mode is Action.PAUSE and stamp_s - self._paused_s > s.pause_timeout_s:
+                if self._paused_too_long(stamp_s):
                     self.finished = True
                     return Decision(
                         Action.ABORT,
@@ -117,7 +117,7 @@ class TrackingMonitor:
             return NOTHING
         if error_rad > s.recover_fraction * s.path_tolerance:
             self._since_s = None
-            if self.mode is Action.PAUSE and stamp_s - self._paused_s > s.pause_timeout_s:
+            if self._paused_too_long(stamp_s):
                 self.finished = True
                 return Decision(Action.ABORT, reason=f"paused {s.pause_timeout_s:g} s and the robot has not caught up")
             return NOTHING
@@ -127,6 +127,14 @@ class TrackingMonitor:
             self.mode, self._since_s = Action.NONE, None
             return Decision(Action.RESUME, 1.0, f"tracking error back below {s.recover_fraction:g} x path_tolerance")
         return NOTHING
+
+    def _paused_too_long(self, stamp_s: float) -> bool:
+        """Paused (by this monitor) for more than pause_timeout_s at `stamp_s`."""
+        if self.mode is not Action.PAUSE:
+            return False
+        if self._paused_s is None:
+            raise RuntimeError("the monitor is in PAUSE without the time the pause began")
+        return stamp_s - self._paused_s > self.settings.pause_timeout_s
 
 
 def remaining_path(
