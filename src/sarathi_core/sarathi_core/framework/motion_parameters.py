@@ -35,9 +35,12 @@ def velocity_scaling(component: str) -> ParameterSpec:
     )
 
 
+#: acceleration limit per unit velocity limit, 1/s: ACCELERATION_RATIO's default, typed for code that uses it
+DEFAULT_ACCELERATION_RATIO = 2.0
+
 ACCELERATION_RATIO = ParameterSpec(
     "acceleration_ratio",
-    2.0,
+    DEFAULT_ACCELERATION_RATIO,
     "Acceleration limit of a joint = this x its velocity limit from the URDF, "
     "1/s, unless acceleration_limits gives it (URDFs carry no acceleration limits).",
     min_value=0.1,

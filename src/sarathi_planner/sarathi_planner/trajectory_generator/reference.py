@@ -20,7 +20,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from sarathi_core.framework.errors import ErrorCode, PluginError
-from sarathi_core.framework.motion_parameters import ACCELERATION_RATIO
+from sarathi_core.framework.motion_parameters import DEFAULT_ACCELERATION_RATIO
 from sarathi_core.framework.plugins import configured_plugin, discover
 from sarathi_core.robot.limits import RobotLimits
 from sarathi_planner.trajectory_generator.interface import TimingLimits, TrajectoryGeneratorPlugin
@@ -38,7 +38,7 @@ def arm_limits(urdf: str, joint_names: Sequence[str], velocity_scaling: float = 
         SarathiError: INVALID_JOINT_NAMES for a joint the robot does not have, or a repeated one.
     """
     robot = RobotLimits.from_urdf(urdf)
-    return robot.for_joints(list(joint_names), robot.acceleration(ACCELERATION_RATIO.default), velocity_scaling, 1.0)
+    return robot.for_joints(list(joint_names), robot.acceleration(DEFAULT_ACCELERATION_RATIO), velocity_scaling, 1.0)
 
 
 def smooth_path(
@@ -59,6 +59,8 @@ def reference_path(
     limits: TimingLimits, seed: int = REFERENCE_SEED, points: int = REFERENCE_POINTS, rough_rad: float = 0.0
 ) -> np.ndarray:
     """The bench's path within the position limits of `limits`, shape (points, dof), rad."""
+    if limits.position_lower is None or limits.position_upper is None:
+        raise ValueError("the reference path needs position limits (arm_limits gives them)")
     return smooth_path(np.random.default_rng(seed), points, limits.position_lower, limits.position_upper, rough_rad)
 
 

@@ -22,9 +22,12 @@ from sarathi_planner.trajectory_generator.interface import TimingLimits, Traject
 from sarathi_planner.trajectory_generator.path import as_path_array, clean_waypoints
 
 #: every generator's output period (the 4 ms control cycle of the KUKA arm server)
+#: SAMPLE_PERIOD's default, s, typed for the attribute it sets
+DEFAULT_SAMPLE_PERIOD_S = 0.004
+
 SAMPLE_PERIOD = ParameterSpec(
     "sample_period_s",
-    0.004,
+    DEFAULT_SAMPLE_PERIOD_S,
     "Period of the trajectory's samples when the request gives none, s.",
     min_value=0.0001,
     max_value=1.0,
@@ -185,7 +188,7 @@ class TimingLawPlugin(TrajectoryGeneratorPlugin):
     its default (int or float), set at configure and when it changes.
     """
 
-    sample_period_s: float = SAMPLE_PERIOD.default
+    sample_period_s: float = DEFAULT_SAMPLE_PERIOD_S
 
     def configure(self, context) -> None:
         super().configure(context)
