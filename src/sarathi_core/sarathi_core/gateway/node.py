@@ -143,8 +143,7 @@ class Gateway(Component):
             "token",
             "",
             "Bearer token every request must carry ('Authorization: Bearer <token>'; "
-            "'?token=' on the WebSocket); empty = none. Required when host is not loopback. Not "
-            "remembered in the settings file.",
+            "'?token=' on the WebSocket); empty = none. Required when host is not loopback.",
             persist=False,
         ),
         ParameterSpec(
