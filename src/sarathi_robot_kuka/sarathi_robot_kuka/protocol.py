@@ -36,7 +36,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 ARM_COMMANDS = ("hello", "none", "ptp", "rsi", "stream", "stop", "reset")
@@ -167,7 +167,7 @@ def _floats(values: Sequence[Any]) -> tuple[float, ...]:
 
 
 # ---------------------------------------------------------------- hand (ASCII)
-def hand_request(command: str, values_rad: Sequence[float] | None = None) -> bytes:
+def hand_request(command: str, values_rad: Iterable[float] | None = None) -> bytes:
     """One hand-server command line; `values_rad` (rad or rad/s) are sent in degrees."""
     if command not in HAND_COMMANDS:
         raise ProtocolError(f"unknown hand command {command!r}")
