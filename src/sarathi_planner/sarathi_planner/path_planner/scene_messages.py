@@ -84,10 +84,17 @@ def obstacle_msg(obstacle: Obstacle, robot_pose: np.ndarray, base_frame: str) ->
         pose = matrix_to_pose(to_base @ part.pose)
         shape = part.shape
         if shape.kind == ShapeKind.MESH:
+            vertices, triangles = shape.vertices, shape.triangles
+            if vertices is None or triangles is None:
+                raise SarathiError(
+                    f"obstacle '{obstacle.id}' has a mesh without vertices or triangles",
+                    code=ErrorCode.INVALID_SCENE,
+                    hint="a mesh needs vertices (n, 3) and triangles (m, 3) indexing them",
+                )
             msg.meshes.append(
                 Mesh(
-                    vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in shape.vertices],
-                    triangles=[MeshTriangle(vertex_indices=[int(i) for i in t]) for t in shape.triangles],
+                    vertices=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in vertices],
+                    triangles=[MeshTriangle(vertex_indices=[int(i) for i in t]) for t in triangles],
                 )
             )
             msg.mesh_poses.append(pose)
