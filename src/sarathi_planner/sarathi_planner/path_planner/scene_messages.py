@@ -40,9 +40,9 @@ def obstacle_from_msg(msg: SceneObject, robot_pose: np.ndarray) -> Obstacle:
                 f"object '{msg.id}': one pose per primitive and per mesh is needed",
                 "fill primitive_poses / mesh_poses alongside primitives / meshes",
             )
-        for primitive, pose in zip(msg.primitives, msg.primitive_poses):
+        for primitive, pose in zip(msg.primitives, msg.primitive_poses, strict=True):
             parts.append(Part(_primitive(primitive, msg.id), object_pose @ pose_to_matrix(pose)))
-        for mesh, pose in zip(msg.meshes, msg.mesh_poses):
+        for mesh, pose in zip(msg.meshes, msg.mesh_poses, strict=True):
             vertices = np.array([[p.x, p.y, p.z] for p in mesh.vertices], float)
             triangles = np.array([list(t.vertex_indices) for t in mesh.triangles], np.int64)
             if len(triangles) == 0 or triangles.max(initial=0) >= len(vertices):
