@@ -42,14 +42,21 @@ def urdf_path() -> pathlib.Path:
         SarathiError: example-robot-data is not installed, or holds no Panda.
     """
     try:
-        path = pathlib.Path(str(importlib.metadata.distribution("example-robot-data").locate_file(URDF_IN_DISTRIBUTION)))
+        path = pathlib.Path(
+            str(importlib.metadata.distribution("example-robot-data").locate_file(URDF_IN_DISTRIBUTION))
+        )
     except importlib.metadata.PackageNotFoundError as exc:
-        raise SarathiError("the Panda's URDF comes from example-robot-data, which is not installed",
-                           code=ErrorCode.INVALID_PARAMETER,
-                           hint="pip install example-robot-data (Sarathi's requirements.lock pins it)") from exc
+        raise SarathiError(
+            "the Panda's URDF comes from example-robot-data, which is not installed",
+            code=ErrorCode.INVALID_PARAMETER,
+            hint="pip install example-robot-data (Sarathi's requirements.lock pins it)",
+        ) from exc
     if not path.is_file():
-        raise SarathiError(f"example-robot-data has no {URDF_IN_DISTRIBUTION}", code=ErrorCode.INVALID_PARAMETER,
-                           hint="install the example-robot-data version of requirements.lock")
+        raise SarathiError(
+            f"example-robot-data has no {URDF_IN_DISTRIBUTION}",
+            code=ErrorCode.INVALID_PARAMETER,
+            hint="install the example-robot-data version of requirements.lock",
+        )
     return path
 
 
@@ -64,18 +71,21 @@ class Panda(MockRobot):
 
     summary = "Franka Emika Panda (example-robot-data's URDF) without hardware: set-points become its state"
     parameters = (
-        ParameterSpec("initial_position_rad", [*READY_RAD, FINGER_OPEN_M],
-                      "Start position: panda_joint1..7 in rad, then panda_finger_joint1 in m; default Franka's "
-                      "ready pose, the gripper half open."),
+        ParameterSpec(
+            "initial_position_rad",
+            [*READY_RAD, FINGER_OPEN_M],
+            "Start position: panda_joint1..7 in rad, then panda_finger_joint1 in m; default Franka's "
+            "ready pose, the gripper half open.",
+        ),
         *(spec for spec in MockRobot.parameters if spec.name == "cycle_s"),
     )
 
     def _describe(self, context: PluginContext) -> RobotDescription:
-        description = describe_urdf(panda_urdf(), source=str(urdf_path()), tip_link=TIP_LINK,
-                                    held_joints=HELD_JOINTS)
-        if description.active_joints != ARM_JOINTS:   # another example-robot-data's Panda
-            raise SarathiError(f"the Panda URDF's arm joints are {', '.join(description.active_joints)}",
-                               code=ErrorCode.INVALID_PARAMETER,
-                               hint=f"expected {', '.join(ARM_JOINTS)}: install the example-robot-data version "
-                                    "of requirements.lock")
+        description = describe_urdf(panda_urdf(), source=str(urdf_path()), tip_link=TIP_LINK, held_joints=HELD_JOINTS)
+        if description.active_joints != ARM_JOINTS:  # another example-robot-data's Panda
+            raise SarathiError(
+                f"the Panda URDF's arm joints are {', '.join(description.active_joints)}",
+                code=ErrorCode.INVALID_PARAMETER,
+                hint=f"expected {', '.join(ARM_JOINTS)}: install the example-robot-data version of requirements.lock",
+            )
         return description

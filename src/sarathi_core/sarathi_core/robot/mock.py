@@ -29,7 +29,7 @@ class MockRobot(RobotPlugin):
 
     interface_version = 2
     summary = "any URDF robot without hardware: set-points become its state (like ros2_control's mock)"
-    parameters: ClassVar[tuple[ParameterSpec, ...]] = (   # a subclass may keep only some of them
+    parameters: ClassVar[tuple[ParameterSpec, ...]] = (  # a subclass may keep only some of them
         ParameterSpec("urdf", "", "Path of the robot's URDF file."),
         ParameterSpec("tip_link", "", "Link for Cartesian targets; empty = the URDF's last link."),
         ParameterSpec("held_joints", [""], "Movable joints held while planning (a gripper); [''] = none."),

@@ -55,13 +55,19 @@ def test_the_planner_example_plans_straight_lines_and_refuses_a_blocked_one(site
     planner.configure(PluginContext("path_planner", {}, site, logging.getLogger("test")))
 
     def problem(*key_points) -> PlanningProblem:
-        return PlanningProblem(start=np.zeros(2), key_points=np.array(key_points, dtype=float),
-                               lower=-np.ones(2), upper=np.ones(2), validity=Box2D(), time_limit_s=1.0)
+        return PlanningProblem(
+            start=np.zeros(2),
+            key_points=np.array(key_points, dtype=float),
+            lower=-np.ones(2),
+            upper=np.ones(2),
+            validity=Box2D(),
+            time_limit_s=1.0,
+        )
 
-    path = planner.plan(problem([0.0, 1.0], [1.0, 1.0]))            # around the square
+    path = planner.plan(problem([0.0, 1.0], [1.0, 1.0]))  # around the square
     assert np.array_equal(path.waypoints, [[0, 0], [0, 1], [1, 1]]) and path.key_point_indices == (1, 2)
     with pytest.raises(SarathiError) as blocked:
-        planner.plan(problem([1.0, 1.0]))                            # through it
+        planner.plan(problem([1.0, 1.0]))  # through it
     assert blocked.value.code == ErrorCode.PLANNING_FAILED and "rrt_connect" in blocked.value.hint
     with pytest.raises(SarathiError) as inside:
         planner.plan(problem([0.5, 0.5]))
@@ -81,7 +87,7 @@ def test_the_controller_example_steps_an_ideal_robot_along_the_path(site):
     while True:
         step = controller.update(RobotSample(q.copy(), np.zeros(0), 0.004 * steps))
         steps += 1
-        if step.command is not None:                 # the ideal robot: 10 % of the way each period
+        if step.command is not None:  # the ideal robot: 10 % of the way each period
             sent.append(step.command.positions.copy())
         if sent:
             q += 0.1 * (sent[-1] - q) if np.max(np.abs(sent[-1] - q)) > 1e-4 else sent[-1] - q
