@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import ClassVar
 
 import numpy as np
 
@@ -33,7 +34,7 @@ class UdpArmRobot(RobotPlugin):
     """Shared part of the plugins: the arm server link."""
 
     interface_version = 2
-    parameters = (
+    parameters: ClassVar[tuple[ParameterSpec, ...]] = (
         ParameterSpec(
             "link_timeout_s",
             0.5,

@@ -477,7 +477,8 @@ class Bag:
     def topics(self) -> dict[str, BagTopic]:
         found = {}
         for connection in self._reader.connections:
-            qos = tuple(_settings(q) for q in connection.ext.offered_qos_profiles)
+            # a rosbag2 reader's connections: their ext carries the offered QoS (a rosbag1 one's would not)
+            qos = tuple(_settings(q) for q in getattr(connection.ext, "offered_qos_profiles", ()))
             found[connection.topic] = BagTopic(
                 connection.topic, connection.msgtype, connection.msgcount, qos, connection.msgdef.data
             )
@@ -505,7 +506,8 @@ class Bag:
         """A `rosbags` typestore of every type in the bag, built only from the definitions the bag holds."""
         from rosbags.typesys import Stores, get_typestore
 
-        store, parsed = get_typestore(Stores.EMPTY), {}
+        store = get_typestore(Stores.EMPTY)
+        parsed: dict[str, Any] = {}
         for connection in self._reader.connections:
             store.register(rosbags_types(connection.msgdef.data, connection.msgtype, parsed))
         return store

@@ -202,15 +202,15 @@ def collect(
     for role, interface, event in results:
         info = event.info
         if role == "get_result":
-            recorded = goals.get((interface, _uuid(event.request[0].goal_id)))
-            if recorded is not None:
-                recorded.answered_ns, recorded.status = _stamp_ns(info.stamp), int(event.response[0].status)
-                recorded.answer = event.response[0].result
+            goal = goals.get((interface, _uuid(event.request[0].goal_id)))
+            if goal is not None:
+                goal.answered_ns, goal.status = _stamp_ns(info.stamp), int(event.response[0].status)
+                goal.answer = event.response[0].result
             continue
         gid = bytes(bytearray(int(v) for v in info.client_gid))
-        recorded = calls.get((interface, gid, int(info.sequence_number)))
-        if recorded is not None and event.response:
-            recorded.answered_ns, recorded.answer = _stamp_ns(info.stamp), event.response[0]
+        call = calls.get((interface, gid, int(info.sequence_number)))
+        if call is not None and event.response:
+            call.answered_ns, call.answer = _stamp_ns(info.stamp), event.response[0]
     for request in requests:  # a cancel names the action of the goal it cancels
         if request.kind == RequestKind.CANCEL:
             goal = goals.get((request.interface, request.goal_id))
@@ -316,5 +316,6 @@ def outcome(request: RecordedRequest) -> str:
         return "no answer recorded"
     text = describe(request.answer)
     if request.kind == RequestKind.GOAL:
-        text = f"{GOAL_STATUS.get(request.status, request.status)}: {text}"
+        status = GOAL_STATUS[request.status] if request.status in GOAL_STATUS else str(request.status)
+        text = f"{status}: {text}"
     return text

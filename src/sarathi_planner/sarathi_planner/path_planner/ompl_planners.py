@@ -18,6 +18,7 @@ import contextlib
 import threading
 import time
 from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 
@@ -89,7 +90,9 @@ class OmplPlanner(PlannerPlugin):
             return bool(validity.is_valid(np.fromiter((state[i] for i in range(dof)), float, dof)))
 
         setup.setStateValidityChecker(state_valid)
-        motion = validity.motion_screen if self._lazy(problem) else validity.motion_valid
+        # motion_screen is optional (interface.Validity): only a lazy planner on a validity that has it uses it
+        screen = getattr(validity, "motion_screen", None) if self._lazy(problem) else None
+        motion = screen or validity.motion_valid
         info.setMotionValidator(_Motions(info, motion, dof))
         planner = getattr(og, self.OMPL_CLASS)(info)
         if self.context.parameters.get("range_rad") and hasattr(planner, "setRange"):
@@ -224,14 +227,15 @@ def _cancelling(problem: PlanningProblem, termination, period_s: float = 0.02) -
 
     A thread of ours asks: OMPL must not call Python itself from its own threads (PRM's solution thread
     would wait for the GIL that the solving thread holds while it joins it: a deadlock)."""
-    if problem.cancelled is None:
+    cancelled = problem.cancelled
+    if cancelled is None:
         yield
         return
     done = threading.Event()
 
     def watch() -> None:
         while not done.wait(period_s):
-            if problem.cancelled():
+            if cancelled():
                 termination.terminate()
                 return
 
@@ -253,7 +257,7 @@ class _Certifying:
 
 def _Motions(info, motion_ok, dof: int):  # noqa: N802 (a class factory: OMPL's base is imported late)
     """An OMPL motion validator asking `motion_ok(q_a, q_b)` (certified, or the lazy screen)."""
-    ob, _ = _ompl()
+    ob: Any = _ompl()[0]  # the bindings carry no types
 
     class Validator(ob.MotionValidator):
         def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
