@@ -5,7 +5,8 @@
 Brings up config/sim.yaml (simulator, every component) with a gateway on a free loopback port, and
 measures, in the same run:
 
-- ``GET /v1/status`` and ``POST /v1/ik`` (the tcp pose of a configuration off home, seeded there):
+- ``GET /v1/jobs`` (answered by the gateway alone: the cost of its HTTP stack), ``GET /v1/status`` and
+  ``POST /v1/ik`` (the tcp pose of a configuration off home, seeded there):
   wall time of N calls over one keep-alive HTTP connection, ms; baseline: the same calls through
   the client library (`sarathi_core.client.Sarathi.status()` and `.solve_ik()`), which the gateway
   itself uses. Each after 10 calls of warm-up (discovery, first connections);
@@ -131,6 +132,7 @@ def main() -> None:
             target = pose(tcp.xyz.tolist(), tcp.quat_xyzw.tolist())
             ik_body = {"xyz_m": tcp.xyz.tolist(), "quat_xyzw": tcp.quat_xyzw.tolist(), "seed_rad": OFF_HOME}
             rows = {
+                "jobs_http": timed(lambda: http_("GET", "/v1/jobs"), args.calls),
                 "status_http": timed(lambda: http_("GET", "/v1/status"), args.calls),
                 "status_client": timed(sarathi.status, args.calls),
                 "ik_http": timed(lambda: http_("POST", "/v1/ik", ik_body), args.calls),
@@ -147,17 +149,25 @@ def main() -> None:
     lag_p50, lag_p99 = percentiles([r - s for r, s in got])
     figures["joint_state_lag_p50_ms"], figures["joint_state_lag_p99_ms"] = round(lag_p50, 2), round(lag_p99, 2)
     figures["stream_s"] = args.stream_s
+    figures["load_average_1min"] = round(os.getloadavg()[0], 2)
 
-    print(f"\ngateway on the simulator (config/sim.yaml + gateway), {args.calls} calls each after {WARMUP} warm-up")
-    print(f"{'request':<22}{'gateway p50':>13}{'p99':>9}{'client p50':>13}{'p99':>9}   target p99")
-    for what, key in (("GET /v1/status", "status"), ("POST /v1/ik", "ik")):
+    print(
+        f"\ngateway on the simulator (config/sim.yaml + gateway), {args.calls} calls each after {WARMUP} warm-up;"
+        f" load average {figures['load_average_1min']:.1f} at the end"
+    )
+    print(f"{'request':<24}{'gateway p50':>12}{'p99':>11}{'client p50':>12}{'p99':>11}   target p99")
+    for what, key in (("GET /v1/jobs (no ROS)", "jobs"), ("GET /v1/status", "status"), ("POST /v1/ik", "ik")):
+        client = (
+            f"{figures[f'{key}_client_p50_ms']:>9.2f} ms{figures[f'{key}_client_p99_ms']:>8.2f} ms"
+            if f"{key}_client_p50_ms" in figures
+            else f"{'-':>12}{'-':>11}"
+        )
         print(
-            f"{what:<22}{figures[f'{key}_http_p50_ms']:>10.2f} ms{figures[f'{key}_http_p99_ms']:>6.2f} ms"
-            f"{figures[f'{key}_client_p50_ms']:>10.2f} ms{figures[f'{key}_client_p99_ms']:>6.2f} ms"
+            f"{what:<24}{figures[f'{key}_http_p50_ms']:>9.2f} ms{figures[f'{key}_http_p99_ms']:>8.2f} ms{client}"
             f"   <= {TARGETS['p99_ms']:.0f} ms (gateway)"
         )
     print(
-        f"{'WebSocket joint states':<22}{figures['joint_state_rate_hz']:>10.1f} Hz"
+        f"{'WebSocket joint states':<24}{figures['joint_state_rate_hz']:>9.1f} Hz"
         f"   lag p50 {lag_p50:.2f} ms, p99 {lag_p99:.2f} ms"
         f"   target >= {TARGETS['joint_state_rate_hz']:.0f} Hz, lag <= {TARGETS['joint_state_lag_ms']:.0f} ms"
     )

@@ -241,6 +241,10 @@ def test_the_gateway_drives_the_simulator_over_http(system, tmp_path):
         assert cancelled["error"]["code_name"] == "CANCELLED"
         stopped = http.ok("GET", "/v1/position")["positions_rad"][:6]
         assert not np.allclose(stopped, HOME, atol=0.01)
+        deadline = time.monotonic() + 5.0  # the refused execute and the cancel are events
+        while not any(e["kind"] == "goal_cancelled" for e in stream.messages.get("events", [])):
+            assert time.monotonic() < deadline, stream.messages.get("events")
+            time.sleep(0.1)
     finally:
         stream.close()
 
@@ -268,6 +272,13 @@ def test_the_gateway_drives_the_simulator_over_http(system, tmp_path):
     check_error(*http("GET", "/v1/status", token=""), 401)
     check_error(*http("PUT", "/v1/components/path_planner/parameters/planning_time", {"value": "soon"}), 400)
     check_error(*http("POST", "/v1/components/gateway/lifecycle", {"transition": "deactivate"}), 409)
+
+    # a lifecycle round trip of another component
+    down = http.ok("POST", "/v1/components/trajectory_generator/lifecycle", {"transition": "deactivate"})
+    assert down["state"] == "inactive" and "activate" in down["available_transitions"], down
+    assert http.ok("POST", "/v1/components/trajectory_generator/lifecycle", {"transition": "activate"})["state"] == (
+        "active"
+    )
 
     # a short fuzz of the spec: no 5xx, and the system healthy afterwards
     schemathesis(http.base, tmp_path)
