@@ -69,7 +69,9 @@ def _error(status: int, code: ErrorCode, message: str, hint: str, **extra: Any) 
     return JSONResponse(error_body(code, message, hint, status) | extra, status_code=status)
 
 
-ERRORS = {status: {"model": models.ErrorAnswer} for status in (400, 401, 404, 409, 413, 422, 503, 504)}
+ERRORS: dict[int | str, dict[str, Any]] = {
+    status: {"model": models.ErrorAnswer} for status in (400, 401, 404, 409, 413, 422, 503, 504)
+}
 
 
 # ------------------------------------------------------------- middleware
@@ -265,7 +267,10 @@ def build_app(backend: Backend, options: AppOptions | None = None) -> Guard:
     def start(values: list[float] | None) -> t.JointKeyPoint | None:
         return None if values is None else t.joint(values)
 
-    accepted = {202: {"model": models.Job, "description": "Accepted: the job, to follow by its id."}, **ERRORS}
+    accepted: dict[int | str, dict[str, Any]] = {
+        202: {"model": models.Job, "description": "Accepted: the job, to follow by its id."},
+        **ERRORS,
+    }
 
     @app.post(f"{PREFIX}/move_to", status_code=202, responses=accepted, tags=["motion"])
     def move_to(body: models.MoveToRequest) -> JSONResponse:
