@@ -29,7 +29,7 @@ from sarathi_core.framework.status import Activity
 from sarathi_core.robot import targets
 from sarathi_core.robot.interface import RobotPlugin, RobotReading
 from sarathi_core.robot.kinematics import Kinematics
-from sarathi_core.robot.poses import matrix_to_pose, pose_to_matrix
+from sarathi_core.robot.poses import matrix_to_pose
 from sarathi_core.robot.safety import JointLimits, StreamEnded, StreamGuard, StreamOptions, check_command
 from sarathi_core.robot.semantic import to_srdf
 from sarathi_core.ros.qos import LATCHED
@@ -412,7 +412,7 @@ class Robot(Component):
         self.require_plugin()
         description = self.plugin.description()
         seed = self._seed(request.seed)
-        target = pose_to_matrix(targets.pose_in_base(request.pose, description))
+        target = targets.target_matrix(request.pose, description)
         kwargs = {}
         if request.position_tolerance:
             kwargs["position_tolerance"] = request.position_tolerance

@@ -9,10 +9,11 @@ from geometry_msgs.msg import Pose
 def quaternion_to_matrix(x: float, y: float, z: float, w: float) -> np.ndarray:
     """3x3 rotation of a unit quaternion (normalised here)."""
     q = np.array([x, y, z, w], dtype=float)
-    norm = np.linalg.norm(q)
-    if not np.isfinite(norm) or norm < 1e-9:
+    scale = float(np.max(np.abs(q)))
+    if not np.isfinite(scale) or scale < 1e-9:
         raise ValueError("orientation quaternion is zero or not finite")
-    x, y, z, w = q / norm
+    q /= scale  # first to the largest component: the norm of a huge quaternion must not overflow
+    x, y, z, w = q / np.linalg.norm(q)
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],

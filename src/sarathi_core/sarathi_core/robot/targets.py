@@ -87,6 +87,33 @@ def pose_in_base(pose: PoseStamped, description: RobotDescription) -> Pose:
     return pose.pose
 
 
+#: a target farther than this from the base is a mistake, not a pose any arm reaches, m
+MAX_TARGET_DISTANCE_M = 1000.0
+
+
+def target_matrix(pose: PoseStamped, description: RobotDescription) -> np.ndarray:
+    """The 4x4 matrix of a target pose in the robot's base frame (m).
+
+    Raises:
+        SarathiError: INVALID_FRAME for another frame; INVALID_REQUEST for a position that is not
+            finite or farther than MAX_TARGET_DISTANCE_M, or a quaternion that is zero or not finite.
+    """
+    try:
+        target = pose_to_matrix(pose_in_base(pose, description))
+    except ValueError as exc:
+        raise SarathiError(
+            f"bad pose: {exc}", code=ErrorCode.INVALID_REQUEST, hint="give a finite position and a non-zero quaternion"
+        ) from exc
+    distance = math.hypot(*target[:3, 3])  # hypot: a huge coordinate must not overflow the norm
+    if distance > MAX_TARGET_DISTANCE_M:
+        raise SarathiError(
+            f"the target is {distance:.3g} m from the robot's base",
+            code=ErrorCode.INVALID_REQUEST,
+            hint=f"give the position in metres in the base frame '{description.base_frame}' (not millimetres)",
+        )
+    return target
+
+
 def resolve_key_point(
     key_point: KeyPoint, description: RobotDescription, kinematics: Kinematics, current: np.ndarray
 ) -> np.ndarray:
@@ -99,14 +126,7 @@ def resolve_key_point(
         q = merge(list(key_point.joint_names), list(key_point.positions), description, current)
     elif key_point.type == KeyPoint.CARTESIAN:
         link = key_point.link_name or description.tip_link
-        try:
-            target = pose_to_matrix(pose_in_base(key_point.pose, description))
-        except ValueError as exc:
-            raise SarathiError(
-                f"bad pose: {exc}",
-                code=ErrorCode.INVALID_REQUEST,
-                hint="give a finite position and a non-zero quaternion",
-            ) from exc
+        target = target_matrix(key_point.pose, description)
         kwargs = {}
         if key_point.position_tolerance:
             kwargs["position_tolerance"] = key_point.position_tolerance
