@@ -12,7 +12,14 @@ scene (the first from KUKA's home), each planned with `plan_path` and executed:
 - baseline: the same planned path by hand — `goto_position` to each waypoint in
   turn, the robot stopping at each (accurate, slow);
 - tracking: the same path with `trajectory_tracking` (timed by toppra, refined on its
-  edges, interpolated every 4 ms and streamed), the planner planning meanwhile too.
+  edges, interpolated every 4 ms and streamed), the planner planning meanwhile too;
+- time_optimal: the same path with `time_optimal` (the time-optimal motion along the
+  straight edges, rest at the corners, streamed), the planner planning meanwhile too.
+
+The bound: the time-optimal duration of the same straight edges, rest to rest at each corner,
+within the motion controller's limits at its default scaling (0.5 of the velocity limits, 2 /s
+x those as accelerations): `edge_profile.EdgeTiming`. A motion that fails (e.g. a streamed
+set-point the robot refuses) is counted in `failures` and left out of its controller's figures.
 
 Figures: the tcp's distance from the planned path (the tcp of the planned straight
 joint-space edges sampled every 0.5 mrad; the nearest sample, mm) over every
@@ -44,6 +51,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 from robot_client import Client  # noqa: E402
+from sarathi_control.motion_controller.edge_profile import EdgeTiming  # noqa: E402
 from sarathi_core.robot.kinematics import Kinematics  # noqa: E402
 from sarathi_msgs.action import ExecutePath, GotoPosition, PlanPath  # noqa: E402
 from sarathi_msgs.msg import ErrorCode, KeyPoint  # noqa: E402
@@ -53,6 +61,7 @@ from sarathi_planner.scene.loaders import load_scene  # noqa: E402
 from sarathi_robot_kuka.description import ACTIVE_JOINTS, HOME_RAD, urdf_path  # noqa: E402
 from sarathi_system import System  # noqa: E402
 
+SCALING, ACCELERATION_RATIO = 0.5, 2.0  # the motion controller's defaults
 SCENE = ROOT / "config" / "scenes" / "appendix_b" / "kuka_scene.iv"
 TARGETS = {"tcp_error_max_mm": 5.0, "period_error_p99_ms": 1.0}
 STREAM = QoSProfile(depth=5000, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -110,6 +119,13 @@ class TcpError:
         return self.tree.query(np.array([self.tcp(q) for q in states]))[0]
 
 
+def states_since(samples, began_s: float) -> np.ndarray:
+    """The arm's positions (k, 6) of the /joint_states recorded (monotonic receipt time) at or after
+    `began_s`. On a loaded machine the recording lags by seconds and then counts the motion back to
+    the start as part of the next one (tcp figures of hundreds of mm)."""
+    return np.array([list(m.position[:6]) for t, m in samples if t >= began_s])
+
+
 def plan(client, target) -> np.ndarray:
     goal = PlanPath.Goal(key_points=[KeyPoint(type=KeyPoint.JOINT, positions=[float(v) for v in target])])
     result = client.send_goal(PlanPath, "/sarathi/plan_path", goal)[1].result
@@ -159,8 +175,9 @@ def execute_and_measure(
         if planner is not None:
             planner.join(10.0)
     if result.error_code.val != ErrorCode.SUCCESS:
-        raise RuntimeError(f"execute_path ({controller or 'default'}) failed: {result.error_code.message}")
-    states = np.array([list(m.position[:6]) for t, m in samples if t >= began])
+        into["failures"].append(result.error_code.message)
+        return
+    states = states_since(samples, began)
     into["tcp"].append(float(np.max(error.of(states))))
     into["final"].append(result.final_position_error)
     into["time"].append(result.execution_time)
@@ -195,6 +212,11 @@ def main() -> None:
         goto(client, HOME_RAD[:6])
         ours, base, periods, plans = {"tcp": [], "final": [], "time": []}, {"tcp": [], "final": [], "time": []}, [], [0]
         streamed = {"tcp": [], "final": [], "time": []}
+        edges = {"tcp": [], "final": [], "time": []}
+        for record in (ours, streamed, edges):
+            record["failures"] = []
+        limits = kinematics.velocity_limits_rad_s[:6] * SCALING
+        bound = []
         for target in targets:
             path = plan(client, target)
             waypoints = np.array([p.positions for p in path.points])
@@ -208,13 +230,17 @@ def main() -> None:
             for q in waypoints[1:]:
                 last = goto(client, q)
             elapsed = time.monotonic() - began
-            states = np.array([list(m.position[:6]) for t, m in samples if t >= began])
+            states = states_since(samples, began)
             base["tcp"].append(float(np.max(error.of(states))))
             base["final"].append(last.final_position_error)
             base["time"].append(elapsed)
             # trajectory tracking: back to the start, the same path timed (toppra) and streamed
             goto(client, start_q)
             execute_and_measure(client, samples, path, error, streamed, periods, loaded, "trajectory_tracking")
+            # time_optimal: back to the start, the same edges timed time-optimally and streamed
+            goto(client, start_q)
+            execute_and_measure(client, samples, path, error, edges, periods, loaded, "time_optimal")
+            bound.append(EdgeTiming(waypoints, limits, limits * ACCELERATION_RATIO).duration)
             rows.append(
                 (
                     len(waypoints),
@@ -222,8 +248,11 @@ def main() -> None:
                     ours["time"][-1],
                     base["tcp"][-1] * 1e3,
                     base["time"][-1],
-                    streamed["tcp"][-1] * 1e3,
-                    streamed["time"][-1],
+                    streamed["tcp"][-1] * 1e3 if streamed["tcp"] else float("nan"),
+                    streamed["time"][-1] if streamed["time"] else float("nan"),
+                    edges["tcp"][-1] * 1e3 if edges["tcp"] else float("nan"),
+                    edges["time"][-1] if edges["time"] else float("nan"),
+                    bound[-1],
                     max(periods[-1][0], periods[-2][0]),
                 )
             )
@@ -238,14 +267,28 @@ def main() -> None:
     )
     print(
         f"{'waypoints':>9}  {'time_invariant tcp max mm':>25}  {'time s':>6}  {'baseline tcp max mm':>19}  "
-        f"{'time s':>6}  {'tracking tcp max mm':>19}  {'time s':>6}  {'period p99 ms':>13}"
+        f"{'time s':>6}  {'tracking tcp max mm':>19}  {'time s':>6}  {'time_optimal tcp max mm':>23}  {'time s':>6}  "
+        f"{'bound s':>7}  {'period p99 ms':>13}"
     )
     for row in rows:
         print(
             f"{row[0]:>9}  {row[1]:>25.2f}  {row[2]:>6.2f}  {row[3]:>19.2f}  {row[4]:>6.2f}  {row[5]:>19.2f}  "
-            f"{row[6]:>6.2f}  {row[7]:>13.3f}"
+            f"{row[6]:>6.2f}  {row[7]:>23.2f}  {row[8]:>6.2f}  {row[9]:>7.2f}  {row[10]:>13.3f}"
         )
+    peak = lambda values: max(values, default=float("nan"))  # noqa: E731
     figures |= {
+        "edge_bound_s_total": sum(bound),
+        "time_optimal_execution_s_total": sum(edges["time"]),
+        "time_optimal_ratio_to_bound": sum(edges["time"]) / sum(bound),
+        "time_optimal_speedup_vs_baseline": sum(base["time"]) / sum(edges["time"]) if edges["time"] else 0.0,
+        "time_optimal_tcp_error_max_mm": peak(edges["tcp"]) * 1e3,
+        "time_optimal_final_joint_error_max_mrad": peak(edges["final"]) * 1e3,
+        "time_invariant_ratio_to_bound": sum(ours["time"]) / sum(bound),
+        "failures": {
+            "time_invariant": ours["failures"],
+            "trajectory_tracking": streamed["failures"],
+            "time_optimal": edges["failures"],
+        },
         "tcp_error_max_mm": max(ours["tcp"]) * 1e3,
         "tcp_error_median_mm": float(np.median(ours["tcp"])) * 1e3,
         "final_joint_error_max_mrad": max(ours["final"]) * 1e3,
@@ -254,9 +297,9 @@ def main() -> None:
         "baseline_final_joint_error_max_mrad": max(base["final"]) * 1e3,
         "baseline_execution_s_total": sum(base["time"]),
         "speedup_vs_baseline": sum(base["time"]) / sum(ours["time"]),
-        "tracking_tcp_error_max_mm": max(streamed["tcp"]) * 1e3,
-        "tracking_tcp_error_median_mm": float(np.median(streamed["tcp"])) * 1e3,
-        "tracking_final_joint_error_max_mrad": max(streamed["final"]) * 1e3,
+        "tracking_tcp_error_max_mm": peak(streamed["tcp"]) * 1e3,
+        "tracking_tcp_error_median_mm": float(np.median(streamed["tcp"])) * 1e3 if streamed["tcp"] else float("nan"),
+        "tracking_final_joint_error_max_mrad": peak(streamed["final"]) * 1e3,
         "tracking_execution_s_total": sum(streamed["time"]),
         "period_error_p99_ms": max(p[0] for p in periods),
         "period_error_max_ms": max(p[1] for p in periods),

@@ -31,6 +31,7 @@ setup(
         'sarathi.controllers': [
             'time_invariant = sarathi_control.motion_controller.time_invariant:TimeInvariant',
             'trajectory_tracking = sarathi_control.motion_controller.trajectory_tracking:TrajectoryTracking',
+            'time_optimal = sarathi_control.motion_controller.time_optimal:TimeOptimal',
         ],
         'sarathi.interpolators': [
             'cubic = sarathi_control.interpolator.cubic:Cubic',

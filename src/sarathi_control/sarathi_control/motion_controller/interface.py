@@ -31,12 +31,14 @@ class ControlStatus(enum.Enum):
 
 @dataclasses.dataclass(frozen=True)
 class ControlLimits:
-    """Of the active joints, shape (dof,): rad, rad/s, rad/s^2 (already scaled by the request)."""
+    """Of the active joints, shape (dof,): rad, rad/s, rad/s^2 (already scaled by the request);
+    jerk: rad/s^3 (scaled likewise), None where no jerk limit is set."""
 
     lower: np.ndarray
     upper: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    jerk: np.ndarray | None = None
 
 
 @dataclasses.dataclass(frozen=True)

@@ -39,6 +39,7 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from sarathi_control.motion_controller.control_loop import Feedback, Job, active_sample, feedback
+from sarathi_control.motion_controller.edge_profile import jerk_limits
 from sarathi_control.motion_controller.interface import ControllerPlugin, ControlLimits, RobotSample, Trajectory
 from sarathi_control.motion_controller.loop_process import LoopProcess
 from sarathi_core.component import SLOW_ESTIMATE_TOPIC, SLOW_JOINT_STATES_TOPIC, Component, service_handler
@@ -136,6 +137,13 @@ class MotionController(Component):
             "/sarathi/tracking is published every this many control cycles.",
             min_value=1,
             max_value=1000,
+        ),
+        ParameterSpec(
+            "jerk_limits",
+            [0.0],
+            "Jerk limit of each active joint, in their order, rad/s^3 at velocity_scaling 1 (scaled like "
+            "the velocity and acceleration limits); [0.0]: none. Followed by time_optimal, which then "
+            "moves with double-S instead of trapezoidal profiles; zero or NaN values are refused.",
         ),
         ParameterSpec(
             "realtime_priority",
@@ -254,11 +262,13 @@ class MotionController(Component):
         k = self._require_robot()
         idx = k.active_indices
         velocity = k.velocity_limits_rad_s[idx] * scaling
+        jerk = jerk_limits(self.param("jerk_limits"), len(idx))
         return ControlLimits(
             k.lower_limits_rad[idx],
             k.upper_limits_rad[idx],
             velocity,
             k.velocity_limits_rad_s[idx] * self.param("acceleration_ratio") * scaling,
+            None if jerk is None else jerk * scaling,
         )
 
     @service_handler

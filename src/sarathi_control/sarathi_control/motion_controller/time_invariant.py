@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 
+from sarathi_control.motion_controller.edge_profile import checked_path
 from sarathi_control.motion_controller.interface import (
     ControllerPlugin,
     ControlLimits,
@@ -204,13 +205,7 @@ class TimeInvariant(ControllerPlugin):
         self._passive_reference: np.ndarray | None = None
 
     def set_path(self, waypoints: np.ndarray, limits: ControlLimits, position_tolerance: float) -> int:
-        points = np.asarray(waypoints, float)
-        if points.ndim != 2 or len(points) < 1 or not np.all(np.isfinite(points)):
-            raise SarathiError(
-                f"a path of shape {points.shape} with finite values is needed",
-                code=ErrorCode.INVALID_JOINT_VALUES,
-                hint="give (n, dof) joint positions, rad",
-            )
+        points = checked_path(waypoints)
         self._points, self._corner = sample_segments(points, self.settings["sample_spacing_rad"])
         self._limits = limits
         self._tolerance = position_tolerance
