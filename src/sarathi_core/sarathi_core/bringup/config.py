@@ -17,6 +17,10 @@ A config is a YAML file::
       path_planner:                # null or {} keeps every default
       motion_controller:
         after: [robot]             # bring up after these (default: the framework's table)
+    host:                          # optional: this host of a system split across hosts
+      name: cell                   #   (see sarathi_core.bringup.hosts)
+      address: 10.77.0.1
+      peers: {server: 10.77.0.2}
 
 A component that is not listed does not run (thesis 4.1.1-1). The parsing here is
 pure Python; `known_components` is the list of registered component names.
@@ -31,6 +35,7 @@ from typing import Any
 
 import yaml
 
+from sarathi_core.bringup.hosts import HostConfig, parse_host
 from sarathi_core.framework.errors import ConfigError
 
 #: Which components a component works with, so they are brought up first.
@@ -49,7 +54,7 @@ DEFAULT_AFTER: Mapping[str, tuple[str, ...]] = {
     "command_processor": ("path_planner", "trajectory_generator", "motion_controller", "sequencer"),
 }
 
-_TOP_KEYS = {"name", "compose", "startup_timeout_s", "max_restarts", "processes", "components"}
+_TOP_KEYS = {"name", "compose", "startup_timeout_s", "max_restarts", "processes", "components", "host"}
 _COMPONENT_KEYS = {"plugin", "parameters", "after"}
 _PROCESS_KEYS = {"command", "ready_after_s", "env"}
 
@@ -79,6 +84,7 @@ class SystemConfig:
     processes: tuple[ProcessConfig, ...]
     source: str
     max_restarts: int = 3
+    host: HostConfig | None = None  # None: every component of the system on this host
 
     def component(self, name: str) -> ComponentConfig | None:
         return next((c for c in self.components if c.name == name), None)
@@ -157,6 +163,7 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
             f"{source}: max_restarts must be a whole number >= 0",
             hint="for example: max_restarts: 3 (0: a component that dies stays down)",
         )
+    host = parse_host(data["host"], source) if data.get("host") is not None else None
     return SystemConfig(
         name=str(data.get("name") or pathlib.Path(source).stem),
         compose=compose,
@@ -165,6 +172,7 @@ def parse_config(text: str, known_components: Iterable[str], source: str = "<con
         processes=processes,
         source=source,
         max_restarts=restarts,
+        host=host,
     )
 
 

@@ -5,6 +5,15 @@ all in one). Components are configured and activated in parallel, each after tho
 it depends on (``after:``); one that fails is reported with its reason and hint while the rest keep running.
 `Bringup.stop` ends every process it started (SIGINT, then SIGKILL after a
 grace period), and children die with the manager even if it is killed.
+
+A config with a ``host:`` section is one host of a system split across hosts
+(`sarathi_core.bringup.hosts`): before anything starts, the manager sets up DDS for
+the network between the hosts and meets every peer's manager (refusing a peer that does
+not answer, one on another domain id, a component named on two hosts); a component that
+comes ``after`` one on a peer waits until the peer reports it active; a peer that falls
+silent is reported as a CRITICAL ``component_crashed`` event per component of it (so the
+event processor on the cell latches a fault and stops the arm, and the command processor on
+the server aborts the goal that waited on the cell).
 """
 
 from __future__ import annotations
@@ -21,6 +30,7 @@ import time
 
 import yaml
 
+from sarathi_core.bringup import hosts
 from sarathi_core.bringup.config import SystemConfig
 from sarathi_core.framework.errors import ErrorCode, SarathiError
 from sarathi_core.framework.recovery import reset_hint
@@ -80,6 +90,9 @@ class Bringup:
         self.outcomes: dict[str, Outcome] = {c.name: Outcome(c.name) for c in config.components}
         self.graph: GraphClient | None = None
         self._events_pub = None
+        self._events_lock = threading.Lock()
+        self.hello: hosts.HelloService | None = None
+        self.peer_answers: dict[str, dict] = {}  # host -> its answer when we met
         self.startup_s = 0.0
 
     # ------------------------------------------------------------------ start
@@ -122,10 +135,15 @@ class Bringup:
     def start(self) -> dict[str, Outcome]:
         """Start every process and bring every component up; returns each one's outcome."""
         began = time.monotonic()
+        if self.config.host is not None:
+            self._meet_peers()
         self.graph = GraphClient("sarathi_lifecycle_manager")
         running = [
             node for node in sorted(set(self.graph.sarathi_nodes(settle_s=1.0))) if self._answers(node)
         ]  # discovery may still list nodes that are gone
+        if self.config.host is not None:  # the peers' components run too: only ours must not
+            ours = {f"{NAMESPACE}/{c.name}" for c in self.config.components}
+            running = [node for node in running if node in ours]
         if running:
             self.graph.close()
             self.graph = None
@@ -157,8 +175,77 @@ class Bringup:
             self.graph.wait_service(f"{node}/change_state", _change_state_type(), timeout_s=0.0)
             self.graph.wait_service(f"{node}/get_status", _get_status_type(), timeout_s=0.0)
         self._bring_up_all(began)
+        if self.hello is not None:  # from now on a silent peer is a fault (not while both come up)
+            self.hello.watch()
         self.startup_s = time.monotonic() - began
         return self.outcomes
+
+    # ------------------------------------------------------------------ hosts
+    def _meet_peers(self) -> None:
+        """Set up this host's DDS environment and meet every peer's manager (see `hosts`)."""
+        host = self.config.host
+        os.environ.update(hosts.host_environment(host, state_dir() / "hosts"))
+        self.hello = hosts.HelloService(host, self._describe, self._peer_lost, self._peer_back)
+        self.hello.start()
+        try:
+            self.peer_answers = self.hello.meet_peers()
+        except SarathiError:
+            self.hello.close()
+            self.hello = None
+            raise
+
+    def _describe(self) -> dict:
+        host = self.config.host
+        return {
+            "domain_id": host.effective_domain_id() if host else 0,
+            "config": self.config.source,
+            "components": {name: outcome.state for name, outcome in self.outcomes.items()},
+        }
+
+    def _peer_lost(self, peer: hosts.Peer, answer: dict) -> None:
+        names = sorted(answer.get("components", {}))
+        print(
+            f"lost host {peer.name} ({peer.address}): no answer for {self.config.host.peer_lease_s:.2f} s; "
+            f"its components are out of reach: {', '.join(names) or 'none known'}",
+            file=sys.stderr,
+            flush=True,
+        )
+        for name in names:
+            self.report_event(
+                "component_crashed",
+                name,
+                ErrorCode.COMMUNICATION_LOST,
+                f"{name} on host {peer.name} ({peer.address}) is out of reach: the link to {peer.name} is lost",
+                f"restore the network to {peer.name} (ping {peer.address}); once './sarathi status' shows its "
+                "components again, './sarathi reset' (service /sarathi/reset)",
+                data={"host": peer.name},
+            )
+
+    def _peer_back(self, peer: hosts.Peer, answer: dict) -> None:
+        names = sorted(answer.get("components", {}))
+        print(f"host {peer.name} ({peer.address}) answers again: {', '.join(names)}", file=sys.stderr, flush=True)
+        from sarathi_msgs.msg import Event
+
+        self.report_event(
+            "host_recovered",
+            "",
+            ErrorCode.SUCCESS,
+            f"host {peer.name} ({peer.address}) answers again",
+            "clear the fault with './sarathi reset' once every component is active",
+            severity=Event.INFO,
+            data={"host": peer.name},
+        )
+
+    def _remote_ready(self, name: str, deadline: float) -> None:
+        """Wait until the peer that runs component `name` reports it active (or `deadline`)."""
+        peer = next(
+            (self.hello.peers[h].peer for h, a in self.peer_answers.items() if name in a.get("components", {})), None
+        )
+        while peer is not None and time.monotonic() < deadline:
+            answer = hosts.ask(peer.address, peer.hello_port, self.hello.answer(), timeout_s=1.0)
+            if answer is not None and answer.get("components", {}).get(name) == "active":
+                return
+            time.sleep(0.5)
 
     def _bring_up_all(self, began: float) -> None:
         """Configure and activate every component, each as soon as those it comes `after` are done (up
@@ -166,11 +253,15 @@ class Bringup:
         to start (one after the other, the transitions alone took ~0.3 s per component under load)."""
         done = {c.name: threading.Event() for c in self.config.components}
 
+        remote = {name for answer in self.peer_answers.values() for name in answer.get("components", {})}
+
         def bring(component) -> None:
             try:
                 for dependency in component.after:
                     if dependency in done:
                         done[dependency].wait()
+                    elif dependency in remote:  # on a peer host
+                        self._remote_ready(dependency, began + self.config.startup_timeout_s)
                 self._bring_up(component.name, began)
             finally:
                 done[component.name].set()
@@ -238,7 +329,32 @@ class Bringup:
     def report_crash(self, child: Child) -> None:
         """A CRITICAL component_crashed event per component of `child` (its process has exited): the event
         processor latches a fault and stops motion, the command processor aborts the goal it waited on."""
-        if self.graph is None or not child.components:
+        for name in child.components:
+            self.report_event(
+                "component_crashed",
+                name,
+                ErrorCode.COMPONENT_CRASHED,
+                f"{name}'s process exited with code {child.process.returncode}",
+                reset_hint(
+                    name,
+                    f"see {child.log_path}; the lifecycle manager "
+                    "restarts it; once it is active again ('./sarathi status')",
+                ),
+            )
+
+    def report_event(
+        self,
+        kind: str,
+        component: str,
+        code: int,
+        message: str,
+        hint: str,
+        severity: int | None = None,
+        data: dict[str, str] | None = None,
+    ) -> None:
+        """Publish an event of the lifecycle manager on /sarathi/events (CRITICAL unless `severity`)."""
+        graph = self.graph
+        if graph is None:
             return
         from diagnostic_msgs.msg import KeyValue
 
@@ -246,25 +362,20 @@ class Bringup:
         from sarathi_core.ros.messages import error_msg
         from sarathi_msgs.msg import Event
 
-        if self._events_pub is None:
-            self._events_pub = self.graph.node.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
-        for name in child.components:
+        with self._events_lock:  # from the main thread and the hello watch
+            if self._events_pub is None:
+                self._events_pub = graph.node.create_publisher(Event, EVENTS_TOPIC, EVENTS_QOS)
+            pairs = dict(data or {})
+            if component:
+                pairs.update(component=component, node=f"{NAMESPACE}/{component}")
             event = Event(
                 source=f"{NAMESPACE}/lifecycle_manager",
-                severity=Event.CRITICAL,
-                type="component_crashed",
-                error=error_msg(
-                    ErrorCode.COMPONENT_CRASHED,
-                    f"{name}'s process exited with code {child.process.returncode}",
-                    reset_hint(
-                        name,
-                        f"see {child.log_path}; the lifecycle manager "
-                        "restarts it; once it is active again ('./sarathi status')",
-                    ),
-                ),
-                data=[KeyValue(key="component", value=name), KeyValue(key="node", value=f"{NAMESPACE}/{name}")],
+                severity=Event.CRITICAL if severity is None else severity,
+                type=kind,
+                error=error_msg(code, message, hint),
+                data=[KeyValue(key=k, value=v) for k, v in pairs.items()],
             )
-            event.header.stamp = self.graph.node.get_clock().now().to_msg()
+            event.header.stamp = graph.node.get_clock().now().to_msg()
             self._events_pub.publish(event)
 
     def restart(self, child: Child) -> list[Outcome]:
@@ -286,6 +397,9 @@ class Bringup:
     # ------------------------------------------------------------------- stop
     def stop(self, grace_s: float = 5.0) -> None:
         """End every started process: SIGINT in reverse start order, SIGKILL after `grace_s`."""
+        if self.hello is not None:
+            self.hello.close()
+            self.hello = None
         if self.graph is not None:
             self.graph.close()
             self.graph = None

@@ -41,8 +41,10 @@ def fail(error: SarathiError | str, hint: str = "", code: int = 1) -> int:
 
 # ----------------------------------------------------------------------- output
 def status_table(rows: list[dict[str, str]]) -> str:
-    """A fixed-width table of component rows (keys: component, state, plugin, activity, note)."""
-    columns = ("component", "state", "plugin", "activity", "note")
+    """A fixed-width table of component rows (keys: component, [host,] state, plugin, activity, note)."""
+    columns = (
+        ("component",) + (("host",) if any("host" in r for r in rows) else ()) + ("state", "plugin", "activity", "note")
+    )
     widths = {c: max(len(c), *(len(r.get(c, "")) for r in rows)) for c in columns[:-1]}
     lines = ["  ".join(c.upper().ljust(widths.get(c, 0)) for c in columns).rstrip()]
     for row in rows:
@@ -119,7 +121,15 @@ def cmd_status(args: argparse.Namespace) -> int:
             return fail(exc)
     if not statuses:
         return fail("no Sarathi component is running", "start one with './sarathi up' (or './sarathi demo')")
-    print(status_table([status_row(s) for s in statuses]))
+    rows = [status_row(s) for s in statuses]
+    host = getattr(args, "host", None)  # this host of a split system ($SARATHI_HOST_CONFIG)
+    if host is not None:  # which host runs each component
+        from sarathi_core.bringup.hosts import lookup_table
+
+        where = lookup_table(host)
+        for row in rows:
+            row["host"] = where.get(row["component"], "?")
+    print(status_table(rows))
     return 0
 
 
@@ -671,6 +681,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not hasattr(args, "func"):
         parser.print_help()
         return USAGE_ERROR
+    try:  # before anything starts rclpy: this host's DDS set-up
+        from sarathi_core.bringup.hosts import host_from_environment
+        from sarathi_core.framework.settings import state_dir
+
+        args.host = host_from_environment(state_dir() / "hosts")
+    except SarathiError as exc:
+        return fail(exc)
     return args.func(args)
 
 
