@@ -8,7 +8,7 @@
 #   cell$   SARATHI_HOST_CONFIG=config/cell.yaml ./sarathi status     # every component, with its host
 name: cell
 compose: false
-startup_timeout_s: 30
+startup_timeout_s: 60          # per component; generous: a loaded PC is slow to start Python
 host:
   name: cell
   address: 10.77.0.1          # this host on the network between the hosts
