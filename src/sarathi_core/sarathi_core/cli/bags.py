@@ -51,25 +51,28 @@ def bag_path_for(out: str | None) -> pathlib.Path:
 
 def find_bag(name: str) -> pathlib.Path:
     """A bag's directory from its path, or from its name under ``$SARATHI_STATE_DIR/bags``
-    (``latest``: the newest there).
+    (``latest``: the newest there or in a demo's run folder, ``$SARATHI_STATE_DIR/runs/*/``).
 
     Raises:
         RecordingError: INVALID_REQUEST if there is no such bag.
     """
+    from sarathi_core.framework.settings import state_dir
+
     path = pathlib.Path(name).expanduser()
     if path.exists():
         return path
     bags = default_bag_dir()
     if name == "latest":
-        found = sorted((p for p in bags.iterdir() if (p / "metadata.yaml").is_file()), key=lambda p: p.stat().st_mtime)
-        if found:
-            return found[-1]
+        candidates = [*bags.glob("*/metadata.yaml"), *(state_dir() / "runs").glob("*/*/metadata.yaml")]
+        if candidates:
+            return max(candidates, key=lambda p: p.stat().st_mtime).parent
     elif (bags / name).exists():
         return bags / name
     raise RecordingError(
-        f"no bag '{name}'",
+        f"no bag '{name}'" + (" (nothing recorded yet)" if name == "latest" else ""),
         code=ErrorCode.INVALID_REQUEST,
-        hint=f"give a bag's directory, or the name of one under {bags} (or 'latest')",
+        hint=f"give a bag's directory, or the name of one under {bags} (or 'latest'); "
+        "./sarathi record or ./sarathi demo records one",
     )
 
 
@@ -167,8 +170,9 @@ def replay_topics(bag: Bag, args: argparse.Namespace, out: Callable[[str], None]
             t: graph.node.create_publisher(message_class(topics[t].type_name), t, _publisher_qos(topics[t]))
             for t in chosen
         }
+        plural = "s" if len(chosen) != 1 else ""
         out(
-            f"replaying {sum(topics[t].message_count for t in chosen)} messages on {len(chosen)} topics "
+            f"replaying {sum(topics[t].message_count for t in chosen)} messages on {len(chosen)} topic{plural} "
             f"of {bag.path} at {args.rate:g}x{' in a loop' if args.loop else ''}"
         )
         stop.wait(args.delay)  # let subscribers discover the new publishers
