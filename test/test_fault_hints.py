@@ -63,6 +63,8 @@ def test_each_hint_after_the_robot_process_is_killed_names_the_command_that_clea
     refused = client.send_goal(MoveTo, "/sarathi/move_to", MoveTo.Goal(key_points=[joint(AWAY)]))[1].result
     assert refused.error_code.val == ErrorCode.FAULT_ACTIVE, refused.error_code.message
     hints["refused goal"] = refused.error_code.hint
+    shown = up.cli("status").stdout  # the latched fault is in plain sight, with its hint
+    assert "A FAULT IS LATCHED" in shown and state.fault.hint in shown, shown
 
     named = {where: commands_in(hint) for where, hint in hints.items()}
     assert all(named.values()), f"a hint names no command: {hints}"

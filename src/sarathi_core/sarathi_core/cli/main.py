@@ -130,6 +130,14 @@ def cmd_status(args: argparse.Namespace) -> int:
         for row in rows:
             row["host"] = where.get(row["component"], "?")
     print(status_table(rows))
+    for status in statuses:  # a latched fault refuses every goal: say so under the table
+        values = {kv.key: kv.value for kv in status.values}
+        if values.get("fault"):
+            hint = values.get("fault_hint") or "./sarathi reset"
+            print(
+                f"\nA FAULT IS LATCHED ({status.name}): {values['fault']}\n  every goal is refused until it is "
+                f"cleared; hint: {hint}"
+            )
     return 0
 
 

@@ -123,11 +123,14 @@ class EventProcessor(Component):
                     Event.CRITICAL,
                     "component_crashed",
                     ErrorCode.COMPONENT_CRASHED,
-                    f"{status.name} has not answered for {silent_s:.1f} s: it hangs or has died",
+                    f"{status.name} has not answered for {silent_s:.1f} s: it hangs, has died, or was "
+                    "starved of CPU on a loaded machine",
                     reset_hint(
                         status.name,
-                        "see its log; the lifecycle manager restarts a process "
-                        "that exits; once it is active again ('./sarathi status')",
+                        "see its log; the lifecycle manager restarts a process that exits; once it is "
+                        "active again ('./sarathi status'; if it only stalled on a loaded machine, allow "
+                        f"longer than {self.param('hung_after_s'):g} s: "
+                        "'./sarathi param set event_processor hung_after_s 60')",
                     ),
                     data=data,
                 )
