@@ -25,6 +25,7 @@ setup(
             'reporter = sarathi_core.reporter.node:main',
             'robot = sarathi_core.robot.node:main',
             'gateway = sarathi_core.gateway.node:main',
+            'viewer = sarathi_core.viewer.node:main',
             'component_runner = sarathi_core.bringup.runner:main',
         ],
         'sarathi.components': [
@@ -35,6 +36,10 @@ setup(
             'reporter = sarathi_core.reporter.node:Reporter',
             'robot = sarathi_core.robot.node:Robot',
             'gateway = sarathi_core.gateway.node:Gateway',
+            'viewer = sarathi_core.viewer.node:Viewer',
+        ],
+        'sarathi.cli': [
+            'view = sarathi_core.cli.view:ViewCommand',
         ],
         'sarathi.robots': [
             'mock = sarathi_core.robot.mock:MockRobot',
