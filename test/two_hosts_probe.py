@@ -1,7 +1,7 @@
 """Records what the cell host sees, for test_two_hosts.py: run inside the cell's namespace with
 $SARATHI_HOST_CONFIG set, it writes one JSON line per message to the file it is given:
 the simulator's ground truth (``truth``: header stamp s, positions and velocities of the arm, rad,
-rad/s), every set-point on /sarathi/robot/command (``cmd``: header stamp s, sequence) and every
+rad/s), every set-point on /sarathi/robot/command (``cmd``: header stamp s, sequence, accelerations rad/s^2) and every
 event (``event``: type, severity, message, data). Runs until SIGTERM or SIGINT."""
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def main(out_path: str) -> int:
     node.create_subscription(
         JointCommand,
         "/sarathi/robot/command",
-        lambda m: write({"k": "cmd", "s": stamp(m.header), "seq": int(m.sequence)}),
+        lambda m: write({"k": "cmd", "s": stamp(m.header), "seq": int(m.sequence), "a": list(m.accelerations)}),
         stream,
     )
     node.create_subscription(
