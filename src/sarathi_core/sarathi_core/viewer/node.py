@@ -293,7 +293,14 @@ class Viewer(Component):
         self._path_drawn = self._path_msg is None
 
     def _render(self) -> None:
-        """The render timer: the robot if a new state came, the path if a new one came, the panel when due."""
+        """The render timer: a drawing that fails is logged, and the viewer goes on (it only shows)."""
+        try:
+            self._render_once()
+        except Exception as exc:  # noqa: BLE001 - a display error must not end the component's process
+            self.get_logger().error(f"drawing failed: {type(exc).__name__}: {exc}", throttle_duration_sec=5.0)
+
+    def _render_once(self) -> None:
+        """The robot if a new state came, the path if a new one came, the panel when due."""
         page, model = self._page, self._model
         if page is None or not page.serving:
             return

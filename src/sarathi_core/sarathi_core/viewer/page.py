@@ -258,15 +258,17 @@ class ViewerPage:
                     frame.visible = visible
 
     def pose_robot(self, poses: Poses) -> None:
-        self._pose(self._robot_frames, poses)
+        self._pose(False, poses)
 
     def pose_ghost(self, poses: Poses) -> None:
-        self._pose(self._ghost_frames, poses)
+        self._pose(True, poses)
 
-    def _pose(self, frames: dict[str, Any], poses: Poses) -> None:
+    def _pose(self, ghost: bool, poses: Poses) -> None:
         if self._server is None:
             return
         with self._lock, self._server.atomic():
+            # the frames are looked up under the lock: show_robot may just have replaced (and removed) them
+            frames = self._ghost_frames if ghost else self._robot_frames
             for link, (xyz, wxyz) in poses.items():
                 frame = frames.get(link)
                 if frame is not None:
